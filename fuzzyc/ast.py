@@ -1,0 +1,165 @@
+"""What was written in a .fuzzy file, before any name is resolved.
+
+Frozen dataclasses, every node with the `Span` it came from, so that the
+checker can point at the exact place of a mistake.  Names are still strings
+here; `check` turns this into the `model`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from .diagnostics import Span
+
+
+@dataclass(frozen=True)
+class Name:
+    text: str
+    span: Span
+
+
+@dataclass(frozen=True)
+class Number:
+    value: float
+    span: Span
+
+
+@dataclass(frozen=True)
+class TermDecl:
+    name: Name
+    description: str | None
+    shape: Name
+    params: tuple[Number, ...]
+    span: Span
+
+
+@dataclass(frozen=True)
+class Peak:
+    name: Name
+    at: Number
+
+
+@dataclass(frozen=True)
+class PartitionDecl:
+    """`partition A@p0 B@p1 ...`: a strong partition given by its term peaks."""
+
+    peaks: tuple[Peak, ...]
+    span: Span
+
+
+@dataclass(frozen=True)
+class VariableDecl:
+    kind: str  # "input" or "output"
+    name: Name
+    lo: Number
+    hi: Number
+    unit: str | None
+    description: str | None
+    terms: tuple[TermDecl, ...]
+    partitions: tuple[PartitionDecl, ...]
+    defaults: tuple[Number, ...]
+    span: Span
+
+
+@dataclass(frozen=True)
+class Setting:
+    key: Name
+    value: Name
+
+
+@dataclass(frozen=True)
+class InferenceDecl:
+    settings: tuple[Setting, ...]
+    span: Span
+
+
+# Antecedent expressions -----------------------------------------------------
+
+
+@dataclass(frozen=True)
+class IsTerm:
+    variable: Name
+    term: Name
+    negated: bool
+    span: Span
+
+
+@dataclass(frozen=True)
+class Not:
+    operand: "Expr"
+    span: Span
+
+
+@dataclass(frozen=True)
+class AllOf:
+    operands: tuple["Expr", ...]
+    span: Span
+
+
+@dataclass(frozen=True)
+class AnyOf:
+    operands: tuple["Expr", ...]
+    span: Span
+
+
+Expr = IsTerm | Not | AllOf | AnyOf
+
+
+@dataclass(frozen=True)
+class Consequent:
+    variable: Name
+    term: Name
+
+
+@dataclass(frozen=True)
+class RuleDecl:
+    description: str | None
+    antecedent: Expr
+    consequents: tuple[Consequent, ...]
+    weight: Number | None
+    span: Span
+
+
+# Tables -----------------------------------------------------------------------
+
+DONT_CARE = "-"
+
+
+@dataclass(frozen=True)
+class Cell:
+    """One cell of a table line; its text is a term name or `-`."""
+
+    text: str
+    span: Span
+
+
+@dataclass(frozen=True)
+class Row:
+    inputs: tuple[Cell, ...]
+    outputs: tuple[Cell, ...]
+    label: str | None  # the group label above it, if any
+    span: Span
+
+
+@dataclass(frozen=True)
+class TableDecl:
+    description: str | None
+    header: Row
+    rows: tuple[Row, ...]
+    span: Span
+
+
+@dataclass(frozen=True)
+class RuleBaseDecl:
+    name: Name
+    description: str | None
+    variables: tuple[VariableDecl, ...]
+    inferences: tuple[InferenceDecl, ...]
+    rules: tuple[RuleDecl | TableDecl, ...]  # in source order
+    span: Span
+
+
+@dataclass(frozen=True)
+class File:
+    path: str
+    rulebases: tuple[RuleBaseDecl, ...]

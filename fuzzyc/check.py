@@ -1,0 +1,402 @@
+"""AST -> model: resolve names, validate everything, collect diagnostics.
+
+The checker reports every problem it can find in one pass rather than stopping
+at the first, each with the span of the offending text and, for misspelt
+names, a "did you mean" hint.  Errors stop compilation; warnings (an unused
+variable, an output without a default, a duplicated rule) do not.
+"""
+
+from __future__ import annotations
+
+from . import ast, model, terms
+from .diagnostics import Diagnostics, Span, did_you_mean
+
+
+def check(file: ast.File) -> tuple[tuple[model.RuleBase, ...], Diagnostics]:
+    diagnostics = Diagnostics()
+    rulebases = []
+    seen: dict[str, ast.Name] = {}
+    for decl in file.rulebases:
+        if decl.name.text in seen:
+            diagnostics.error(
+                f"rule base '{decl.name.text}' is defined twice", decl.name.span,
+                f"the first definition is on line {seen[decl.name.text].span.line}",
+            )
+        seen.setdefault(decl.name.text, decl.name)
+        rulebase = _RuleBaseChecker(decl, diagnostics).check()
+        if rulebase is not None:
+            rulebases.append(rulebase)
+    if not file.rulebases:
+        diagnostics.error("the file defines no rule base", Span(file.path, 1, 1))
+    return tuple(rulebases), diagnostics
+
+
+class _RuleBaseChecker:
+    """Checks one rule base; `check` returns its model (None if it has errors)."""
+
+    def __init__(self, decl: ast.RuleBaseDecl, diagnostics: Diagnostics):
+        self.decl = decl
+        self.diag = diagnostics
+        self.errors_before = len(diagnostics.errors)
+        self.variables: dict[str, model.Variable] = {}
+
+    def check(self) -> model.RuleBase | None:
+        inference = self._inference()
+        for var_decl in self.decl.variables:
+            variable = self._variable(var_decl)
+            if var_decl.name.text in self.variables:
+                self.diag.error(f"variable '{var_decl.name.text}' is declared twice", var_decl.name.span)
+            elif variable is not None:
+                self.variables[variable.name] = variable
+        inputs = tuple(v for v in self.variables.values() if v.kind == "input")
+        outputs = tuple(v for v in self.variables.values() if v.kind == "output")
+        if not inputs:
+            self.diag.error(f"rule base '{self.decl.name.text}' has no input variable", self.decl.name.span)
+        if not outputs:
+            self.diag.error(f"rule base '{self.decl.name.text}' has no output variable", self.decl.name.span)
+        self._outputs_fit_inference(outputs, inference)
+        rules = []
+        for item in self.decl.rules:
+            rules.extend(self._table(item) if isinstance(item, ast.TableDecl) else [self._rule(item)])
+        rules = [r for r in rules if r is not None]
+        if not self.decl.rules:
+            self.diag.warning(f"rule base '{self.decl.name.text}' has no rules", self.decl.name.span)
+        self._conflicts(rules)
+        self._unused(rules)
+        if len(self.diag.errors) > self.errors_before:
+            return None
+        return model.RuleBase(
+            name=self.decl.name.text,
+            inputs=inputs,
+            outputs=outputs,
+            rules=tuple(rules),
+            inference=inference,
+            description=self.decl.description,
+            line=self.decl.span.line,
+        )
+
+    # -------------------------------------------------------------- inference
+
+    def _inference(self) -> model.Inference:
+        chosen: dict[str, str] = {}
+        for block in self.decl.inferences:
+            for setting in block.settings:
+                key, value = setting.key.text.lower(), setting.value.text
+                if key not in model.INFERENCE_CHOICES:
+                    self.diag.error(
+                        f"unknown inference setting '{setting.key.text}'", setting.key.span,
+                        did_you_mean(key, model.INFERENCE_CHOICES) or
+                        f"the settings are {', '.join(model.INFERENCE_CHOICES)}",
+                    )
+                    continue
+                choices = model.INFERENCE_CHOICES[key]
+                if key in chosen:
+                    self.diag.error(f"inference setting '{key}' is given twice", setting.key.span)
+                elif value not in choices:
+                    self.diag.error(
+                        f"'{value}' is not a choice for '{key}'", setting.value.span,
+                        did_you_mean(value, choices) or f"the choices are {', '.join(choices)}",
+                    )
+                else:
+                    chosen[key] = value
+        return model.Inference(**{
+            {"and": "and_", "or": "or_"}.get(k, k): v for k, v in chosen.items()
+        })
+
+    def _outputs_fit_inference(self, outputs, inference: model.Inference) -> None:
+        for var in outputs:
+            singletons = [t.is_singleton for t in var.terms]
+            if any(singletons) and not all(singletons):
+                self.diag.error(
+                    f"output '{var.name}' mixes singleton and area terms; defuzzification "
+                    "needs all of one kind", self._decl_of(var).name.span,
+                )
+            elif all(singletons) and inference.defuzzify == "bisector":
+                self.diag.error(
+                    f"the bisector of singleton output '{var.name}' is undefined",
+                    self._decl_of(var).name.span,
+                    "use weighted_average (or centroid, which means the same for singletons)",
+                )
+            elif not all(singletons) and inference.defuzzify == "weighted_average":
+                self.diag.error(
+                    f"weighted_average needs singleton terms, but output '{var.name}' has area terms",
+                    self._decl_of(var).name.span, "use centroid, or declare the terms as singleton(x)",
+                )
+
+    def _decl_of(self, var: model.Variable) -> ast.VariableDecl:
+        return next(d for d in self.decl.variables if d.name.text == var.name)
+
+    # -------------------------------------------------------------- variables
+
+    def _variable(self, decl: ast.VariableDecl) -> model.Variable | None:
+        lo, hi = decl.lo.value, decl.hi.value
+        if not lo < hi:
+            self.diag.error(
+                f"the universe of '{decl.name.text}' is empty: {lo:g} .. {hi:g} (LO must be below HI)",
+                decl.hi.span,
+            )
+            return None
+        found: list[model.Term] = []
+        names: dict[str, int] = {}
+
+        def add(term: model.Term, span: Span) -> None:
+            if term.name in names:
+                self.diag.error(
+                    f"term '{term.name}' of '{decl.name.text}' is defined twice", span,
+                    f"the first definition is on line {names[term.name]}",
+                )
+                return
+            names[term.name] = span.line
+            found.append(term)
+
+        for term_decl in _in_source_order(decl):
+            if isinstance(term_decl, ast.TermDecl):
+                term = self._term(term_decl, decl, lo, hi)
+                if term is not None:
+                    add(term, term_decl.name.span)
+            else:
+                for term, span in self._partition(term_decl, lo, hi):
+                    add(term, span)
+        if not decl.terms and not decl.partitions:
+            self.diag.error(f"variable '{decl.name.text}' has no terms", decl.name.span)
+        default = self._default(decl, lo, hi)
+        return model.Variable(
+            name=decl.name.text, kind=decl.kind, lo=lo, hi=hi, terms=tuple(found), unit=decl.unit,
+            description=decl.description, default=default, line=decl.span.line,
+        )
+
+    def _term(self, decl: ast.TermDecl, var: ast.VariableDecl, lo: float, hi: float) -> model.Term | None:
+        shape = decl.shape.text
+        if shape not in terms.SHAPES:
+            self.diag.error(
+                f"unknown shape '{shape}'", decl.shape.span,
+                did_you_mean(shape, terms.SHAPES) or f"the shapes are {', '.join(terms.SHAPES)}",
+            )
+            return None
+        if shape == "singleton" and var.kind == "input":
+            self.diag.error(
+                f"singleton terms are for outputs; input '{var.name.text}' needs terms with width",
+                decl.shape.span,
+            )
+            return None
+        params = tuple(p.value for p in decl.params)
+        issues = terms.problems(shape, params, lo, hi)
+        for index, message in issues:
+            span = decl.params[index].span if index is not None else decl.shape.span
+            self.diag.error(f"term '{decl.name.text}': {message}", span)
+        if issues:
+            return None
+        return model.Term(decl.name.text, shape, params, terms.peak(shape, params, lo, hi), decl.description,
+                          decl.span.line)
+
+    def _partition(self, decl: ast.PartitionDecl, lo: float, hi: float):
+        ok = True
+        for i, peak in enumerate(decl.peaks):
+            value = peak.at.value
+            if not lo <= value <= hi:
+                self.diag.error(
+                    f"partition peak {peak.name.text}@{value:g} is outside the universe {lo:g} .. {hi:g}",
+                    peak.at.span,
+                )
+                ok = False
+            if i and value <= decl.peaks[i - 1].at.value:
+                self.diag.error(
+                    f"partition peaks must increase: {peak.name.text}@{value:g} does not lie above "
+                    f"{decl.peaks[i - 1].name.text}@{decl.peaks[i - 1].at.value:g}", peak.at.span,
+                )
+                ok = False
+        if not ok:
+            return []
+        shapes = terms.partition([p.at.value for p in decl.peaks], lo, hi)
+        return [
+            (model.Term(p.name.text, shape, params, terms.peak(shape, params, lo, hi), None, p.name.span.line),
+             p.name.span)
+            for p, (shape, params) in zip(decl.peaks, shapes)
+        ]
+
+    def _default(self, decl: ast.VariableDecl, lo: float, hi: float) -> float | None:
+        if not decl.defaults:
+            if decl.kind == "output":
+                fallback = min(max(0.0, lo), hi)
+                self.diag.warning(
+                    f"output '{decl.name.text}' has no default; when no rule fires it is {fallback:g}",
+                    decl.name.span, "add 'default VALUE' to say what the robot should do then",
+                )
+            return None
+        if decl.kind == "input":
+            self.diag.error(f"'default' is for outputs; '{decl.name.text}' is an input", decl.defaults[0].span)
+            return None
+        for extra in decl.defaults[1:]:
+            self.diag.error(f"output '{decl.name.text}' has more than one default", extra.span)
+        value = decl.defaults[0].value
+        if not lo <= value <= hi:
+            self.diag.error(
+                f"default {value:g} of '{decl.name.text}' is outside the universe {lo:g} .. {hi:g}",
+                decl.defaults[0].span,
+            )
+            return None
+        return value
+
+    # -------------------------------------------------------------- rules
+
+    def _resolve(self, name: ast.Name, term: ast.Name, kind: str) -> bool:
+        """Whether `name is term` refers to a term of a variable of the given kind."""
+        var = self.variables.get(name.text)
+        if var is None:
+            if any(d.name.text == name.text for d in self.decl.variables):
+                return False  # declared but invalid: already reported
+            self.diag.error(f"unknown variable '{name.text}'", name.span,
+                            did_you_mean(name.text, self.variables))
+            return False
+        if var.kind != kind:
+            role = "conditions test inputs" if kind == "input" else "consequents set outputs"
+            self.diag.error(f"'{name.text}' is an {var.kind}; {role}", name.span)
+            return False
+        if not any(t.name == term.text for t in var.terms):
+            self.diag.error(f"'{var.name}' has no term '{term.text}'", term.span,
+                            did_you_mean(term.text, [t.name for t in var.terms]) or
+                            f"its terms are {' '.join(t.name for t in var.terms)}")
+            return False
+        return True
+
+    def _expr(self, expr: ast.Expr) -> model.Expr | None:
+        if isinstance(expr, ast.IsTerm):
+            ok = self._resolve(expr.variable, expr.term, "input")
+            return model.Is(expr.variable.text, expr.term.text, expr.negated) if ok else None
+        if isinstance(expr, ast.Not):
+            operand = self._expr(expr.operand)
+            return None if operand is None else model.Not(operand)
+        operands = [self._expr(o) for o in expr.operands]
+        if any(o is None for o in operands):
+            return None
+        return (model.And if isinstance(expr, ast.AllOf) else model.Or)(tuple(operands))
+
+    def _consequents(self, pairs) -> tuple[tuple[str, str], ...] | None:
+        ok, seen = True, {}
+        for variable, term in pairs:
+            if variable.text in seen:
+                self.diag.error(f"the rule sets '{variable.text}' twice", variable.span)
+                ok = False
+                continue
+            seen[variable.text] = term.text
+            ok = self._resolve(variable, term, "output") and ok
+        return tuple(seen.items()) if ok else None
+
+    def _weight(self, weight: ast.Number | None) -> float:
+        if weight is None:
+            return 1.0
+        if not 0.0 <= weight.value <= 1.0:
+            self.diag.error(f"a rule weight lies in 0 .. 1, not {weight.value:g}", weight.span)
+        return weight.value
+
+    def _rule(self, decl: ast.RuleDecl) -> model.Rule | None:
+        antecedent = self._expr(decl.antecedent)
+        then = self._consequents((c.variable, c.term) for c in decl.consequents)
+        weight = self._weight(decl.weight)
+        if antecedent is None or then is None:
+            return None
+        return model.Rule(antecedent, then, weight, decl.description, decl.span.line, decl.span.column)
+
+    def _table(self, table: ast.TableDecl) -> list[model.Rule | None]:
+        header_ok = True
+        columns = []
+        for cells, kind in ((table.header.inputs, "input"), (table.header.outputs, "output")):
+            names = []
+            for cell in cells:
+                if not self._column(cell, kind, names):
+                    header_ok = False
+                names.append(cell.text)
+            columns.append(names)
+        if not table.header.inputs or not table.header.outputs:
+            self.diag.error("a table header names its input columns, '->', then its output columns",
+                            table.header.span)
+            header_ok = False
+        if not header_ok:
+            return []
+        inputs, outputs = columns
+        return [self._row(row, inputs, outputs) for row in table.rows]
+
+    def _column(self, cell: ast.Cell, kind: str, names: list[str]) -> bool:
+        var = self.variables.get(cell.text)
+        if cell.text in names:
+            self.diag.error(f"column '{cell.text}' appears twice in the table header", cell.span)
+            return False
+        if var is None:
+            if not any(d.name.text == cell.text for d in self.decl.variables):
+                self.diag.error(f"unknown variable '{cell.text}' in the table header", cell.span,
+                                did_you_mean(cell.text, self.variables))
+            return False
+        if var.kind != kind:
+            side = "left" if kind == "input" else "right"
+            self.diag.error(f"'{cell.text}' is an {var.kind}; the {side} of '->' names {kind}s", cell.span)
+            return False
+        return True
+
+    def _row(self, row: ast.Row, inputs: list[str], outputs: list[str]) -> model.Rule | None:
+        for cells, names, side in ((row.inputs, inputs, "input"), (row.outputs, outputs, "output")):
+            if len(cells) != len(names):
+                self.diag.error(
+                    f"this row has {len(cells)} {side} cell{'s' * (len(cells) != 1)}, the header names "
+                    f"{len(names)} ({' '.join(names)})", row.span,
+                )
+                return None
+        ok = True
+        conditions, then = [], []
+        for cells, names, kind, target in ((row.inputs, inputs, "input", conditions),
+                                           (row.outputs, outputs, "output", then)):
+            for cell, name in zip(cells, names):
+                if cell.text == ast.DONT_CARE:
+                    continue
+                if cell.text == "->":
+                    self.diag.error("a table line has one '->' between inputs and outputs", cell.span)
+                    ok = False
+                elif self._resolve(ast.Name(name, cell.span), ast.Name(cell.text, cell.span), kind):
+                    target.append((name, cell.text))
+                else:
+                    ok = False
+        if ok and not then:
+            self.diag.error("this row concludes nothing: every output cell is '-'", row.span)
+            ok = False
+        if not ok:
+            return None
+        atoms = tuple(model.Is(v, t) for v, t in conditions)
+        antecedent = atoms[0] if len(atoms) == 1 else model.And(atoms)
+        return model.Rule(antecedent, tuple(then), 1.0, row.label, row.span.line, row.span.column)
+
+    # -------------------------------------------------------------- whole base
+
+    def _conflicts(self, rules: list[model.Rule]) -> None:
+        """The same antecedent twice: an error if the consequents differ."""
+        first: dict[object, model.Rule] = {}
+        for rule in rules:
+            conditions = rule.conditions
+            key = frozenset(conditions.items()) if conditions is not None else model.expr_text(rule.antecedent)
+            if key not in first:
+                first[key] = rule
+                continue
+            earlier = first[key]
+            span = Span(self.decl.span.path, rule.line, rule.column)
+            if earlier.then == rule.then and earlier.weight == rule.weight:
+                self.diag.warning("this rule repeats the rule on line "
+                                  f"{earlier.line}", span)
+            else:
+                self.diag.error(
+                    f"this rule has the same conditions as the rule on line {earlier.line} "
+                    "but different consequents", span,
+                    f"line {earlier.line}: {earlier.text}",
+                )
+
+    def _unused(self, rules: list[model.Rule]) -> None:
+        tested = set().union(*(model.expr_variables(r.antecedent) for r in rules)) if rules else set()
+        set_ = {v for r in rules for v, _ in r.then}
+        for decl in self.decl.variables:
+            name = decl.name.text
+            if decl.kind == "input" and name not in tested and rules:
+                self.diag.warning(f"input '{name}' is never used by a rule", decl.name.span)
+            if decl.kind == "output" and name not in set_ and rules:
+                self.diag.warning(f"output '{name}' is never set by a rule", decl.name.span)
+
+
+def _in_source_order(decl: ast.VariableDecl):
+    items = list(decl.terms) + list(decl.partitions)
+    return sorted(items, key=lambda i: (i.span.line, i.span.column))

@@ -1,0 +1,277 @@
+"""The `fuzzyc` command: subcommands only.
+
+Each subcommand parses its arguments, calls the pipeline, prints, and maps
+errors to exit codes.  Nothing else lives here.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import io
+import json
+import sys
+from pathlib import Path
+
+from . import coverage, format as fmt, loads_with_warnings
+from .diagnostics import CompileError, Diagnostic, ERROR, Span, did_you_mean
+from .model import Program, RuleBase
+from .reference import ReferenceEngine
+
+EXIT_OK, EXIT_INPUT, EXIT_USAGE = 0, 1, 2
+
+EPILOG = """\
+exit codes:
+  0  success
+  1  errors in the input (a .fuzzy file, a CSV file), reported as path:line:col: error: ...
+  2  usage: unknown option, missing argument, unknown rule base or variable
+"""
+
+
+class UsageError(Exception):
+    """A command-line mistake (exit code 2)."""
+
+
+def _read(path: str) -> str:
+    try:
+        return Path(path).read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as error:
+        reason = error.strerror if isinstance(error, OSError) and error.strerror else str(error)
+        raise CompileError([Diagnostic(ERROR, f"cannot read: {reason}", Span(path, 0, 0))]) from None
+
+
+def _load(path: str) -> tuple[Program, list[Diagnostic]]:
+    text = _read(path)
+    return loads_with_warnings(text, path)
+
+
+def _load_reporting(path: str, werror: bool = False) -> Program:
+    """Load a file, printing its warnings to stderr."""
+    program, warnings = _load(path)
+    for w in warnings:
+        print(w.render({path: program.source}), file=sys.stderr)
+    if werror and warnings:
+        raise CompileError(warnings, {path: program.source})
+    return program
+
+
+def _rulebase(program: Program, name: str | None) -> RuleBase:
+    names = [rb.name for rb in program.rulebases]
+    if name is None:
+        if len(names) != 1:
+            raise UsageError(f"{program.path} has rule bases {', '.join(names)}: choose one with --rulebase")
+        return program.rulebases[0]
+    if name not in names:
+        hint = did_you_mean(name, names)
+        raise UsageError(f"{program.path} has no rule base '{name}'" + (f"; {hint}" if hint else ""))
+    return program.rulebase(name)
+
+
+# ---------------------------------------------------------------- check
+
+
+def cmd_check(args) -> int:
+    failed = False
+    for path in args.files:
+        try:
+            program = _load_reporting(path, args.werror)
+        except CompileError as error:
+            print(error.render(), file=sys.stderr)
+            failed = True
+            continue
+        rules = sum(len(rb.rules) for rb in program.rulebases)
+        print(f"{path}: ok ({len(program.rulebases)} rule base{'s' * (len(program.rulebases) != 1)}, "
+              f"{rules} rules)")
+        if args.coverage:
+            for rb in program.rulebases:
+                report = coverage.analyse(rb)
+                if report is None:
+                    print(f"rule base {rb.name}: term grid too large to enumerate; coverage not computed")
+                else:
+                    print(coverage.render(report, limit=args.limit))
+    return EXIT_INPUT if failed else EXIT_OK
+
+
+# ---------------------------------------------------------------- eval
+
+
+def _parse_assignments(rb: RuleBase, assignments: list[str]) -> list[float]:
+    values: dict[str, float] = {}
+    names = [v.name for v in rb.inputs]
+    for item in assignments:
+        name, sep, value = item.partition("=")
+        if not sep:
+            raise UsageError(f"'{item}' is not VAR=VALUE")
+        if name not in names:
+            hint = did_you_mean(name, names)
+            raise UsageError(f"rule base {rb.name} has no input '{name}'" + (f"; {hint}" if hint else ""))
+        try:
+            values[name] = float(value)
+        except ValueError:
+            raise UsageError(f"the value of {name} is not a number: '{value}'") from None
+    missing = [n for n in names if n not in values]
+    if missing:
+        raise UsageError(f"give a value for every input of {rb.name}; missing: {', '.join(missing)}")
+    return [values[n] for n in names]
+
+
+def _warn_clamped(rb: RuleBase, row: list[float]) -> None:
+    for var, value in zip(rb.inputs, row):
+        if not var.lo <= value <= var.hi:
+            print(f"warning: {var.name} = {value:g} is outside {var.lo:g} .. {var.hi:g}; "
+                  "clamped to the universe", file=sys.stderr)
+
+
+def cmd_eval(args) -> int:
+    program = _load_reporting(args.file)
+    rb = _rulebase(program, args.rulebase)
+    engine = ReferenceEngine(rb)
+    if args.csv:
+        return _eval_csv(rb, engine, args.csv)
+    row = _parse_assignments(rb, args.values)
+    _warn_clamped(rb, row)
+    outputs = dict(zip(engine.output_names, engine.evaluate([row])[0].tolist()))
+    strengths = engine.firing([row])[0]
+    fired = [(rule, float(s)) for rule, s in zip(rb.rules, strengths) if s > 0]
+    if args.json:
+        print(json.dumps({
+            "rulebase": rb.name,
+            "outputs": outputs,
+            "fired": [{"line": r.line, "strength": s, "rule": r.text, "description": r.description}
+                      for r, s in fired],
+        }, indent=2))
+        return EXIT_OK
+    inputs = ", ".join(f"{v.name} = {x:g}{' ' + v.unit if v.unit else ''}" for v, x in zip(rb.inputs, row))
+    print(f"{rb.name}: {inputs}")
+    for var in rb.outputs:
+        print(f"  {var.name} = {outputs[var.name]:.6g}{' ' + var.unit if var.unit else ''}")
+    if not fired:
+        print("no rule fired: every output is its default")
+        return EXIT_OK
+    print(f"fired rules ({len(fired)} of {len(rb.rules)}), strongest first:")
+    for rule, strength in sorted(fired, key=lambda f: (-f[1], f[0].line)):
+        label = f"   [{rule.description}]" if rule.description else ""
+        print(f"  {strength:.4f}  line {rule.line:<4} {rule.text}{label}")
+    return EXIT_OK
+
+
+def _eval_csv(rb: RuleBase, engine: ReferenceEngine, path: str) -> int:
+    text = _read(path)
+    reader = csv.reader(io.StringIO(text))
+    header = next(reader, None)
+    if header is None:
+        raise CompileError([Diagnostic(ERROR, "the CSV file is empty", Span(path, 0, 0))])
+    header = [h.strip() for h in header]
+    missing = [v.name for v in rb.inputs if v.name not in header]
+    if missing:
+        raise CompileError([Diagnostic(ERROR, f"the header has no column for {', '.join(missing)}",
+                                       Span(path, 1, 1))], {path: text})
+    columns = [header.index(v.name) for v in rb.inputs]
+    rows = []
+    for number, record in enumerate(reader, start=2):
+        if not any(cell.strip() for cell in record):
+            continue
+        try:
+            rows.append([float(record[c]) for c in columns])
+        except (ValueError, IndexError):
+            raise CompileError([Diagnostic(ERROR, "expected a number in every input column "
+                                                  f"({', '.join(v.name for v in rb.inputs)})",
+                                           Span(path, number, 1))], {path: text}) from None
+    out = csv.writer(sys.stdout, lineterminator="\n")
+    out.writerow([v.name for v in rb.inputs] + [v.name for v in rb.outputs])
+    if rows:
+        for row, result in zip(rows, engine.evaluate(rows)):
+            out.writerow([fmt.number(x) for x in row] + [repr(float(y)) for y in result])
+    return EXIT_OK
+
+
+# ---------------------------------------------------------------- show
+
+
+def _json_model(program: Program) -> dict:
+    def variable(v):
+        data = {"name": v.name, "range": [v.lo, v.hi], "unit": v.unit, "description": v.description,
+                "terms": [{"name": t.name, "shape": t.shape, "params": list(t.params)} for t in v.terms]}
+        if v.kind == "output":
+            data["default"] = v.default
+            data["fallback"] = v.fallback
+        return data
+
+    def rule(r):
+        data = {}
+        if r.conditions is not None:
+            data["if"] = r.conditions
+        else:
+            data["expr"] = fmt.model.expr_text(r.antecedent)
+        data.update({"then": r.consequents, "weight": r.weight, "line": r.line, "description": r.description})
+        return data
+
+    return {"rulebases": [{
+        "name": rb.name, "description": rb.description,
+        "inputs": [variable(v) for v in rb.inputs], "outputs": [variable(v) for v in rb.outputs],
+        "inference": rb.inference.as_dict(), "rules": [rule(r) for r in rb.rules],
+    } for rb in program.rulebases]}
+
+
+def cmd_show(args) -> int:
+    program = _load_reporting(args.file)
+    if args.json:
+        print(json.dumps(_json_model(program), indent=2))
+    else:
+        sys.stdout.write(fmt.program(program))
+    return EXIT_OK
+
+
+# ---------------------------------------------------------------- main
+
+
+def _parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="fuzzyc", description="Compiler for fuzzy-logic rule bases (.fuzzy files).",
+        epilog=EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+
+    check = sub.add_parser("check", help="check .fuzzy files and report diagnostics", epilog=EPILOG,
+                           formatter_class=argparse.RawDescriptionHelpFormatter)
+    check.add_argument("files", nargs="+", metavar="FILE")
+    check.add_argument("--coverage", action="store_true",
+                       help="report term-grid coverage, uncovered combinations and overlapping rules")
+    check.add_argument("--limit", type=int, default=30, help="list at most this many patterns (default 30)")
+    check.add_argument("--werror", action="store_true", help="treat warnings as errors")
+    check.set_defaults(run=cmd_check)
+
+    ev = sub.add_parser("eval", help="evaluate a rule base with the exact reference engine", epilog=EPILOG,
+                        formatter_class=argparse.RawDescriptionHelpFormatter)
+    ev.add_argument("file", metavar="FILE")
+    ev.add_argument("values", nargs="*", metavar="VAR=VALUE")
+    ev.add_argument("--rulebase", metavar="NAME")
+    ev.add_argument("--json", action="store_true", help="print outputs and fired rules as JSON")
+    ev.add_argument("--csv", metavar="CSV", help="evaluate every row of a CSV file (one column per input); "
+                                                 "writes CSV to stdout")
+    ev.set_defaults(run=cmd_eval)
+
+    show = sub.add_parser("show", help="print the checked model (canonical .fuzzy text, or JSON)",
+                          epilog=EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
+    show.add_argument("file", metavar="FILE")
+    show.add_argument("--json", action="store_true")
+    show.set_defaults(run=cmd_show)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = _parser().parse_args(argv)
+    try:
+        return args.run(args)
+    except CompileError as error:
+        print(error.render(), file=sys.stderr)
+        return EXIT_INPUT
+    except UsageError as error:
+        print(f"fuzzyc {args.command}: error: {error}", file=sys.stderr)
+        return EXIT_USAGE
+    except BrokenPipeError:
+        return EXIT_OK
+
+
+if __name__ == "__main__":
+    sys.exit(main())

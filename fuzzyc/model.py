@@ -1,0 +1,211 @@
+"""What a checked .fuzzy file means: variables, terms, rules, inference.
+
+The model is what the checker produces and what every later stage reads (the
+reference engine, coverage analysis, lowering to the fixed-point IR).  Names
+are resolved and validated; numbers are floats in the variables' own units.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import terms
+
+
+@dataclass(frozen=True)
+class Term:
+    name: str
+    shape: str  # a key of terms.SHAPES
+    params: tuple[float, ...]
+    peak: float  # a point of full membership: the prototype value of the term
+    description: str | None = None
+    line: int = 0
+
+    def membership(self, x) -> np.ndarray:
+        return terms.membership(self.shape, self.params, x)
+
+    @property
+    def is_singleton(self) -> bool:
+        return self.shape == "singleton"
+
+
+@dataclass(frozen=True)
+class Variable:
+    name: str
+    kind: str  # "input" or "output"
+    lo: float
+    hi: float
+    terms: tuple[Term, ...]
+    unit: str | None = None
+    description: str | None = None
+    default: float | None = None  # outputs: the value when no rule fires, if declared
+    line: int = 0
+
+    def term(self, name: str) -> Term:
+        return self.terms[self.term_index(name)]
+
+    def term_index(self, name: str) -> int:
+        for i, t in enumerate(self.terms):
+            if t.name == name:
+                return i
+        raise KeyError(name)
+
+    @property
+    def fallback(self) -> float:
+        """The output value when no rule fires: the declared default, else 0
+        clamped into the universe (stop, go straight, no alarm: the safe value for
+        a robot's actuators and flags)."""
+        if self.default is not None:
+            return self.default
+        return min(max(0.0, self.lo), self.hi)
+
+
+# Antecedent expressions ------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class Is:
+    variable: str
+    term: str
+    negated: bool = False
+
+
+@dataclass(frozen=True)
+class Not:
+    operand: "Expr"
+
+
+@dataclass(frozen=True)
+class And:
+    operands: tuple["Expr", ...]
+
+
+@dataclass(frozen=True)
+class Or:
+    operands: tuple["Expr", ...]
+
+
+Expr = Is | Not | And | Or
+
+
+def expr_text(expr: Expr, top: bool = True) -> str:
+    """The expression as .fuzzy source text (parenthesised where needed)."""
+    if isinstance(expr, Is):
+        return f"{expr.variable} is {'not ' if expr.negated else ''}{expr.term}"
+    if isinstance(expr, Not):
+        return f"not {expr_text(expr.operand, top=False)}"
+    word = " and " if isinstance(expr, And) else " or "
+    text = word.join(expr_text(o, top=False) for o in expr.operands)
+    return text if top else f"({text})"
+
+
+def expr_variables(expr: Expr) -> set[str]:
+    if isinstance(expr, Is):
+        return {expr.variable}
+    if isinstance(expr, Not):
+        return expr_variables(expr.operand)
+    return set().union(*(expr_variables(o) for o in expr.operands))
+
+
+@dataclass(frozen=True)
+class Rule:
+    antecedent: Expr
+    then: tuple[tuple[str, str], ...]  # (output, term) pairs, in source order
+    weight: float = 1.0
+    description: str | None = None
+    line: int = 0
+    column: int = 0
+
+    @property
+    def consequents(self) -> dict[str, str]:
+        return dict(self.then)
+
+    @property
+    def conditions(self) -> dict[str, str] | None:
+        """{input: term} when the antecedent is a plain conjunction of
+        `VAR is TERM` over distinct inputs (don't-cares omitted), else None."""
+        atoms = self.antecedent.operands if isinstance(self.antecedent, And) else (self.antecedent,)
+        if not all(isinstance(a, Is) and not a.negated for a in atoms):
+            return None
+        mapping = {a.variable: a.term for a in atoms}
+        return mapping if len(mapping) == len(atoms) else None
+
+    @property
+    def text(self) -> str:
+        then = ", ".join(f"{v} is {t}" for v, t in self.then)
+        weight = f" weight {self.weight:g}" if self.weight != 1.0 else ""
+        return f"if {expr_text(self.antecedent)} then {then}{weight}"
+
+
+# Inference -------------------------------------------------------------------
+
+# setting -> the choices, the first being the default (the paper's Max-Min
+# inference with centroid defuzzification)
+INFERENCE_CHOICES: dict[str, tuple[str, ...]] = {
+    "and": ("min", "product"),
+    "or": ("max", "probabilistic_sum"),
+    "implication": ("min", "product"),
+    "aggregation": ("max", "sum"),
+    "defuzzify": ("centroid", "bisector", "mean_of_maxima", "weighted_average"),
+}
+
+
+@dataclass(frozen=True)
+class Inference:
+    and_: str = "min"
+    or_: str = "max"
+    implication: str = "min"
+    aggregation: str = "max"
+    defuzzify: str = "centroid"
+
+    def as_dict(self) -> dict[str, str]:
+        return {
+            "and": self.and_,
+            "or": self.or_,
+            "implication": self.implication,
+            "aggregation": self.aggregation,
+            "defuzzify": self.defuzzify,
+        }
+
+
+@dataclass(frozen=True)
+class RuleBase:
+    name: str
+    inputs: tuple[Variable, ...]
+    outputs: tuple[Variable, ...]
+    rules: tuple[Rule, ...]
+    inference: Inference = Inference()
+    description: str | None = None
+    line: int = 0
+
+    def input(self, name: str) -> Variable:
+        return next(v for v in self.inputs if v.name == name)
+
+    def output(self, name: str) -> Variable:
+        return next(v for v in self.outputs if v.name == name)
+
+    @property
+    def variables(self) -> tuple[Variable, ...]:
+        return self.inputs + self.outputs
+
+
+@dataclass(frozen=True)
+class Program:
+    """A checked file: its rule bases, and the source text it came from."""
+
+    path: str
+    source: str
+    rulebases: tuple[RuleBase, ...]
+
+    def rulebase(self, name: str | None = None) -> RuleBase:
+        """The named rule base, or the only one when name is None."""
+        if name is None:
+            if len(self.rulebases) != 1:
+                raise KeyError(f"{self.path} has {len(self.rulebases)} rule bases; name one")
+            return self.rulebases[0]
+        for rb in self.rulebases:
+            if rb.name == name:
+                return rb
+        raise KeyError(name)

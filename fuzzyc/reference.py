@@ -1,0 +1,246 @@
+"""The reference engine: exact floating-point inference over a checked model.
+
+It is the oracle that the fixed-point backends are measured against, so it
+takes no shortcuts.  Every output set is piecewise linear (clipped or scaled
+triangles and trapezoids, aggregated by max or sum), so instead of sampling it
+the engine finds every kink of the aggregated set -- term corners, the points
+where a clip level cuts a term, and where two clipped terms cross under max --
+and integrates exactly between consecutive kinks, where the set is linear.
+Centroid, bisector and mean of maxima are therefore exact up to float rounding
+(about 1e-12 of the output range).
+
+Inputs outside a universe are clamped to it, as the compiled controllers do.
+Everything is vectorised over a batch of input rows.
+"""
+
+from __future__ import annotations
+
+from itertools import combinations
+
+import numpy as np
+
+from . import model, terms
+
+_CHUNK = 4096  # rows evaluated at once: bounds the memory of the kink arrays
+_TOL = 1e-12
+
+
+class ReferenceEngine:
+    def __init__(self, rulebase: model.RuleBase):
+        self.rulebase = rulebase
+        self.input_names = [v.name for v in rulebase.inputs]
+        self.output_names = [v.name for v in rulebase.outputs]
+        self._column = {name: i for i, name in enumerate(self.input_names)}
+        self._lo = np.array([v.lo for v in rulebase.inputs])
+        self._hi = np.array([v.hi for v in rulebase.inputs])
+        inf = rulebase.inference
+        self._and = np.minimum if inf.and_ == "min" else np.multiply
+        self._or = np.maximum if inf.or_ == "max" else (lambda a, b: a + b - a * b)
+
+    # ------------------------------------------------------------ public API
+
+    def clamp(self, x) -> np.ndarray:
+        x = np.atleast_2d(np.asarray(x, dtype=float))
+        if x.shape[1] != len(self.input_names):
+            raise ValueError(f"expected {len(self.input_names)} input columns, got {x.shape[1]}")
+        return np.clip(x, self._lo, self._hi)
+
+    def firing(self, x) -> np.ndarray:
+        """Firing strength of every rule (weight applied): shape (N, rules)."""
+        x = self.clamp(x)
+        if not self.rulebase.rules:
+            return np.zeros((len(x), 0))
+        return np.stack([r.weight * self._strength(r.antecedent, x) for r in self.rulebase.rules], axis=1)
+
+    def evaluate(self, x) -> np.ndarray:
+        """Crisp outputs for each input row: shape (N, outputs)."""
+        x = self.clamp(x)
+        out = np.empty((len(x), len(self.output_names)))
+        for start in range(0, len(x), _CHUNK):
+            rows = x[start:start + _CHUNK]
+            strengths = self.firing(rows)
+            for j, var in enumerate(self.rulebase.outputs):
+                out[start:start + _CHUNK, j] = self._defuzzify(var, strengths)
+        return out
+
+    def __call__(self, **values: float) -> dict[str, float]:
+        """Evaluate one point given by input name; returns {output: value}."""
+        missing = set(self.input_names) - set(values)
+        unknown = set(values) - set(self.input_names)
+        if missing or unknown:
+            raise KeyError(f"missing inputs {sorted(missing)}, unknown inputs {sorted(unknown)}")
+        row = self.evaluate([[values[n] for n in self.input_names]])[0]
+        return dict(zip(self.output_names, row.tolist()))
+
+    # ------------------------------------------------------------ antecedents
+
+    def _strength(self, expr: model.Expr, x: np.ndarray) -> np.ndarray:
+        if isinstance(expr, model.Is):
+            var = self.rulebase.input(expr.variable)
+            mu = var.term(expr.term).membership(x[:, self._column[expr.variable]])
+            return 1.0 - mu if expr.negated else mu
+        if isinstance(expr, model.Not):
+            return 1.0 - self._strength(expr.operand, x)
+        if not expr.operands:  # a table row with every input '-': always applies
+            return np.ones(len(x))
+        values = [self._strength(o, x) for o in expr.operands]
+        combine = self._and if isinstance(expr, model.And) else self._or
+        result = values[0]
+        for v in values[1:]:
+            result = combine(result, v)
+        return result
+
+    # ------------------------------------------------------------ consequents
+
+    def _pieces(self, var: model.Variable, strengths: np.ndarray):
+        """(term, level) pairs whose implied sets aggregate to the output set.
+
+        Under max aggregation only the strongest rule per term matters; under sum
+        every rule contributes its own implied set."""
+        index = [(i, var.term_index(dict(r.then)[var.name]))
+                 for i, r in enumerate(self.rulebase.rules) if var.name in dict(r.then)]
+        n = len(strengths)
+        if self.rulebase.inference.aggregation == "max":
+            pieces = []
+            for t, term in enumerate(var.terms):
+                rules = [i for i, k in index if k == t]
+                level = strengths[:, rules].max(axis=1) if rules else np.zeros(n)
+                pieces.append((term, level))
+            return pieces
+        return [(var.terms[k], strengths[:, i]) for i, k in index]
+
+    def _defuzzify(self, var: model.Variable, strengths: np.ndarray) -> np.ndarray:
+        pieces = self._pieces(var, strengths)
+        method = self.rulebase.inference.defuzzify
+        n = len(strengths)
+        if not pieces:
+            return np.full(n, var.fallback)
+        if var.terms[0].is_singleton:
+            result = _singletons(pieces, self.rulebase.inference.aggregation, method)
+        else:
+            result = _areas(pieces, var.lo, var.hi, self.rulebase.inference, method)
+        return np.where(np.isnan(result), var.fallback, result)
+
+
+# ---------------------------------------------------------------- singletons
+
+
+def _singletons(pieces, aggregation: str, method: str) -> np.ndarray:
+    """Weighted average of singleton positions (centroid of a discrete set)."""
+    positions = np.array([term.params[0] for term, _ in pieces])
+    heights = np.stack([level for _, level in pieces], axis=1)
+    if aggregation == "max":  # pieces are already one per term
+        pass
+    if method == "mean_of_maxima":
+        top = heights.max(axis=1, keepdims=True)
+        at_top = (heights >= top - _TOL) & (top > 0)
+        counts = at_top.sum(axis=1)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            return np.where(counts > 0, (at_top * positions).sum(axis=1) / counts, np.nan)
+    total = heights.sum(axis=1)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return np.where(total > 0, (heights * positions).sum(axis=1) / total, np.nan)
+
+
+# ---------------------------------------------------------------- area sets
+
+
+def _implied(term: model.Term, level: np.ndarray, y: np.ndarray, side: str, implication: str) -> np.ndarray:
+    """One-sided value at y (N, M) of a term implied by its level (N,)."""
+    xs, ms = terms.polyline(term.shape, term.params)
+    mu = terms.one_sided(xs, ms, y, side)
+    lv = level[:, None]
+    return np.minimum(mu, lv) if implication == "min" else mu * lv
+
+
+def _aggregate(pieces, y, side, inference) -> np.ndarray:
+    values = [_implied(t, lv, y, side, inference.implication) for t, lv in pieces]
+    return np.maximum.reduce(values) if inference.aggregation == "max" else np.add.reduce(values)
+
+
+def _kinks(pieces, lo: float, hi: float, inference) -> np.ndarray:
+    """Sorted points (N, M) between which the aggregated set is linear."""
+    n = len(pieces[0][1])
+    static = [lo, hi]
+    cuts = []
+    for term, level in pieces:
+        xs, ms = terms.polyline(term.shape, term.params)
+        static.extend(xs.tolist())
+        if inference.implication == "min":  # where the clip level cuts a sloped edge
+            for j in range(len(xs) - 1):
+                m0, m1 = ms[j], ms[j + 1]
+                if m0 == m1:
+                    continue
+                t = (level - m0) / (m1 - m0)
+                ok = (t > 0) & (t < 1)
+                cuts.append(np.where(ok, xs[j] + t * (xs[j + 1] - xs[j]), lo))
+    points = np.concatenate([np.tile(np.clip(static, lo, hi), (n, 1))] + [c[:, None] for c in cuts], axis=1)
+    points = np.sort(points, axis=1)
+    if inference.aggregation != "max" or len(pieces) < 2:
+        return points
+    # under max, two implied sets may cross inside an interval: add each crossing
+    a, b = points[:, :-1], points[:, 1:]
+    fa = [_implied(t, lv, a, "right", inference.implication) for t, lv in pieces]
+    fb = [_implied(t, lv, b, "left", inference.implication) for t, lv in pieces]
+    crossings = []
+    for k, l in combinations(range(len(pieces)), 2):
+        da, db = fa[k] - fa[l], fb[k] - fb[l]
+        ok = da * db < 0
+        with np.errstate(invalid="ignore", divide="ignore"):
+            at = a + (b - a) * da / np.where(ok, da - db, 1.0)
+        crossings.append(np.where(ok, at, lo))
+    return np.sort(np.concatenate([points] + crossings, axis=1), axis=1)
+
+
+def _areas(pieces, lo: float, hi: float, inference, method: str) -> np.ndarray:
+    points = _kinks(pieces, lo, hi, inference)
+    a, b = points[:, :-1], points[:, 1:]
+    ua = _aggregate(pieces, a, "right", inference)  # the set on (a, b) is linear from ua to ub
+    ub = _aggregate(pieces, b, "left", inference)
+    width = b - a
+    area = width * (ua + ub) / 2
+    total = area.sum(axis=1)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        if method == "centroid":
+            moment = width / 6 * (ua * (2 * a + b) + ub * (a + 2 * b))
+            result = moment.sum(axis=1) / total
+        elif method == "bisector":
+            result = _bisector(a, width, ua, ub, area, total)
+        else:
+            result = _mean_of_maxima(points, a, b, ua, ub, pieces, inference)
+            return result
+    return np.where(total > _TOL * (hi - lo), result, np.nan)
+
+
+def _bisector(a, width, ua, ub, area, total) -> np.ndarray:
+    """The y that splits the area in two halves, solved exactly in its interval."""
+    before = np.cumsum(area, axis=1) - area
+    half = (total / 2)[:, None]
+    inside = (before <= half) & (before + area >= half) & (area > 0)
+    k = np.argmax(inside, axis=1)
+    rows = np.arange(len(a))
+    a0, w, u0, u1 = a[rows, k], width[rows, k], ua[rows, k], ub[rows, k]
+    need = half[:, 0] - before[rows, k]
+    slope = np.where(w > 0, (u1 - u0) / np.where(w > 0, w, 1.0), 0.0)
+    # need = u0 s + slope s^2 / 2, for s in [0, w]
+    with np.errstate(invalid="ignore", divide="ignore"):
+        disc = np.sqrt(np.maximum(u0 * u0 + 2 * slope * need, 0.0))
+        quadratic = np.where(np.abs(slope) > _TOL, (disc - u0) / slope, need / u0)
+    return a0 + np.clip(quadratic, 0.0, w)
+
+
+def _mean_of_maxima(points, a, b, ua, ub, pieces, inference) -> np.ndarray:
+    """Mean of the points where the set is highest: plateaus by length, else points."""
+    at_points = np.maximum(_aggregate(pieces, points, "left", inference),
+                           _aggregate(pieces, points, "right", inference))
+    top = at_points.max(axis=1)
+    plateau = (np.abs(ua - top[:, None]) < _TOL) & (np.abs(ub - top[:, None]) < _TOL) & (b > a)
+    length = np.where(plateau, b - a, 0.0).sum(axis=1)
+    middle = np.where(plateau, (b - a) * (a + b) / 2, 0.0).sum(axis=1)
+    fresh = np.ones_like(points, dtype=bool)
+    fresh[:, 1:] = points[:, 1:] != points[:, :-1]
+    peak = (np.abs(at_points - top[:, None]) < _TOL) & fresh
+    with np.errstate(invalid="ignore", divide="ignore"):
+        by_points = (peak * points).sum(axis=1) / peak.sum(axis=1)
+        result = np.where(length > 0, middle / np.where(length > 0, length, 1.0), by_points)
+    return np.where(top > _TOL, result, np.nan)

@@ -1,0 +1,279 @@
+"""Source text -> AST: the lark parser, one Transformer, and syntax errors.
+
+The grammar lives in `grammars/fuzzy.lark`.  Parsing is LALR with lark's
+contextual lexer; a syntax error becomes a `Diagnostic` that names what was
+found and what was expected in words a rule author knows, with labelled
+messages for the mistakes people make most (see `_COMMON_MISTAKES`).
+"""
+
+from __future__ import annotations
+
+import re
+from functools import lru_cache
+
+from lark import Lark, Token, Transformer, v_args
+from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, UnexpectedToken
+
+from . import ast
+from .diagnostics import CompileError, Diagnostic, ERROR, Span
+from .resources import grammar_path
+
+
+@lru_cache(maxsize=1)
+def _parser() -> Lark:
+    return Lark.open(
+        str(grammar_path()), parser="lalr", propagate_positions=True, maybe_placeholders=True
+    )
+
+
+def parse(text: str, path: str = "<input>") -> ast.File:
+    """Parse a whole .fuzzy file; raises `CompileError` on a syntax error."""
+    try:
+        tree = _parser().parse(text)
+    except UnexpectedInput as error:
+        raise CompileError([_syntax_diagnostic(error, text, path)], {path: text}) from None
+    return _ToAst(path).transform(tree)
+
+
+# ---------------------------------------------------------------- transformer
+
+
+def _span(path: str, item) -> Span:
+    """The span of a token or of a tree's meta."""
+    if isinstance(item, Token):
+        return Span(path, item.line, item.column, max(1, len(item)))
+    if getattr(item, "empty", False):
+        return Span(path, 1, 1)
+    length = item.end_pos - item.start_pos if item.end_line == item.line else 1
+    return Span(path, item.line, item.column, max(1, length))
+
+
+def _unquote(token: Token | None) -> str | None:
+    return None if token is None else str(token)[1:-1]
+
+
+_CELL = re.compile(r"->|(?:(?!->)\S)+")
+
+
+@v_args(inline=True)
+class _ToAst(Transformer):
+    """One method per grammar rule; each returns the AST node for it."""
+
+    def __init__(self, path: str):
+        super().__init__()
+        self.path = path
+
+    def _name(self, token: Token) -> ast.Name:
+        return ast.Name(str(token), _span(self.path, token))
+
+    # lexical
+    def number(self, token):
+        return ast.Number(float(token), _span(self.path, token))
+
+    def unit(self, *parts):
+        return "/".join(str(p) for p in parts)
+
+    def start(self, *rulebases):
+        return ast.File(self.path, tuple(rulebases))
+
+    @v_args(meta=True, inline=True)
+    def rulebase(self, meta, name, description, *items):
+        return ast.RuleBaseDecl(
+            name=self._name(name),
+            description=_unquote(description),
+            variables=tuple(i for i in items if isinstance(i, ast.VariableDecl)),
+            inferences=tuple(i for i in items if isinstance(i, ast.InferenceDecl)),
+            rules=tuple(i for i in items if isinstance(i, (ast.RuleDecl, ast.TableDecl))),
+            span=_span(self.path, meta),
+        )
+
+    # variables
+    @v_args(meta=True, inline=True)
+    def variable(self, meta, kind, name, lo, hi, unit, description, *items):
+        return ast.VariableDecl(
+            kind=str(kind),
+            name=self._name(name),
+            lo=lo,
+            hi=hi,
+            unit=unit,
+            description=_unquote(description),
+            terms=tuple(i for i in items if isinstance(i, ast.TermDecl)),
+            partitions=tuple(i for i in items if isinstance(i, ast.PartitionDecl)),
+            defaults=tuple(i for i in items if isinstance(i, ast.Number)),
+            span=_span(self.path, meta),
+        )
+
+    @v_args(meta=True, inline=True)
+    def term(self, meta, name, description, shape, *params):
+        return ast.TermDecl(
+            name=self._name(name),
+            description=_unquote(description),
+            shape=self._name(shape),
+            params=tuple(p for p in params if p is not None),
+            span=_span(self.path, meta),
+        )
+
+    @v_args(meta=True, inline=True)
+    def partition(self, meta, *peaks):
+        return ast.PartitionDecl(tuple(peaks), _span(self.path, meta))
+
+    def peak(self, name, at):
+        return ast.Peak(self._name(name), at)
+
+    def default(self, value):
+        return value
+
+    # inference
+    @v_args(meta=True, inline=True)
+    def inference(self, meta, *settings):
+        return ast.InferenceDecl(tuple(settings), _span(self.path, meta))
+
+    def setting(self, key, value):
+        return ast.Setting(self._name(key), self._name(value))
+
+    # rules
+    @v_args(meta=True, inline=True)
+    def rule(self, meta, description, _if, antecedent, _then, *rest):
+        consequents = tuple(r for r in rest if isinstance(r, ast.Consequent))
+        weight = rest[-1] if rest and isinstance(rest[-1], ast.Number) else None
+        return ast.RuleDecl(
+            _unquote(description), antecedent, consequents, weight, _span(self.path, meta)
+        )
+
+    def consequent(self, variable, _is, term):
+        return ast.Consequent(self._name(variable), self._name(term))
+
+    def weight(self, value):
+        return value
+
+    @v_args(meta=True, inline=True)
+    def is_term(self, meta, variable, _is, term):
+        return ast.IsTerm(self._name(variable), self._name(term), False, _span(self.path, meta))
+
+    @v_args(meta=True, inline=True)
+    def is_not_term(self, meta, variable, _is, _not, term):
+        return ast.IsTerm(self._name(variable), self._name(term), True, _span(self.path, meta))
+
+    @v_args(meta=True, inline=True)
+    def negated(self, meta, _not, operand):
+        return ast.Not(operand, _span(self.path, meta))
+
+    @v_args(meta=True, inline=True)
+    def all_of(self, meta, left, _and, right):
+        operands = (left.operands if isinstance(left, ast.AllOf) else (left,)) + (right,)
+        return ast.AllOf(operands, _span(self.path, meta))
+
+    @v_args(meta=True, inline=True)
+    def any_of(self, meta, left, _or, right):
+        operands = (left.operands if isinstance(left, ast.AnyOf) else (left,)) + (right,)
+        return ast.AnyOf(operands, _span(self.path, meta))
+
+    # tables
+    @v_args(meta=True, inline=True)
+    def table(self, meta, description, header, *lines):
+        rows, label = [], None
+        for line in lines:
+            if line.type == "STRING":
+                label = _unquote(line)
+            else:
+                rows.append(self._row(line, label))
+        return ast.TableDecl(
+            _unquote(description), self._row(header, None), tuple(rows), _span(self.path, meta)
+        )
+
+    def _row(self, token: Token, label: str | None) -> ast.Row:
+        """Split one table line into cells, each with its own column."""
+        cells = [
+            ast.Cell(m.group(), Span(self.path, token.line, token.column + m.start(), len(m.group())))
+            for m in _CELL.finditer(str(token))
+        ]
+        arrow = next(i for i, c in enumerate(cells) if c.text == "->")
+        text = str(token).rstrip()
+        return ast.Row(
+            tuple(cells[:arrow]), tuple(cells[arrow + 1 :]), label, Span(self.path, token.line, token.column, len(text))
+        )
+
+
+# ---------------------------------------------------------------- syntax errors
+
+# What a terminal is called in a message.
+_TERMINAL_WORDS = {
+    "NAME": "a name",
+    "STRING": 'a "description"',
+    "SIGNED_NUMBER": "a number",
+    "ROW": "a table line (inputs -> outputs)",
+    "VAR_KIND": "'input' or 'output'",
+    "LBRACE": "'{'",
+    "RBRACE": "'}'",
+    "LPAR": "'('",
+    "RPAR": "')'",
+    "COMMA": "','",
+    "EQUAL": "'='",
+    "AT": "'@'",
+    "SLASH": "'/'",
+    "PERCENT": "'%'",
+    "__ANON_0": "'..'",
+    "$END": "the end of the file",
+}
+
+# Labelled examples of frequent mistakes: lark matches a failing input against
+# them by parser state (UnexpectedInput.match_examples).
+_COMMON_MISTAKES = {
+    "a condition needs 'is': write 'VAR is TERM'": [
+        "rulebase r { if x A then y is B }",
+        "rulebase r { if x is A and y B then z is C }",
+    ],
+    "a consequent needs 'is': write 'OUTPUT is TERM'": [
+        "rulebase r { if x is A then y B }",
+        "rulebase r { if x is A then y is B, z C }",
+    ],
+    "a rule needs 'then' between its conditions and its consequents": [
+        "rulebase r { if x is A y is B }",
+        "rulebase r { if x is A and y is B z is C }",
+    ],
+    "a universe is written 'LO .. HI' (two numbers)": [
+        "rulebase r { input x 0 { } }",
+        "rulebase r { input x 0 10 { } }",
+        "rulebase r { input x { } }",
+    ],
+    "a partition peak is written NAME@VALUE": [
+        "rulebase r { input x 0 .. 1 { partition A 0 } }",
+        "rulebase r { input x 0 .. 1 { partition A@0 B 1 } }",
+    ],
+}
+
+
+def _describe(terminal: str) -> str:
+    if terminal in _TERMINAL_WORDS:
+        return _TERMINAL_WORDS[terminal]
+    pattern = _parser().get_terminal(terminal).pattern
+    return f"'{pattern.value}'" if pattern.type == "str" else terminal.lower()
+
+
+def _syntax_diagnostic(error: UnexpectedInput, text: str, path: str) -> Diagnostic:
+    if isinstance(error, UnexpectedEOF) or (
+        isinstance(error, UnexpectedToken) and error.token.type == "$END"
+    ):
+        lines = text.splitlines() or [""]
+        span = Span(path, len(lines), len(lines[-1]) + 1)
+        return Diagnostic(ERROR, "unexpected end of file (is a '}' missing?)", span)
+    if isinstance(error, UnexpectedCharacters):
+        char = text[error.pos_in_stream] if error.pos_in_stream < len(text) else ""
+        message = f"unexpected character {char!r}"
+        if char == '"':
+            message = "unterminated string (a description ends with '\"' on the same line)"
+        return Diagnostic(ERROR, message, Span(path, error.line, error.column))
+    token = error.token
+    label = error.match_examples(_parser().parse, _COMMON_MISTAKES, use_accepts=True)
+    expected = sorted(_describe(t) for t in error.expected if not t.startswith("_"))
+    found = f"'{token}'" if token.type != "ROW" else "a table line"
+    message = label or f"unexpected {found}"
+    hint = f"expected {_join(expected)}" if expected else None
+    if label:
+        message = f"{label} (found {found})"
+    return Diagnostic(ERROR, message, Span(path, token.line, token.column, len(token)), hint)
+
+
+def _join(words: list[str]) -> str:
+    words = list(dict.fromkeys(words))
+    return words[0] if len(words) == 1 else ", ".join(words[:-1]) + " or " + words[-1]
