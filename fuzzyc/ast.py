@@ -58,6 +58,7 @@ class VariableDecl:
     terms: tuple[TermDecl, ...]
     partitions: tuple[PartitionDecl, ...]
     defaults: tuple[Number, ...]
+    steps: tuple[Number, ...]
     span: Span
 
 

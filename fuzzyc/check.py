@@ -39,6 +39,7 @@ class _RuleBaseChecker:
         self.diag = diagnostics
         self.errors_before = len(diagnostics.errors)
         self.variables: dict[str, model.Variable] = {}
+        self.broken_terms: set[tuple[str, str]] = set()  # (variable, term) already reported
 
     def check(self) -> model.RuleBase | None:
         inference = self._inference()
@@ -154,16 +155,40 @@ class _RuleBaseChecker:
                 term = self._term(term_decl, decl, lo, hi)
                 if term is not None:
                     add(term, term_decl.name.span)
+                else:
+                    self.broken_terms.add((decl.name.text, term_decl.name.text))
             else:
-                for term, span in self._partition(term_decl, lo, hi):
+                made = self._partition(term_decl, lo, hi)
+                for term, span in made:
                     add(term, span)
+                if not made:
+                    self.broken_terms.update((decl.name.text, p.name.text) for p in term_decl.peaks)
         if not decl.terms and not decl.partitions:
             self.diag.error(f"variable '{decl.name.text}' has no terms", decl.name.span)
         default = self._default(decl, lo, hi)
+        step = self._step(decl, lo, hi)
         return model.Variable(
             name=decl.name.text, kind=decl.kind, lo=lo, hi=hi, terms=tuple(found), unit=decl.unit,
-            description=decl.description, default=default, line=decl.span.line,
+            description=decl.description, default=default, step=step, line=decl.span.line,
         )
+
+    def _step(self, decl: ast.VariableDecl, lo: float, hi: float) -> float | None:
+        for extra in decl.steps[1:]:
+            self.diag.error(f"'{decl.name.text}' has more than one step", extra.span)
+        step = decl.steps[0].value if decl.steps else None
+        span = decl.steps[0].span if decl.steps else decl.name.span
+        if step is not None and step <= 0:
+            self.diag.error(f"the step of '{decl.name.text}' must be positive, not {step:g}", span)
+            return None
+        resolution = step if step is not None else model.default_step(lo, hi)
+        extent = max(abs(lo), abs(hi), hi - lo) / resolution
+        if extent > model.RAW_LIMIT:
+            self.diag.error(
+                f"'{decl.name.text}' does not fit 16-bit raw units at step {resolution:g}: "
+                f"{extent:.0f} steps, at most {model.RAW_LIMIT}", span,
+                f"declare a coarser step, e.g. 'step {resolution * 10:g}'",
+            )
+        return step
 
     def _term(self, decl: ast.TermDecl, var: ast.VariableDecl, lo: float, hi: float) -> model.Term | None:
         shape = decl.shape.text
@@ -251,6 +276,8 @@ class _RuleBaseChecker:
         if var.kind != kind:
             role = "conditions test inputs" if kind == "input" else "consequents set outputs"
             self.diag.error(f"'{name.text}' is an {var.kind}; {role}", name.span)
+            return False
+        if (name.text, term.text) in self.broken_terms:
             return False
         if not any(t.name == term.text for t in var.terms):
             self.diag.error(f"'{var.name}' has no term '{term.text}'", term.span,
@@ -376,7 +403,7 @@ class _RuleBaseChecker:
                 continue
             earlier = first[key]
             span = Span(self.decl.span.path, rule.line, rule.column)
-            if earlier.then == rule.then and earlier.weight == rule.weight:
+            if set(earlier.then) == set(rule.then) and earlier.weight == rule.weight:
                 self.diag.warning("this rule repeats the rule on line "
                                   f"{earlier.line}", span)
             else:

@@ -192,6 +192,7 @@ def _json_model(program: Program) -> dict:
     def variable(v):
         data = {"name": v.name, "range": [v.lo, v.hi], "unit": v.unit, "description": v.description,
                 "terms": [{"name": t.name, "shape": t.shape, "params": list(t.params)} for t in v.terms]}
+        data["step"] = v.resolution
         if v.kind == "output":
             data["default"] = v.default
             data["fallback"] = v.fallback

@@ -44,9 +44,9 @@ class Diagnostic:
         lines = [f"{where}{self.severity}: {self.message}"]
         text = (sources or {}).get(self.span.path) if self.span else None
         if text is not None:
-            source_lines = text.splitlines()
+            source_lines = text.split("\n")  # as the parser counts lines
             if 1 <= self.span.line <= len(source_lines):
-                line = source_lines[self.span.line - 1].expandtabs(1)
+                line = source_lines[self.span.line - 1].rstrip("\r").expandtabs(1)
                 lines.append(f"    {line}")
                 width = max(1, min(self.span.length, len(line) - self.span.column + 1))
                 lines.append("    " + " " * (self.span.column - 1) + "^" + "~" * (width - 1))

@@ -28,6 +28,8 @@ def variable(var: model.Variable, indent: str = "    ") -> list[str]:
         lines.append(f"{indent}    term {t.name}{_quote(t.description)} = {t.shape}({params})")
     if var.default is not None:
         lines.append(f"{indent}    default {number(var.default)}")
+    if var.step is not None:
+        lines.append(f"{indent}    step {number(var.step)}")
     lines.append(f"{indent}}}")
     return lines
 

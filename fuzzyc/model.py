@@ -7,6 +7,7 @@ are resolved and validated; numbers are floats in the variables' own units.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -41,7 +42,17 @@ class Variable:
     unit: str | None = None
     description: str | None = None
     default: float | None = None  # outputs: the value when no rule fires, if declared
+    step: float | None = None  # declared fixed-point resolution (see `resolution`)
     line: int = 0
+
+    @property
+    def resolution(self) -> float:
+        """One raw integer unit, in the variable's units: the declared step, else
+        the largest power of ten that still gives 1000 raw units or more across
+        the universe (0.1 mm over 400 mm, 1 count over 0..1023)."""
+        if self.step is not None:
+            return self.step
+        return default_step(self.lo, self.hi)
 
     def term(self, name: str) -> Term:
         return self.terms[self.term_index(name)]
@@ -60,6 +71,20 @@ class Variable:
         if self.default is not None:
             return self.default
         return min(max(0.0, self.lo), self.hi)
+
+
+# Raw values are int16; a universe spans at most this many raw units from zero
+# and across, so that differences of raw values also fit.
+RAW_LIMIT = 32767
+
+
+def default_step(lo: float, hi: float) -> float:
+    """The largest power of ten giving at least 1000 steps across [lo, hi], made
+    coarser where the bounds would not fit int16 raw values."""
+    exponent = math.floor(math.log10((hi - lo) / 1000))
+    while max(abs(lo), abs(hi), hi - lo) / 10.0 ** exponent > RAW_LIMIT:
+        exponent += 1
+    return float(10.0 ** exponent)
 
 
 # Antecedent expressions ------------------------------------------------------

@@ -99,7 +99,8 @@ class _ToAst(Transformer):
             description=_unquote(description),
             terms=tuple(i for i in items if isinstance(i, ast.TermDecl)),
             partitions=tuple(i for i in items if isinstance(i, ast.PartitionDecl)),
-            defaults=tuple(i for i in items if isinstance(i, ast.Number)),
+            defaults=tuple(i[1] for i in items if isinstance(i, tuple) and i[0] == "default"),
+            steps=tuple(i[1] for i in items if isinstance(i, tuple) and i[0] == "step"),
             span=_span(self.path, meta),
         )
 
@@ -121,7 +122,10 @@ class _ToAst(Transformer):
         return ast.Peak(self._name(name), at)
 
     def default(self, value):
-        return value
+        return ("default", value)
+
+    def step(self, value):
+        return ("step", value)
 
     # inference
     @v_args(meta=True, inline=True)
@@ -200,7 +204,7 @@ class _ToAst(Transformer):
 _TERMINAL_WORDS = {
     "NAME": "a name",
     "STRING": 'a "description"',
-    "SIGNED_NUMBER": "a number",
+    "NUMBER": "a number",
     "ROW": "a table line (inputs -> outputs)",
     "VAR_KIND": "'input' or 'output'",
     "LBRACE": "'{'",
@@ -243,6 +247,23 @@ _COMMON_MISTAKES = {
 }
 
 
+@lru_cache(maxsize=1)
+def _mistakes() -> dict[int, str]:
+    """Parser state -> label, learnt from the examples.
+
+    lark's own match_examples also compares the depth of the parser's stack,
+    which depends on how many items precede the mistake; the state alone is
+    what identifies the mistake."""
+    labels: dict[int, str] = {}
+    for label, examples in _COMMON_MISTAKES.items():
+        for example in examples:
+            try:
+                _parser().parse(example)
+            except UnexpectedToken as error:
+                labels.setdefault(error.state.position, label)
+    return labels
+
+
 def _describe(terminal: str) -> str:
     if terminal in _TERMINAL_WORDS:
         return _TERMINAL_WORDS[terminal]
@@ -254,7 +275,7 @@ def _syntax_diagnostic(error: UnexpectedInput, text: str, path: str) -> Diagnost
     if isinstance(error, UnexpectedEOF) or (
         isinstance(error, UnexpectedToken) and error.token.type == "$END"
     ):
-        lines = text.splitlines() or [""]
+        lines = text.rstrip().split("\n")  # point just after the last text
         span = Span(path, len(lines), len(lines[-1]) + 1)
         return Diagnostic(ERROR, "unexpected end of file (is a '}' missing?)", span)
     if isinstance(error, UnexpectedCharacters):
@@ -264,8 +285,8 @@ def _syntax_diagnostic(error: UnexpectedInput, text: str, path: str) -> Diagnost
             message = "unterminated string (a description ends with '\"' on the same line)"
         return Diagnostic(ERROR, message, Span(path, error.line, error.column))
     token = error.token
-    label = error.match_examples(_parser().parse, _COMMON_MISTAKES, use_accepts=True)
-    expected = sorted(_describe(t) for t in error.expected if not t.startswith("_"))
+    label = _mistakes().get(error.state.position)
+    expected = sorted(_describe(t) for t in error.expected)
     found = f"'{token}'" if token.type != "ROW" else "a table line"
     message = label or f"unexpected {found}"
     hint = f"expected {_join(expected)}" if expected else None

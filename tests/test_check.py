@@ -127,7 +127,7 @@ def test_the_base_is_valid_and_has_no_warnings():
 
 def test_missing_is_in_a_condition():
     text = base("    if x Low then y is Left\n")
-    diag = assert_error(text, "unexpected 'Low'", loc(text, "Low then"), hint="'is'")
+    diag = assert_error(text, "a condition needs 'is'", loc(text, "Low then"), hint="'is'")
     assert diag.span.length == 3
 
 
@@ -220,7 +220,7 @@ def test_variable_without_terms():
 
 def test_empty_universe():
     text = base(variables=VARS.replace("input z 0 .. 10", "input z 10 .. 10"))
-    diag = assert_error(text, "the universe of 'z' is empty", loc(text, "10 {", nth=0))
+    diag = assert_error(text, "the universe of 'z' is empty", loc(text, "10 .. 10 {", offset=6))
     assert "10 .. 10" in diag.message
     text = base(variables=VARS.replace("input z 0 .. 10", "input z 5 .. -5"))
     assert_error(text, "the universe of 'z' is empty", loc(text, "-5 {"))
@@ -333,7 +333,7 @@ def test_partition_peak_outside_the_universe():
 
 def test_singleton_on_an_input():
     text = base(variables=VARS.replace("input z 0 .. 10 { partition Low@0 High@10 }",
-                                       "input z 0 .. 10 { term Low = singleton(0) term High = singleton(10) }"))
+                                       "input z 0 .. 10 { term Low = singleton(0) term High = triangle(0, 10, 10) }"))
     diag = assert_error(text, "singleton terms are for outputs; input 'z'", loc(text, "singleton(0)"))
     assert diag.span.length == len("singleton")
 
@@ -362,7 +362,8 @@ def test_output_without_default_warns_with_the_fallback():
     diag = assert_warning(text, "output 'y' has no default; when no rule fires it is 0", loc(text, "y 0 .. 10"))
     assert diag.hint and "default" in diag.hint
     # the fallback is 0 clamped into the universe
-    text = base(variables=VARS.replace("        default 5\n", "").replace("output y 0 .. 10", "output y 2 .. 10"))
+    text = base(variables=VARS.replace("        default 5\n", "").replace("output y 0 .. 10", "output y 2 .. 10")
+                .replace("triangle(0, 2, 4)", "triangle(2, 3, 4)"))
     assert_warning(text, "when no rule fires it is 2", loc(text, "y 2 .. 10"))
 
 
@@ -417,7 +418,7 @@ def test_output_used_as_condition():
 
 def test_rule_sets_the_same_output_twice():
     text = base("    if x is Low then y is Left, y is Right\n" + RULES)
-    assert_error(text, "the rule sets 'y' twice", loc(text, "y is Right,"))
+    assert_error(text, "the rule sets 'y' twice", loc(text, "y is Right\n"))
 
 
 def test_rule_sets_the_same_output_twice_with_and():

@@ -1,0 +1,156 @@
+"""The fixed-point intermediate form: integers only, the contract of both backends.
+
+`lower` builds it from a model; `backends.c` and `backends.python` only print
+it, and `verify` proves that what they print agrees bit for bit.  Every number
+here is an integer and every format is named once, below.
+
+Formats
+    raw         int16: a variable's value in steps (value = raw * step_num / step_den)
+    degree      Q15 in int32: 0 .. 32768 is membership 0 .. 1
+    position    chain inputs: k + degree of term k+1, in Q(frac_bits), uint16
+    coordinate  Q14: a point of an output universe, 0 .. 16384 is lo .. hi
+    area        Q29 in int32: a coordinate length (Q14) times a degree (Q15)
+    ratio       Q16: the defuzzified point, 0 .. 65536 is lo .. hi
+
+Arithmetic (the templates follow it step by step; ASR is a right shift that
+floors for negative numbers too, written portably in C):
+
+  clamp       raw = min(max(raw, raw_lo), raw_hi);  g = raw - raw_lo
+  fuzzify     (chain input: a strong partition whose terms are ordered)
+              seg = cells[g >> shift];  if seg + 1 < segments and g >= starts[seg + 1]: seg += 1
+              position = bases[seg] + (((g - starts[seg]) * slopes[seg]) >> 16)
+              k = position >> frac_bits;  d = (position & (2^frac_bits - 1)) << (15 - frac_bits)
+              term k has degree ONE - d and term k + 1 degree d; all others 0
+  candidates  rules whose every literal can be non-zero: the AND over inputs of the
+              OR of masks[input][term] over the input's non-zero terms
+  strength    per candidate: min of its literal degrees (negated: ONE - degree), or
+              the product (a * b + 2^14) >> 15 folded left to right; then
+              strength = (strength * weight + 2^14) >> 15
+  levels      level[output][term] = max of the strengths of the rules concluding it
+  centroid    for every term with level h > 0:
+                  area   += (G0 - ((G1 * h) >> 15)) * h
+                  moment += (P0 + ASR((P1 + ASR(P2 * h, 15)) * h, 15)) * h
+              then for every overlapping pair, with h = min(level_f, level_g, cap)
+              if h > 0, subtract its area and moment the same way: the max of two
+              clipped sets is their sum minus their minimum, and `lower` checks that
+              no point lies under three terms.  Moment is clamped to 0 .. area.
+  singletons  area = sum of levels;  moment = sum of (level * Y[term]) >> weight_shift
+  divide      area == 0: out = default_raw.  Else s = the smallest shift with
+              (area >> s) < 2^15;  q = min(((moment >> s) << ratio_shift) / (area >> s), 65536)
+              out = raw_lo + ((q * (raw_hi - raw_lo) + 2^15) >> 16)
+
+  surface     (the other strategy) per input: n = g * (points - 1); cell = n / span;
+              frac = ((n - cell * span) << 12) / span, with cell = points - 2, frac = 4096
+              at the top; the 2^inputs corner weights are products of frac or
+              4096 - frac, each product (w * f) >> 12; out = ASR(sum of w * value + 2^11, 12)
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+ONE = 1 << 15  # degree 1.0
+COORD_BITS = 14
+RATIO_ONE = 1 << 16
+SURFACE_FRAC_BITS = 12
+
+DONT_CARE = 0xFF  # literal: the rule does not test this input
+NEGATED = 0x80  # literal flag: 'is not'
+NO_TERM = 0xFF  # consequent: the rule does not set this output
+
+
+@dataclass(frozen=True)
+class Chain:
+    """Fuzzifier of a strong partition: a segment table indexed by the shifted input."""
+
+    shift: int
+    cells: tuple[int, ...]  # uint8: segment of the first raw value of each cell
+    starts: tuple[int, ...]  # uint16: first g of each segment
+    bases: tuple[int, ...]  # uint16: position at the start of each segment
+    slopes: tuple[int, ...]  # uint32: position per raw unit, Q16
+    frac_bits: int
+
+
+@dataclass(frozen=True)
+class Input:
+    name: str
+    index: int
+    raw_lo: int
+    raw_hi: int
+    step_num: int  # step = step_num / step_den (exported to C as integers)
+    step_den: int
+    unit: str | None
+    terms: tuple[str, ...]
+    chain: Chain | None  # rules strategy only
+    points: int  # surface strategy only: grid points along this input
+
+
+@dataclass(frozen=True)
+class Polynomial:
+    """Area and moment of a clipped trapezoid as functions of its level (see module doc)."""
+
+    g0: int
+    g1: int
+    p0: int
+    p1: int
+    p2: int
+
+
+@dataclass(frozen=True)
+class Pair:
+    first: int  # term indices; first lies left of second
+    second: int
+    cap: int  # Q15: the height where the two sets cross
+    poly: Polynomial
+
+
+@dataclass(frozen=True)
+class Output:
+    name: str
+    index: int
+    raw_lo: int
+    raw_hi: int
+    step_num: int
+    step_den: int
+    unit: str | None
+    terms: tuple[str, ...]
+    default_raw: int
+    method: str  # "centroid" or "singletons" (rules strategy); "surface"
+    polys: tuple[Polynomial, ...] = ()
+    pairs: tuple[Pair, ...] = ()
+    positions: tuple[int, ...] = ()  # singletons: coordinate (Q14) of each term
+    weight_shift: int = 0  # singletons
+    ratio_shift: int = 16
+
+
+@dataclass(frozen=True)
+class Rule:
+    literals: tuple[int, ...]  # per input: term index, DONT_CARE, or NEGATED | term
+    consequents: tuple[int, ...]  # per output: term index or NO_TERM
+    weight: int  # Q15
+    line: int  # in the source, for reports
+
+
+@dataclass(frozen=True)
+class Sizes:
+    """What the generated code needs, as values: reported and exported as macros."""
+
+    rom: int  # bytes of const tables
+    ram: int  # bytes of automatic storage in one evaluation (no static state)
+    tables: tuple[tuple[str, int], ...]  # (table, bytes), for the report
+
+
+@dataclass(frozen=True)
+class Controller:
+    name: str  # a valid C identifier: the prefix of every generated symbol
+    source_path: str
+    source_sha256: str
+    strategy: str  # "rules" or "surface"
+    and_op: str  # "min" or "product"
+    inputs: tuple[Input, ...]
+    outputs: tuple[Output, ...]
+    rules: tuple[Rule, ...] = ()
+    masks: tuple[tuple[tuple[int, ...], ...], ...] = ()  # [input][term] -> uint32 words
+    mask_words: int = 0
+    surface: tuple[tuple[int, ...], ...] = ()  # [output] -> int16 values, input 0 varying slowest
+    sizes: Sizes = Sizes(0, 0, ())
