@@ -13,6 +13,8 @@ import json
 import sys
 from pathlib import Path
 
+import numpy as np
+
 from . import coverage, format as fmt, loads_with_warnings
 from .diagnostics import CompileError, Diagnostic, ERROR, Span, did_you_mean
 from .model import Program, RuleBase
@@ -223,6 +225,66 @@ def cmd_show(args) -> int:
     return EXIT_OK
 
 
+# ---------------------------------------------------------------- compile / verify
+
+
+def _selected(program: Program, name: str | None) -> list[str] | None:
+    return None if name is None else [_rulebase(program, name).name]
+
+
+def cmd_compile(args) -> int:
+    from . import build, verify
+
+    program = _load_reporting(args.file)
+    built = build.controllers(program, _selected(program, args.rulebase), args.strategy, args.rom_budget)
+    files: dict[str, str] = {}
+    for _, controller in built:
+        files.update(build.render(controller, args.target))
+    for path in build.write_atomically(files, args.output):
+        print(f"wrote {path}")
+    if args.report:
+        for rb, controller in built:
+            print(_size_report(controller))
+            python = verify.load_python_module(build.render(controller, "python")[f"{controller.name}.py"],
+                                               controller.name)
+            raw = verify.points(rb, args.samples, seed=0)
+            print(f"  error against the reference engine ({len(raw)} points: prototypes, breakpoints, "
+                  f"bounds and {args.samples} random):")
+            for e in verify.accuracy(rb, np.clip(raw, -32768, 32767), python.eval_raw(raw)):
+                unit = f" {e.unit}" if e.unit else ""
+                print(f"    {e.name:<10} max {e.max_error:.4g}{unit} ({e.max_percent:.3f}% of range), "
+                      f"mean {e.mean_error:.3g}{unit} ({e.mean_percent:.4f}%)")
+    return EXIT_OK
+
+
+def _size_report(controller) -> str:
+    lines = [f"rule base {controller.name}: {controller.strategy} strategy, "
+             f"{controller.sizes.rom} bytes of tables (ROM), {controller.sizes.ram} bytes of stack (RAM), "
+             "no static RAM"]
+    for table, size in controller.sizes.tables:
+        lines.append(f"  {table:<32} {size:>6} bytes")
+    if controller.strategy == "surface":
+        grid = " x ".join(str(i.points) for i in controller.inputs)
+        lines.append(f"  control surface grid {grid}, multilinear interpolation")
+    return "\n".join(lines)
+
+
+def cmd_verify(args) -> int:
+    from . import build, m68k, verify
+
+    program = _load_reporting(args.file)
+    if args.m68k and not m68k.available():
+        raise UsageError("--m68k needs m68k-linux-gnu-gcc and qemu-m68k "
+                         "(apt-get install gcc-m68k-linux-gnu qemu-user)")
+    ok = True
+    for rb, controller in build.controllers(program, _selected(program, args.rulebase), args.strategy,
+                                            args.rom_budget):
+        report = verify.verify(program, rb, controller, samples=args.samples, seed=args.seed, m68k=args.m68k)
+        print(verify.render_report(report))
+        ok = ok and report.ok
+    return EXIT_OK if ok else EXIT_INPUT
+
+
 # ---------------------------------------------------------------- main
 
 
@@ -252,12 +314,43 @@ def _parser() -> argparse.ArgumentParser:
                                                  "writes CSV to stdout")
     ev.set_defaults(run=cmd_eval)
 
+    comp = sub.add_parser("compile", help="generate fixed-point C and/or Python from a .fuzzy file",
+                          epilog=EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
+    comp.add_argument("file", metavar="FILE")
+    comp.add_argument("--rulebase", metavar="NAME", help="only this rule base (default: all)")
+    comp.add_argument("--target", choices=("c", "python", "all"), default="all")
+    comp.add_argument("-o", "--output", metavar="DIR", required=True, help="folder for the generated files")
+    comp.add_argument("--report", action="store_true",
+                      help="print table sizes, ROM and RAM, and the error against the reference engine")
+    comp.add_argument("--samples", type=int, default=20_000, help="random points for --report (default 20000)")
+    _strategy_options(comp)
+    comp.set_defaults(run=cmd_compile)
+
+    ver = sub.add_parser("verify", help="prove that the generated C and Python agree bit for bit",
+                         epilog=EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ver.add_argument("file", metavar="FILE")
+    ver.add_argument("--rulebase", metavar="NAME", help="only this rule base (default: all)")
+    ver.add_argument("--samples", type=int, default=100_000, help="random points (default 100000)")
+    ver.add_argument("--seed", type=int, default=0)
+    ver.add_argument("--m68k", action="store_true",
+                     help="also run the C on the CPU32 target under qemu and require identical results")
+    _strategy_options(ver)
+    ver.set_defaults(run=cmd_verify)
+
     show = sub.add_parser("show", help="print the checked model (canonical .fuzzy text, or JSON)",
                           epilog=EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
     show.add_argument("file", metavar="FILE")
     show.add_argument("--json", action="store_true")
     show.set_defaults(run=cmd_show)
     return parser
+
+
+def _strategy_options(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--strategy", choices=("auto", "rules", "surface"), default="auto",
+                        help="rules: table-driven inference; surface: interpolated control-surface grid; "
+                             "auto (default): rules where it applies and fits the ROM budget")
+    parser.add_argument("--rom-budget", type=int, metavar="BYTES",
+                        help="largest table size; the surface grid is sized to fit it")
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -26,8 +26,13 @@ _TOL = 1e-12
 
 
 class ReferenceEngine:
-    def __init__(self, rulebase: model.RuleBase):
+    """Exact inference.  `general=True` forces the kink-finding integration for
+    every output (the tests compare it with the closed form used by default
+    for max-min centroid outputs whose terms overlap at most pairwise)."""
+
+    def __init__(self, rulebase: model.RuleBase, general: bool = False):
         self.rulebase = rulebase
+        self.general = general
         self.input_names = [v.name for v in rulebase.inputs]
         self.output_names = [v.name for v in rulebase.outputs]
         self._column = {name: i for i, name in enumerate(self.input_names)}
@@ -115,10 +120,13 @@ class ReferenceEngine:
         n = len(strengths)
         if not pieces:
             return np.full(n, var.fallback)
+        inference = self.rulebase.inference
         if var.terms[0].is_singleton:
-            result = _singletons(pieces, self.rulebase.inference.aggregation, method)
+            result = _singletons(pieces, inference.aggregation, method)
+        elif not self.general and _pairwise_applies(var, inference):
+            result = _pairwise_centroid(var, pieces)
         else:
-            result = _areas(pieces, var.lo, var.hi, self.rulebase.inference, method)
+            result = _areas(pieces, var.lo, var.hi, inference, method)
         return np.where(np.isnan(result), var.fallback, result)
 
 
@@ -140,6 +148,77 @@ def _singletons(pieces, aggregation: str, method: str) -> np.ndarray:
     total = heights.sum(axis=1)
     with np.errstate(invalid="ignore", divide="ignore"):
         return np.where(total > 0, (heights * positions).sum(axis=1) / total, np.nan)
+
+
+# ---------------------------------------------------------------- closed form
+
+
+def _corners(term: model.Term) -> tuple[float, float, float, float]:
+    p = term.params
+    return p if term.shape == "trapezoid" else (p[0], p[1], p[1], p[2])
+
+
+def _pairwise_applies(var: model.Variable, inference) -> bool:
+    """Max-min centroid over terms of which at most two overlap anywhere, each
+    pair ordered (left term's corners all left of the right one's)."""
+    if (inference.implication, inference.aggregation, inference.defuzzify) != ("min", "max", "centroid"):
+        return False
+    return _overlap_pairs(var) is not None
+
+
+def _overlap_pairs(var: model.Variable):
+    shapes = [_corners(t) for t in var.terms]
+    edges = sorted({x for s in shapes for x in s})
+    for left, right in zip(edges, edges[1:]):
+        middle = (left + right) / 2
+        if sum(s[0] < middle < s[3] for s in shapes) > 2:
+            return None
+    pairs = []
+    for f, g in combinations(range(len(shapes)), 2):
+        if shapes[g][0] < shapes[f][0]:
+            f, g = g, f
+        (af, bf, cf, df), (ag, bg, cg, dg) = shapes[f], shapes[g]
+        if df <= ag or dg <= af:
+            continue
+        if not (af <= ag and bf <= bg and cf <= cg and df <= dg):
+            return None
+        pairs.append((f, g, (ag, bg, cf, df)))
+    return pairs
+
+
+def _clipped(corners, h: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Area and moment of min(h, trapezoid(a, b, c, d)), in closed form.
+
+    At level s the set spans x_L = a + s (b - a) to x_R = d - s (d - c); the area
+    is the integral of x_R - x_L over s in [0, h], the moment that of
+    (x_R^2 - x_L^2) / 2."""
+    a, b, c, d = corners
+    width, slopes, skew, ends = d - a, (b - a) + (d - c), (b - a) - (d - c), a + d
+    area = h * (width - slopes * h / 2)
+    moment = h * (width * ends / 2 + (width * skew - slopes * ends) * h / 4 - slopes * skew * h * h / 6)
+    return area, moment
+
+
+def _pairwise_centroid(var: model.Variable, pieces) -> np.ndarray:
+    """The max of clipped sets is their sum minus the pairwise minima, and the
+    minimum of two clipped neighbours is their crossing region clipped at the
+    lower level: a pseudo-trapezoid valid up to the height where they cross."""
+    levels = [level for _, level in pieces]
+    area = np.zeros_like(levels[0])
+    moment = np.zeros_like(levels[0])
+    for term, level in pieces:
+        a, m = _clipped(_corners(term), level)
+        area += a
+        moment += m
+    for f, g, corners in _overlap_pairs(var):
+        ag, bg, cf, df = corners
+        slopes = (bg - ag) + (df - cf)
+        cap = 1.0 if slopes <= 0 else min(1.0, (df - ag) / slopes)
+        a, m = _clipped(corners, np.minimum(np.minimum(levels[f], levels[g]), cap))
+        area -= a
+        moment -= m
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return np.where(area > _TOL * (var.hi - var.lo), moment / area, np.nan)
 
 
 # ---------------------------------------------------------------- area sets
@@ -183,13 +262,20 @@ def _kinks(pieces, lo: float, hi: float, inference) -> np.ndarray:
     fa = [_implied(t, lv, a, "right", inference.implication) for t, lv in pieces]
     fb = [_implied(t, lv, b, "left", inference.implication) for t, lv in pieces]
     crossings = []
-    for k, l in combinations(range(len(pieces)), 2):
+    for k, l in _overlapping(pieces):
         da, db = fa[k] - fa[l], fb[k] - fb[l]
         ok = da * db < 0
         with np.errstate(invalid="ignore", divide="ignore"):
             at = a + (b - a) * da / np.where(ok, da - db, 1.0)
         crossings.append(np.where(ok, at, lo))
     return np.sort(np.concatenate([points] + crossings, axis=1), axis=1)
+
+
+def _overlapping(pieces):
+    """Pairs of pieces whose supports overlap: only they can cross."""
+    support = [terms.polyline(t.shape, t.params)[0][[0, -1]] for t, _ in pieces]
+    return [(k, l) for k, l in combinations(range(len(pieces)), 2)
+            if support[k][0] < support[l][1] and support[l][0] < support[k][1]]
 
 
 def _areas(pieces, lo: float, hi: float, inference, method: str) -> np.ndarray:

@@ -1,0 +1,74 @@
+"""IR -> a C99 header and source: const tables and integer code only."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from .. import ir
+from .view import environment, strides
+
+
+@dataclass(frozen=True)
+class _Table:
+    id: int
+    chain: ir.Chain
+
+
+@dataclass(frozen=True)
+class _Variable:
+    kind: str
+    tag: str  # IN or OUT, in macro names
+    name: str
+    unit: str | None
+    terms: tuple[str, ...]
+    raw_lo: int
+    raw_hi: int
+    step_num: int
+    step_den: int
+
+
+def _variables(c: ir.Controller) -> list[_Variable]:
+    return [_Variable(kind, tag, v.name, v.unit, v.terms, v.raw_lo, v.raw_hi, v.step_num, v.step_den)
+            for kind, tag, group in (("input", "IN", c.inputs), ("output", "OUT", c.outputs)) for v in group]
+
+
+def _offsets(counts) -> list[int]:
+    result, total = [], 0
+    for n in counts:
+        result.append(total)
+        total += n
+    return result
+
+
+def _rules_view(c: ir.Controller) -> dict:
+    tables: list[_Table] = []
+    table_of = []
+    for inp in c.inputs:
+        same = next((t for t in tables if t.chain == inp.chain), None)
+        if same is None:
+            same = _Table(len(tables), inp.chain)
+            tables.append(same)
+        table_of.append(same.id)
+    polys = [p for o in c.outputs for p in o.polys]
+    return dict(
+        chain_tables=tables, table_of=table_of,
+        first_term=_offsets(len(i.terms) for i in c.inputs), total_terms=sum(len(i.terms) for i in c.inputs),
+        out_first=_offsets(len(o.terms) for o in c.outputs),
+        total_out_terms=sum(len(o.terms) for o in c.outputs),
+        pair_first=_offsets(len(o.pairs) for o in c.outputs),
+        polys=polys if any(o.method == "centroid" for o in c.outputs) else [],
+        pairs=[p for o in c.outputs for p in o.pairs],
+        positions=[p for o in c.outputs for p in o.positions],
+        weighted=any(r.weight != ir.ONE for r in c.rules),
+    )
+
+
+def render(c: ir.Controller) -> dict[str, str]:
+    env = environment()
+    view = dict(c=c, P=c.name.upper(), variables=_variables(c), strides=strides(c))
+    if c.strategy == "rules":
+        view.update(_rules_view(c))
+    return {
+        f"{c.name}.h": env.get_template("c/header.h.j2").render(**view),
+        f"{c.name}.c": env.get_template("c/source.c.j2").render(**view),
+    }

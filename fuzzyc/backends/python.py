@@ -1,0 +1,13 @@
+"""IR -> a Python module (numpy only) with the same integer arithmetic as the C."""
+
+from __future__ import annotations
+
+from .. import ir
+from .view import environment, mask_integers, strides
+
+
+def render(c: ir.Controller) -> dict[str, str]:
+    text = environment().get_template("python/module.py.j2").render(
+        c=c, masks=mask_integers(c) if c.strategy == "rules" else [], strides=strides(c),
+    )
+    return {f"{c.name}.py": text}

@@ -1,0 +1,42 @@
+"""The jinja2 environment shared by the backends, and the view of an IR they print."""
+
+from __future__ import annotations
+
+from functools import lru_cache
+
+import jinja2
+
+from .. import ir
+from ..resources import data_dir
+
+
+def _ints(values) -> str:
+    return ", ".join(str(int(v)) for v in values)
+
+
+@lru_cache(maxsize=1)
+def environment() -> jinja2.Environment:
+    env = jinja2.Environment(
+        loader=jinja2.FileSystemLoader(str(data_dir("templates"))),
+        undefined=jinja2.StrictUndefined, keep_trailing_newline=True, trim_blocks=True,
+        lstrip_blocks=True, autoescape=False,
+    )
+    env.filters["ints"] = _ints
+    env.filters["pyrepr"] = repr
+    env.filters["upper_id"] = lambda name: name.upper()
+    env.filters["add_suffix"] = lambda text, suffix: f"{text}{suffix}"
+    return env
+
+
+def strides(c: ir.Controller) -> list[int]:
+    """Surface strategy: index step of each input in the flattened grid."""
+    result, stride = [], 1
+    for inp in reversed(c.inputs):
+        result.append(stride)
+        stride *= inp.points
+    return list(reversed(result))
+
+
+def mask_integers(c: ir.Controller) -> list[list[int]]:
+    """Rules strategy: each mask as one integer of rule bits (for Python)."""
+    return [[sum(w << (32 * k) for k, w in enumerate(words)) for words in per_input] for per_input in c.masks]

@@ -1,0 +1,397 @@
+"""Model -> fixed-point IR: quantise, tabulate, and choose a strategy.
+
+Two strategies, both table-driven and integer-only (see `ir` for the exact
+arithmetic):
+
+* ``rules``: per input a segment table that gives the two active terms of a
+  strong partition and their degrees; per input term a mask of the rules that
+  term can fire, so an evaluation visits only the rules whose terms are all
+  active; per output term the area and moment of its clipped set as
+  polynomials of the clip level, which makes max-min centroid defuzzification
+  exact up to rounding.  It needs strong-partition inputs and, for area
+  outputs, min implication with max aggregation and centroid; singleton outputs
+  take max aggregation with the weighted average.
+* ``surface``: the controller's outputs tabulated by the reference engine on a
+  grid, multilinear interpolation between grid points.  It works for any rule
+  base; its error depends on the grid, which the ROM budget bounds.
+
+``auto`` takes ``rules`` where it applies (and fits a given ROM budget), else
+``surface``.  Every bound that keeps the integer arithmetic from overflowing
+is checked here, on the actual tables, not assumed.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import math
+from fractions import Fraction
+from itertools import product
+
+import numpy as np
+
+from . import ir, model, terms
+from .diagnostics import CompileError, Diagnostic, ERROR, Span
+from .reference import ReferenceEngine
+
+DEFAULT_SURFACE_BUDGET = 8192  # bytes of grid when the surface strategy has no budget given
+INT31 = (1 << 31) - 1
+
+C_KEYWORDS = frozenset(
+    "auto break case char const continue default do double else enum extern float for goto if inline "
+    "int long register restrict return short signed sizeof static struct switch typedef union "
+    "unsigned void volatile while _Bool _Complex _Imaginary".split()
+)
+
+
+class Unsupported(Exception):
+    """The rules strategy cannot represent this rule base exactly; says why."""
+
+
+# ---------------------------------------------------------------- entry point
+
+
+def lower(rb: model.RuleBase, source_path: str, source_text: str, strategy: str = "auto",
+          rom_budget: int | None = None) -> ir.Controller:
+    span = Span(source_path, rb.line, 1)
+    _check_names(rb, span)
+    sha = hashlib.sha256(source_text.encode("utf-8")).hexdigest()
+    if strategy in ("auto", "rules"):
+        try:
+            controller = _lower_rules(rb, source_path, sha)
+        except Unsupported as reason:
+            if strategy == "rules":
+                raise CompileError([Diagnostic(
+                    ERROR, f"rule base '{rb.name}' cannot use the rules strategy: {reason}", span,
+                    "use --strategy surface (a tabulated control surface)")]) from None
+        else:
+            if strategy == "rules" or rom_budget is None or controller.sizes.rom <= rom_budget:
+                return controller
+    return _lower_surface(rb, source_path, sha, rom_budget or DEFAULT_SURFACE_BUDGET, span)
+
+
+def _check_names(rb: model.RuleBase, span: Span) -> None:
+    problems = []
+    if rb.name in C_KEYWORDS:
+        problems.append(f"rule base name '{rb.name}' is a C keyword")
+    upper = {}
+    for var in rb.variables:
+        key = var.name.upper()
+        if key in upper:
+            problems.append(f"variables '{upper[key]}' and '{var.name}' differ only in case, "
+                            "so their C macros would collide")
+        upper[key] = var.name
+    if problems:
+        raise CompileError([Diagnostic(ERROR, p, span) for p in problems])
+
+
+# ---------------------------------------------------------------- raw units
+
+
+def _step(var: model.Variable) -> Fraction:
+    return Fraction(repr(var.resolution)).limit_denominator(10 ** 9)
+
+
+def _raw_bounds(var: model.Variable) -> tuple[int, int]:
+    step = _step(var)
+    return round(Fraction(repr(var.lo)) / step), round(Fraction(repr(var.hi)) / step)
+
+
+def _clamped_raw(var: model.Variable) -> np.ndarray:
+    lo, hi = _raw_bounds(var)
+    return np.arange(lo, hi + 1)
+
+
+def _physical(var: model.Variable, raw) -> np.ndarray:
+    """Physical value of raw units, clamped to the universe (as the engine clamps)."""
+    return np.clip(np.asarray(raw, dtype=float) * float(_step(var)), var.lo, var.hi)
+
+
+def _input_common(var: model.Variable, index: int) -> dict:
+    lo, hi = _raw_bounds(var)
+    step = _step(var)
+    return dict(name=var.name, index=index, raw_lo=lo, raw_hi=hi, step_num=step.numerator,
+                step_den=step.denominator, unit=var.unit, terms=tuple(t.name for t in var.terms))
+
+
+# ---------------------------------------------------------------- rules strategy
+
+
+def _lower_rules(rb: model.RuleBase, path: str, sha: str) -> ir.Controller:
+    inputs = tuple(ir.Input(**_input_common(v, i), chain=_chain(v), points=0) for i, v in enumerate(rb.inputs))
+    rules = tuple(_rules(rb))
+    if not rules:
+        raise Unsupported("it has no rules")
+    outputs = tuple(_output(rb, v, j) for j, v in enumerate(rb.outputs))
+    words = (len(rules) + 31) // 32
+    masks = tuple(
+        tuple(_mask(rules, i, t, words) for t in range(len(v.terms))) for i, v in enumerate(rb.inputs)
+    )
+    controller = ir.Controller(
+        name=rb.name, source_path=path, source_sha256=sha, strategy="rules", and_op=rb.inference.and_,
+        inputs=inputs, outputs=outputs, rules=rules, masks=masks, mask_words=words,
+    )
+    return _with_sizes(controller)
+
+
+def _chain(var: model.Variable) -> ir.Chain:
+    """The segment table of a strong partition, or Unsupported."""
+    raw = _clamped_raw(var)
+    x = _physical(var, raw)
+    mu = np.stack([t.membership(x) for t in var.terms])
+    if np.abs(mu.sum(axis=0) - 1).max() > 1e-9:
+        raise Unsupported(f"the terms of input '{var.name}' are not a strong partition (their degrees "
+                          "do not sum to one everywhere)")
+    active = mu > 1e-12
+    index = np.arange(len(var.terms))[:, None]
+    low = np.where(active, index, len(var.terms)).min(axis=0)
+    high = np.where(active, index, -1).max(axis=0)
+    if (high - low > 1).any() or (np.diff(low) < 0).any():
+        raise Unsupported(f"the terms of input '{var.name}' are not ordered neighbours (at most two adjacent "
+                          "terms may overlap, in their declared order)")
+    position = (index * mu).sum(axis=0)  # k + degree of term k+1
+    frac_bits = min(14, int(math.floor(math.log2(65535 / max(1, len(var.terms) - 1)))))
+    lo, hi = int(raw[0]), int(raw[-1])
+    step = float(_step(var))
+    corners = sorted({float(p) / step for t in var.terms for p in terms.polyline(t.shape, t.params)[0]})
+    starts = [0] + sorted({math.ceil(b - 1e-9) - lo for b in corners if lo < b < hi})
+    starts = [s for i, s in enumerate(starts) if i == 0 or s > starts[i - 1]]
+    ends = starts[1:] + [hi - lo + 1]
+    one = 1 << frac_bits
+    bases, slopes = [], []
+    for s, e in zip(starts, ends):
+        p0 = position[s]
+        slope = (position[e - 1] - p0) / (e - 1 - s) if e - 1 > s else 0.0
+        bases.append(int(round(p0 * one)))
+        slopes.append(int(round(slope * one * 65536)))
+    shortest = min(e - s for s, e in zip(starts, ends))
+    shift = min(15, int(math.floor(math.log2(shortest))))
+    span = hi - lo
+    cells = [int(np.searchsorted(starts, c << shift, side="right") - 1) for c in range((span >> shift) + 1)]
+    if len(starts) > 255:
+        raise Unsupported(f"input '{var.name}' has more than 255 segments")
+    for s, e, slope in zip(starts, ends, slopes):
+        if (e - s) * slope > INT31:
+            raise Unsupported(f"input '{var.name}': a segment's position would overflow")
+    return ir.Chain(shift=shift, cells=tuple(cells), starts=tuple(starts), bases=tuple(bases),
+                    slopes=tuple(slopes), frac_bits=frac_bits)
+
+
+def _dnf(expr: model.Expr, negate: bool, inf: model.Inference) -> list[dict[str, tuple[str, bool]]]:
+    """The antecedent as an OR of conjunctions of literals {input: (term, negated)}."""
+    if isinstance(expr, model.Is):
+        return [{expr.variable: (expr.term, expr.negated != negate)}]
+    if isinstance(expr, model.Not):
+        return _dnf(expr.operand, not negate, inf)
+    is_and = isinstance(expr, model.And) != negate  # De Morgan
+    if negate and inf.and_ != "min":
+        raise Unsupported("'not' of a compound condition needs 'and = min' (De Morgan)")
+    parts = [_dnf(o, negate, inf) for o in expr.operands]
+    if is_and:
+        result = [{}]
+        for alternatives in parts:
+            if len(alternatives) > 1 and inf.or_ != "max":
+                raise Unsupported("'or' inside 'and' needs 'or = max' (distributivity)")
+            result = [_merge(a, b) for a in result for b in alternatives]
+        return result
+    if inf.or_ != "max" or inf.aggregation != "max":
+        raise Unsupported("an 'or' condition needs 'or = max' and 'aggregation = max', so that it can be "
+                          "split into one rule per alternative")
+    return [conj for alternatives in parts for conj in alternatives]
+
+
+def _merge(a: dict, b: dict) -> dict:
+    for name, literal in b.items():
+        if name in a and a[name] != literal:
+            raise Unsupported(f"a condition tests input '{name}' twice")
+    return {**a, **b}
+
+
+def _rules(rb: model.RuleBase):
+    for rule in rb.rules:
+        for conj in _dnf(rule.antecedent, False, rb.inference):
+            literals = []
+            for var in rb.inputs:
+                if var.name not in conj:
+                    literals.append(ir.DONT_CARE)
+                else:
+                    term, negated = conj[var.name]
+                    literals.append(var.term_index(term) | (ir.NEGATED if negated else 0))
+            then = rule.consequents
+            consequents = tuple(var.term_index(then[var.name]) if var.name in then else ir.NO_TERM
+                                for var in rb.outputs)
+            yield ir.Rule(tuple(literals), consequents, round(rule.weight * ir.ONE), rule.line)
+
+
+def _mask(rules, input_index: int, term: int, words: int) -> tuple[int, ...]:
+    bits = 0
+    for r, rule in enumerate(rules):
+        literal = rule.literals[input_index]
+        if literal == ir.DONT_CARE or literal & ir.NEGATED or literal == term:
+            bits |= 1 << r
+    return tuple((bits >> (32 * w)) & 0xFFFFFFFF for w in range(words))
+
+
+# ---------------------------------------------------------------- outputs
+
+
+def _coordinate(var: model.Variable, y: float) -> float:
+    return (y - var.lo) / (var.hi - var.lo)
+
+
+def _output(rb: model.RuleBase, var: model.Variable, index: int) -> ir.Output:
+    lo, hi = _raw_bounds(var)
+    if hi - lo > ir.RATIO_ONE // 2 - 1:
+        raise Unsupported(f"output '{var.name}' spans more than 32767 raw units")
+    step = _step(var)
+    common = dict(name=var.name, index=index, raw_lo=lo, raw_hi=hi, step_num=step.numerator,
+                  step_den=step.denominator, unit=var.unit, terms=tuple(t.name for t in var.terms),
+                  default_raw=round(Fraction(repr(var.fallback)) / step))
+    inf = rb.inference
+    if var.terms[0].is_singleton:
+        if inf.aggregation != "max":
+            raise Unsupported(f"singleton output '{var.name}' needs 'aggregation = max'")
+        k = max(0, math.ceil(math.log2(len(var.terms))))
+        positions = tuple(round(_coordinate(var, t.params[0]) * (1 << ir.COORD_BITS)) for t in var.terms)
+        return ir.Output(**common, method="singletons", positions=positions, weight_shift=k,
+                         ratio_shift=2 + k)
+    if (inf.implication, inf.aggregation, inf.defuzzify) != ("min", "max", "centroid"):
+        raise Unsupported(f"output '{var.name}' needs min implication, max aggregation and centroid "
+                          f"(it has {inf.implication}, {inf.aggregation}, {inf.defuzzify})")
+    shapes = [_trapezoid(var, t) for t in var.terms]
+    polys = tuple(_polynomial(*s) for s in shapes)
+    pairs = tuple(_pairs(var, shapes))
+    _check_polynomials(var, polys, pairs)
+    return ir.Output(**common, method="centroid", polys=polys, pairs=pairs)
+
+
+def _trapezoid(var: model.Variable, term: model.Term) -> tuple[float, float, float, float]:
+    params = term.params if term.shape == "trapezoid" else (term.params[0], term.params[1], term.params[1],
+                                                             term.params[2])
+    return tuple(_coordinate(var, p) for p in params)
+
+
+def _polynomial(a: float, b: float, c: float, d: float) -> ir.Polynomial:
+    """Area = h (B - S h / 2) and moment = h (c1 + c2 h + c3 h^2) of min(h, trapezoid)."""
+    big_b, s, dd, e = d - a, (b - a) + (d - c), (b - a) - (d - c), a + d
+    one = 1 << ir.COORD_BITS
+    return ir.Polynomial(
+        g0=round(big_b * one), g1=round(s / 2 * one),
+        p0=round(big_b * e / 2 * one), p1=round((big_b * dd - s * e) / 4 * one), p2=round(-s * dd / 6 * one),
+    )
+
+
+def _pairs(var: model.Variable, shapes):
+    order = sorted(range(len(shapes)), key=lambda t: (shapes[t][0], shapes[t][3]))
+    for x in np.linspace(0, 1, 4097):
+        covering = [t for t in order if shapes[t][0] < x < shapes[t][3]]
+        if len(covering) > 2:
+            names = ", ".join(var.terms[t].name for t in covering)
+            raise Unsupported(f"terms {names} of output '{var.name}' overlap at one point; at most two may")
+    for i, f in enumerate(order):
+        for g in order[i + 1:]:
+            af, bf, cf, df = shapes[f]
+            ag, bg, cg, dg = shapes[g]
+            if df <= ag:
+                continue
+            if not (af <= ag and bf <= bg and cf <= cg and df <= dg):
+                raise Unsupported(f"term {var.terms[g].name} of output '{var.name}' lies inside term "
+                                  f"{var.terms[f].name}")
+            width, slopes = df - ag, (bg - ag) + (df - cf)
+            cap = 1.0 if slopes <= 0 else min(1.0, width / slopes)
+            yield ir.Pair(first=f, second=g, cap=int(math.floor(cap * ir.ONE)),
+                          poly=_polynomial(ag, bg, cf, df))
+
+
+def _check_polynomials(var: model.Variable, polys, pairs) -> None:
+    """Every intermediate of the area and moment arithmetic fits int32 for every level."""
+    h = np.arange(ir.ONE + 1, dtype=np.int64)
+    total_area = total_moment = 0
+    for poly in list(polys) + [p.poly for p in pairs]:
+        if max(abs(v) for v in (poly.g0, poly.g1, poly.p0, poly.p1, poly.p2)) > 32767:
+            raise Unsupported(f"output '{var.name}': a coefficient does not fit int16")
+        inner = poly.p1 + ((poly.p2 * h) >> 15)
+        values = [poly.g1 * h, (poly.g0 - ((poly.g1 * h) >> 15)) * h, poly.p2 * h, inner * h,
+                  (poly.p0 + ((inner * h) >> 15)) * h]
+        if max(int(np.abs(v).max()) for v in values) > INT31:
+            raise Unsupported(f"output '{var.name}': the area arithmetic would overflow int32")
+        total_area += int(np.abs(values[1]).max())
+        total_moment += int(np.abs(values[4]).max())
+    if max(total_area, total_moment) > INT31:
+        raise Unsupported(f"output '{var.name}': the sum of areas could overflow int32")
+
+
+# ---------------------------------------------------------------- surface strategy
+
+
+def _lower_surface(rb: model.RuleBase, path: str, sha: str, budget: int, span: Span) -> ir.Controller:
+    n_in, n_out = len(rb.inputs), len(rb.outputs)
+    spans = [hi - lo for lo, hi in map(_raw_bounds, rb.inputs)]
+    points = 2
+    while True:
+        bigger = [min(points + 1, s + 1) for s in spans]
+        if bigger == [min(points, s + 1) for s in spans] or math.prod(bigger) * n_out * 2 > budget:
+            break
+        points += 1
+    counts = [min(points, s + 1) for s in spans]
+    if math.prod(counts) * n_out * 2 > budget:
+        raise CompileError([Diagnostic(
+            ERROR, f"a control surface of rule base '{rb.name}' needs at least "
+                   f"{math.prod(counts) * n_out * 2} bytes, more than the ROM budget of {budget}", span)])
+    axes = []
+    for var, count in zip(rb.inputs, counts):
+        lo, hi = _raw_bounds(var)
+        axes.append(_physical(var, lo + np.arange(count) * (hi - lo) / (count - 1)))
+    grid = np.array(list(product(*axes)))
+    values = ReferenceEngine(rb).evaluate(grid)
+    surface = []
+    for j, var in enumerate(rb.outputs):
+        lo, hi = _raw_bounds(var)
+        raw = np.clip(np.round(values[:, j] / float(_step(var))), lo, hi).astype(int)
+        surface.append(tuple(int(v) for v in raw))
+    inputs = tuple(ir.Input(**_input_common(v, i), chain=None, points=c)
+                   for i, (v, c) in enumerate(zip(rb.inputs, counts)))
+    outputs = []
+    for j, var in enumerate(rb.outputs):
+        lo, hi = _raw_bounds(var)
+        step = _step(var)
+        outputs.append(ir.Output(
+            name=var.name, index=j, raw_lo=lo, raw_hi=hi, step_num=step.numerator, step_den=step.denominator,
+            unit=var.unit, terms=tuple(t.name for t in var.terms),
+            default_raw=round(Fraction(repr(var.fallback)) / step), method="surface"))
+    controller = ir.Controller(
+        name=rb.name, source_path=path, source_sha256=sha, strategy="surface", and_op=rb.inference.and_,
+        inputs=inputs, outputs=tuple(outputs), surface=tuple(surface),
+    )
+    return _with_sizes(controller)
+
+
+# ---------------------------------------------------------------- sizes
+
+
+def _with_sizes(c: ir.Controller) -> ir.Controller:
+    from dataclasses import replace
+
+    tables: list[tuple[str, int]] = []
+    if c.strategy == "rules":
+        sharing: dict[ir.Chain, list[str]] = {}
+        for inp in c.inputs:  # identical tables are emitted once
+            sharing.setdefault(inp.chain, []).append(inp.name)
+        for chain, names in sharing.items():
+            tables.append((f"segments of {' '.join(names)}", len(chain.cells) + 8 * len(chain.starts)))
+        tables.append(("rule masks", 4 * c.mask_words * sum(len(i.terms) for i in c.inputs)))
+        tables.append(("rule literals", len(c.rules) * len(c.inputs)))
+        tables.append(("rule consequents", len(c.rules) * len(c.outputs)))
+        if any(r.weight != ir.ONE for r in c.rules):
+            tables.append(("rule weights", 2 * len(c.rules)))
+        for out in c.outputs:
+            tables.append((f"{out.name} defuzzification",
+                           10 * len(out.polys) + 12 * len(out.pairs) + 2 * len(out.positions)))
+        ram = (4 * c.mask_words  # candidates
+               + sum(4 * len(i.terms) for i in c.inputs)  # degrees
+               + sum(4 * len(o.terms) for o in c.outputs)  # levels
+               + 4 * 8)  # scalars
+    else:
+        for out, values in zip(c.outputs, c.surface):
+            tables.append((f"{out.name} surface", 2 * len(values)))
+        ram = 4 * (2 * len(c.inputs) + 8)
+    return replace(c, sizes=ir.Sizes(rom=sum(b for _, b in tables), ram=ram, tables=tuple(tables)))

@@ -1,0 +1,236 @@
+"""The equivalence harness: C (through cffi) and Python agree bit for bit.
+
+Both backends are generated from the same IR, built in a temporary folder and
+run on the same raw input points: every rule's prototype point, the universe
+bounds and out-of-range values, every term breakpoint and its neighbours, the
+whole raw grid when it is small, and seeded random points.  Any difference is
+a mismatch.  The report also measures both against the reference engine,
+which is exact, and lists the rules whose prototype point does not give
+their own consequent because overlapping rules fire there too.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import subprocess
+import sys
+import tempfile
+import types
+from dataclasses import dataclass, field
+from itertools import product
+from pathlib import Path
+
+import numpy as np
+
+from . import ir, model, terms
+from .build import render
+from .lower import _raw_bounds, _step
+from .reference import ReferenceEngine
+
+GRID_LIMIT = 1 << 22
+STRICT_FLAGS = ["-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic"]
+
+
+@dataclass
+class OutputError:
+    name: str
+    unit: str | None
+    max_error: float  # output units
+    mean_error: float
+    max_percent: float  # of the output's range
+    mean_percent: float
+
+
+@dataclass
+class Report:
+    name: str
+    strategy: str
+    points: int
+    mismatches: list[tuple[list[int], list[int], list[int]]]  # (input, C, Python), first ones
+    mismatch_count: int
+    errors: list[OutputError]
+    overlapped: list[tuple[int, list[int]]]  # (rule line, lines of the other rules that fire there)
+    m68k_points: int = 0
+    m68k_mismatches: int = 0
+    notes: list[str] = field(default_factory=list)
+
+    @property
+    def ok(self) -> bool:
+        return self.mismatch_count == 0 and self.m68k_mismatches == 0
+
+
+# ---------------------------------------------------------------- building
+
+
+def load_python_module(text: str, name: str) -> types.ModuleType:
+    """Import generated Python source text as a module (not added to sys.modules)."""
+    module = types.ModuleType(name)
+    exec(compile(text, f"<generated {name}.py>", "exec"), module.__dict__)
+    return module
+
+
+def build_c(files: dict[str, str], name: str, n_out: int, directory: Path):
+    """Compile the generated C with cffi; returns a batch function raw -> raw."""
+    import cffi
+
+    for filename, text in files.items():
+        (directory / filename).write_text(text, encoding="utf-8")
+    source = directory / f"{name}.c"
+    check = subprocess.run(["cc", *STRICT_FLAGS, "-O2", "-c", str(source), "-o", str(directory / "strict.o")],
+                           capture_output=True, text=True)
+    if check.returncode != 0:
+        raise RuntimeError(f"generated C does not compile warning-free:\n{check.stderr}")
+    ffi = cffi.FFI()
+    ffi.cdef(f"void {name}_eval_batch(const int16_t *in, int16_t *out, int32_t count);")
+    module_name = f"_fuzzyc_{name}"
+    ffi.set_source(module_name, f'#include "{name}.h"', sources=[str(source)], include_dirs=[str(directory)],
+                   extra_compile_args=["-std=c99", "-O2"])
+    library_path = ffi.compile(tmpdir=str(directory), verbose=False)
+    spec = importlib.util.spec_from_file_location(module_name, library_path)
+    extension = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(extension)
+    batch = getattr(extension.lib, f"{name}_eval_batch")
+
+    def evaluate(raw: np.ndarray) -> np.ndarray:
+        raw = np.ascontiguousarray(raw, dtype=np.int16)
+        out = np.empty((len(raw), n_out), dtype=np.int16)
+        batch(extension.ffi.cast("const int16_t *", raw.ctypes.data),
+              extension.ffi.cast("int16_t *", out.ctypes.data), len(raw))
+        return out
+
+    return evaluate
+
+
+# ---------------------------------------------------------------- points
+
+
+def _raw(var: model.Variable, value: float) -> int:
+    return int(round(value / float(_step(var))))
+
+
+def prototype_points(rb: model.RuleBase) -> list[tuple[model.Rule, list[list[int]]]]:
+    """Per rule: its antecedent terms at their peaks, each other input at every peak."""
+    result = []
+    for rule in rb.rules:
+        conditions = rule.conditions or {}
+        axes = []
+        for var in rb.inputs:
+            if var.name in conditions:
+                axes.append([_raw(var, var.term(conditions[var.name]).peak)])
+            else:
+                axes.append(sorted({_raw(var, t.peak) for t in var.terms}))
+        rows = [list(p) for p in product(*axes)]
+        result.append((rule, rows[:4096]))
+    return result
+
+
+def special_values(var: model.Variable) -> list[int]:
+    lo, hi = _raw_bounds(var)
+    values = {lo, hi, lo - 1, hi + 1, -32768, 32767, lo + 1, hi - 1}
+    step = float(_step(var))
+    for t in var.terms:
+        for x in terms.polyline(t.shape, t.params)[0]:
+            b = x / step
+            values.update({int(np.floor(b)) - 1, int(np.floor(b)), int(np.ceil(b)), int(np.ceil(b)) + 1})
+    return sorted(v for v in values if -32768 <= v <= 32767)
+
+
+def points(rb: model.RuleBase, samples: int, seed: int) -> np.ndarray:
+    rng = np.random.default_rng(seed)
+    rows = [row for _, proto in prototype_points(rb) for row in proto]
+    specials = [special_values(v) for v in rb.inputs]
+    for i, values in enumerate(specials):
+        for v in values:  # each special value with the other inputs at random special values
+            for _ in range(4):
+                row = [int(rng.choice(s)) for s in specials]
+                row[i] = v
+                rows.append(row)
+    bounds = [_raw_bounds(v) for v in rb.inputs]
+    if np.prod([hi - lo + 1 for lo, hi in bounds], dtype=float) <= GRID_LIMIT:
+        grid = np.stack(np.meshgrid(*[np.arange(lo, hi + 1) for lo, hi in bounds], indexing="ij"), -1)
+        rows.extend(grid.reshape(-1, len(bounds)).tolist())
+    lo = np.array([b[0] for b in bounds])
+    hi = np.array([b[1] for b in bounds])
+    random = rng.integers(lo, hi + 1, size=(samples, len(bounds)))
+    return np.concatenate([np.array(rows, dtype=np.int64).reshape(-1, len(bounds)), random]).astype(np.int64)
+
+
+# ---------------------------------------------------------------- checking
+
+
+def accuracy(rb: model.RuleBase, raw_in: np.ndarray, raw_out: np.ndarray) -> list[OutputError]:
+    """Error of fixed-point outputs against the reference engine, at the same inputs."""
+    steps_in = np.array([float(_step(v)) for v in rb.inputs])
+    steps_out = np.array([float(_step(v)) for v in rb.outputs])
+    exact = ReferenceEngine(rb).evaluate(raw_in * steps_in)
+    error = np.abs(raw_out * steps_out - exact)
+    result = []
+    for j, var in enumerate(rb.outputs):
+        width = var.hi - var.lo
+        result.append(OutputError(var.name, var.unit, float(error[:, j].max()), float(error[:, j].mean()),
+                                  float(100 * error[:, j].max() / width), float(100 * error[:, j].mean() / width)))
+    return result
+
+
+def overlapped_rules(rb: model.RuleBase) -> list[tuple[int, list[int]]]:
+    engine = ReferenceEngine(rb)
+    found = []
+    for index, (rule, rows) in enumerate(prototype_points(rb)):
+        x = np.array(rows[:1], dtype=float) * np.array([float(_step(v)) for v in rb.inputs])
+        strengths = engine.firing(x)[0]
+        others = [rb.rules[k].line for k in np.nonzero(strengths > 0)[0]
+                  if k != index and set(rb.rules[k].then) != set(rule.then)]
+        if others:
+            found.append((rule.line, others))
+    return found
+
+
+def verify(program: model.Program, rb: model.RuleBase, controller: ir.Controller, samples: int = 100_000,
+           seed: int = 0, m68k: bool = False) -> Report:
+    files = render(controller, "all")
+    python = load_python_module(files[f"{controller.name}.py"], controller.name)
+    raw_in = points(rb, samples, seed)
+    with tempfile.TemporaryDirectory(prefix="fuzzyc-verify-") as tmp:
+        c_eval = build_c(files, controller.name, len(controller.outputs), Path(tmp))
+        from_c = c_eval(np.clip(raw_in, -32768, 32767))
+        from_python = python.eval_raw(raw_in)
+        # the one-row path of the Python module is checked on a slice
+        single = np.array([python.eval_raw(row) for row in raw_in[:2000]])
+        differ = np.nonzero((from_c != from_python).any(axis=1) | np.pad(
+            (single != from_python[:2000]).any(axis=1), (0, len(raw_in) - min(2000, len(raw_in)))))[0]
+        report = Report(
+            name=controller.name, strategy=controller.strategy, points=len(raw_in),
+            mismatches=[(raw_in[k].tolist(), from_c[k].tolist(), from_python[k].tolist()) for k in differ[:10]],
+            mismatch_count=len(differ), errors=accuracy(rb, np.clip(raw_in, -32768, 32767), from_c),
+            overlapped=overlapped_rules(rb),
+        )
+        if m68k:
+            from .m68k import run_points
+
+            on_target = run_points(files, controller.name, np.clip(raw_in, -32768, 32767), Path(tmp))
+            report.m68k_points = len(raw_in)
+            report.m68k_mismatches = int((on_target != from_c).any(axis=1).sum())
+    return report
+
+
+def render_report(report: Report) -> str:
+    lines = [f"rule base {report.name} ({report.strategy} strategy): {report.points} points checked",
+             f"  C and Python mismatches: {report.mismatch_count}"]
+    for raw, c_out, py_out in report.mismatches:
+        lines.append(f"    inputs {raw}: C {c_out}, Python {py_out}")
+    if report.m68k_points:
+        lines.append(f"  CPU32 (qemu) against host C: {report.m68k_mismatches} mismatches in {report.m68k_points} points")
+    lines.append("  error against the reference engine:")
+    for e in report.errors:
+        unit = f" {e.unit}" if e.unit else ""
+        lines.append(f"    {e.name:<10} max {e.max_error:.4g}{unit} ({e.max_percent:.3f}% of range), "
+                     f"mean {e.mean_error:.3g}{unit} ({e.mean_percent:.4f}%)")
+    if report.overlapped:
+        lines.append(f"  rules whose prototype point does not give their own consequent alone "
+                     f"({len(report.overlapped)}):")
+        for line, others in report.overlapped[:20]:
+            lines.append(f"    line {line}: rules on lines {', '.join(map(str, others))} fire there too")
+    else:
+        lines.append("  every rule's prototype point fires that rule alone (or rules that agree with it)")
+    lines.append("  verdict: " + ("agree bit for bit" if report.ok else "MISMATCH"))
+    return "\n".join(lines)
