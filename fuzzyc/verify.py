@@ -173,12 +173,15 @@ def accuracy(rb: model.RuleBase, raw_in: np.ndarray, raw_out: np.ndarray) -> lis
 
 
 def overlapped_rules(rb: model.RuleBase) -> list[tuple[int, list[int]]]:
+    """Rules at whose prototype points (any of them, don't-cares at every peak)
+    other rules with different consequents fire too, so that the output there
+    is not the rule's own consequent."""
     engine = ReferenceEngine(rb)
+    steps = np.array([float(_step(v)) for v in rb.inputs])
     found = []
     for index, (rule, rows) in enumerate(prototype_points(rb)):
-        x = np.array(rows[:1], dtype=float) * np.array([float(_step(v)) for v in rb.inputs])
-        strengths = engine.firing(x)[0]
-        others = [rb.rules[k].line for k in np.nonzero(strengths > 0)[0]
+        fired = engine.firing(np.array(rows, dtype=float) * steps).max(axis=0)
+        others = [rb.rules[k].line for k in np.nonzero(fired > 0)[0]
                   if k != index and set(rb.rules[k].then) != set(rule.then)]
         if others:
             found.append((rule.line, others))

@@ -1,0 +1,142 @@
+"""Lowering to the fixed-point IR: tables, polynomials, strategy choice."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import fuzzyc
+from fuzzyc import ir
+from fuzzyc.lower import _physical, _raw_bounds, lower
+from fuzzyc.reference import _clipped, _corners
+
+from conftest import RULES
+
+TWO_INPUTS = """\
+rulebase two {
+    input x 0 .. 10 { partition A@0 B@4 C@10 }
+    input y -5 .. 5 { step 0.01 partition N@-5 Z@0 P@5 }
+    output u 0 .. 1 { partition L@0 M@0.5 H@1 default 0.5 }
+    if x is A and y is not N then u is L weight 0.5
+    if x is B or y is P then u is M
+    if x is C and y is N then u is H
+}
+"""
+
+
+def _lowered(text: str, **options) -> tuple[fuzzyc.model.RuleBase, ir.Controller]:
+    program = fuzzyc.loads(text, "t.fuzzy")
+    rb = program.rulebase()
+    return rb, lower(rb, program.path, program.source, **options)
+
+
+def _positions(chain: ir.Chain, g: np.ndarray, terms: int) -> np.ndarray:
+    """The chain fuzzifier exactly as ir documents it."""
+    cells, starts = np.array(chain.cells), np.array(chain.starts)
+    bases, slopes = np.array(chain.bases), np.array(chain.slopes)
+    seg = cells[g >> chain.shift]
+    later = np.minimum(seg + 1, len(starts) - 1)
+    seg = np.where((seg + 1 < len(starts)) & (g >= starts[later]), seg + 1, seg)
+    return np.minimum(bases[seg] + (((g - starts[seg]) * slopes[seg]) >> 16), (terms - 1) << chain.frac_bits)
+
+
+@pytest.mark.parametrize("path", RULES, ids=lambda p: p.stem)
+def test_segment_tables_give_every_degree_within_one_step(path):
+    program = fuzzyc.load(path)
+    rb = program.rulebase()
+    controller = lower(rb, program.path, program.source)
+    for var, inp in zip(rb.inputs, controller.inputs):
+        lo, hi = _raw_bounds(var)
+        g = np.arange(hi - lo + 1)
+        position = _positions(inp.chain, g, len(var.terms)) / (1 << inp.chain.frac_bits)
+        exact = sum(t * term.membership(_physical(var, lo + g)) for t, term in enumerate(var.terms))
+        # one unit of the last place, and the slope's rounding across a segment
+        assert np.abs(position - exact).max() <= 2.0 / (1 << inp.chain.frac_bits)
+        assert len(inp.chain.cells) <= (hi - lo) // 16 + 1  # the shift keeps the table small
+
+
+@pytest.mark.parametrize("path", RULES, ids=lambda p: p.stem)
+def test_area_polynomials_match_the_closed_form(path):
+    program = fuzzyc.load(path)
+    rb = program.rulebase()
+    controller = lower(rb, program.path, program.source)
+    h = np.arange(0, ir.ONE + 1, 97, dtype=np.int64)
+    for var, out in zip(rb.outputs, controller.outputs):
+        width = var.hi - var.lo
+        for term, poly in zip(var.terms, out.polys):
+            area = (poly.g0 - ((poly.g1 * h) >> 15)) * h / 2.0 ** 29
+            inner = poly.p1 + ((poly.p2 * h) >> 15)
+            moment = (poly.p0 + ((inner * h) >> 15)) * h / 2.0 ** 29
+            normalised = [(c - var.lo) / width for c in _corners(term)]
+            exact_area, exact_moment = _clipped(normalised, h / ir.ONE)
+            assert np.abs(area - exact_area).max() < 4e-4
+            assert np.abs(moment - exact_moment).max() < 4e-4
+
+
+def test_paper_rule_bases_take_the_rules_strategy():
+    for path in RULES:
+        program = fuzzyc.load(path)
+        controller = lower(program.rulebase(), program.path, program.source)
+        assert controller.strategy == "rules"
+        assert controller.sizes.rom < 4096
+
+
+def test_or_splits_into_one_ir_rule_per_alternative_and_not_becomes_a_literal():
+    rb, controller = _lowered(TWO_INPUTS)
+    assert len(rb.rules) == 3 and len(controller.rules) == 4
+    first = controller.rules[0]
+    assert first.literals == (0, ir.NEGATED | 0) and first.weight == ir.ONE // 2
+    assert {r.literals for r in controller.rules[1:3]} == {(1, ir.DONT_CARE), (ir.DONT_CARE, 2)}
+
+
+def test_masks_hold_the_rules_each_term_can_fire():
+    _, controller = _lowered(TWO_INPUTS)
+    x_masks = controller.masks[0]
+    # x is A: rule 0, and the alternative of rule 1 that does not test x
+    assert x_masks[0] == (0b0101,)
+    # y terms: rule 0's literal is negated, so every y term may fire it
+    assert all(words[0] & 1 for words in controller.masks[1])
+
+
+def test_a_non_partition_input_falls_back_to_the_surface():
+    text = TWO_INPUTS.replace("partition A@0 B@4 C@10", "term A = triangle(0, 0, 5) term B = triangle(2, 5, 8) "
+                                                        "term C = triangle(5, 10, 10)")
+    rb, controller = _lowered(text)
+    assert controller.strategy == "surface"
+    with pytest.raises(fuzzyc.CompileError, match="not a strong partition"):
+        _lowered(text, strategy="rules")
+
+
+def test_rom_budget_bounds_the_surface():
+    _, small = _lowered(TWO_INPUTS, strategy="surface", rom_budget=600)
+    _, large = _lowered(TWO_INPUTS, strategy="surface", rom_budget=6000)
+    assert small.sizes.rom <= 600 < large.sizes.rom <= 6000
+    assert all(i.points >= 2 for i in small.inputs)
+    with pytest.raises(fuzzyc.CompileError, match="ROM budget"):
+        _lowered(TWO_INPUTS, strategy="surface", rom_budget=4)  # a 2 x 2 grid needs 8
+
+
+def test_auto_takes_the_surface_when_rules_exceed_the_budget():
+    _, rules = _lowered(TWO_INPUTS)
+    _, chosen = _lowered(TWO_INPUTS, rom_budget=rules.sizes.rom - 1)
+    assert rules.strategy == "rules" and chosen.strategy == "surface"
+
+
+def test_three_overlapping_output_terms_are_not_for_the_rules_strategy():
+    text = TWO_INPUTS.replace("partition L@0 M@0.5 H@1", "term L = triangle(0, 0, 1) term M = triangle(0, 0.5, 1) "
+                                                         "term H = triangle(0, 1, 1)")
+    with pytest.raises(fuzzyc.CompileError, match="overlap at one point"):
+        _lowered(text, strategy="rules")
+
+
+def test_a_c_keyword_cannot_name_a_rule_base():
+    with pytest.raises(fuzzyc.CompileError, match="C keyword"):
+        _lowered(TWO_INPUTS.replace("rulebase two", "rulebase static"))
+
+
+def test_raw_units_follow_the_step():
+    rb, controller = _lowered(TWO_INPUTS)
+    x, y = controller.inputs
+    assert (x.raw_lo, x.raw_hi, x.step_num, x.step_den) == (0, 1000, 1, 100)  # default: 1000 steps
+    assert (y.raw_lo, y.raw_hi, y.step_num, y.step_den) == (-500, 500, 1, 100)  # declared step 0.01
+    assert controller.outputs[0].default_raw == 500

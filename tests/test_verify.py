@@ -1,0 +1,107 @@
+"""The equivalence harness, run on every rule file: C == Python (== CPU32), and accuracy."""
+
+from __future__ import annotations
+
+import os
+
+import numpy as np
+import pytest
+
+import fuzzyc
+from fuzzyc import build, m68k, verify
+
+from conftest import RULES
+
+# the paper's accuracy target: 0.5% of each output's range everywhere checked
+TARGET_PERCENT = 0.5
+
+
+def _on_target() -> bool:
+    if m68k.available():
+        return True
+    if os.environ.get("CI"):
+        pytest.fail("CI must install gcc-m68k-linux-gnu and qemu-user (.ci/run does)")
+    return False
+
+
+@pytest.mark.parametrize("path", RULES, ids=lambda p: p.stem)
+def test_backends_agree_on_every_rule_file(path):
+    program = fuzzyc.load(path)
+    for rb, controller in build.controllers(program, None):
+        report = verify.verify(program, rb, controller, samples=20_000, seed=1, m68k=_on_target())
+        assert report.points > 20_000
+        assert report.mismatch_count == 0, verify.render_report(report)
+        assert report.m68k_mismatches == 0
+        for error in report.errors:
+            assert error.max_percent <= TARGET_PERCENT, error
+
+
+@pytest.mark.parametrize("path", RULES, ids=lambda p: p.stem)
+def test_surface_strategy_agrees_too(path):
+    program = fuzzyc.load(path)
+    for rb, controller in build.controllers(program, None, "surface", 4096):
+        report = verify.verify(program, rb, controller, samples=5_000, seed=2)
+        assert report.mismatch_count == 0, verify.render_report(report)
+
+
+def test_points_include_prototypes_bounds_and_out_of_range():
+    program = fuzzyc.load(RULES[0])
+    rb = program.rulebase()
+    raw = verify.points(rb, samples=100, seed=0)
+    for i, var in enumerate(rb.inputs):
+        lo, hi = round(var.lo / var.resolution), round(var.hi / var.resolution)
+        column = set(raw[:, i].tolist())
+        assert {lo, hi, lo - 1, hi + 1, -32768, 32767} <= column
+        for term in var.terms:
+            assert round(term.peak / var.resolution) in column
+
+
+def test_a_small_grid_is_checked_whole(write):
+    path = write("g.fuzzy", """rulebase g {
+        input x 0 .. 50 { step 1 partition A@0 B@20 C@50 }
+        input y 0 .. 30 { step 1 partition N@0 P@30 }
+        output u 0 .. 1 { partition L@0 H@1 default 0 }
+        if x is A and y is N then u is L
+        if x is C or y is P then u is H
+    }""")
+    rb = fuzzyc.load(path).rulebase()
+    raw = verify.points(rb, samples=0, seed=0)
+    inside = {tuple(r) for r in raw.tolist() if 0 <= r[0] <= 50 and 0 <= r[1] <= 30}
+    assert len(inside) == 51 * 31
+
+
+def test_a_mismatch_is_reported_and_fails(monkeypatch, run_cli):
+    program = fuzzyc.load(RULES[0])
+    rb = program.rulebase()
+    (controller,) = [c for _, c in build.controllers(program, None)]
+    real_render = verify.render
+
+    def tampered(c, target):
+        files = real_render(c, target)
+        name = f"{c.name}.py"
+        files[name] = files[name].replace("return out\n", "out[::97] += 1\n    return out\n", 1)
+        return files
+
+    monkeypatch.setattr(verify, "render", tampered)
+    report = verify.verify(program, rb, controller, samples=2000, seed=0)
+    assert report.mismatch_count > 0 and not report.ok
+    assert "verdict: MISMATCH" in verify.render_report(report)
+    raw, c_out, py_out = report.mismatches[0]
+    assert c_out != py_out
+
+
+def test_overlapping_rules_of_contour_tracking_are_named():
+    path = next(p for p in RULES if p.stem == "contour_tracking")
+    rb = fuzzyc.load(path).rulebase()
+    overlapped = dict(verify.overlapped_rules(rb))
+    # appendix B: row 2 (LOW - - VL VL) and row 6 (- - HIGH - -) overlap at SLR0 = HIGH
+    row2, row6 = rb.rules[1].line, rb.rules[5].line
+    assert row6 in overlapped[row2] and row2 in overlapped[row6]
+    path_tracking = fuzzyc.load(next(p for p in RULES if p.stem == "path_tracking")).rulebase()
+    assert verify.overlapped_rules(path_tracking) == []
+
+
+def test_verify_cli(run_cli):
+    result = run_cli("verify", RULES[0], "--samples", "1000")
+    assert result.returncode == 0, result.stderr
+    assert "C and Python mismatches: 0" in result.stdout and "agree bit for bit" in result.stdout
