@@ -232,11 +232,22 @@ def _selected(program: Program, name: str | None) -> list[str] | None:
     return None if name is None else [_rulebase(program, name).name]
 
 
+def _programs(args) -> list[Program]:
+    if args.rulebase and len(args.files) > 1:
+        raise UsageError("--rulebase needs a single FILE")
+    return [_load_reporting(path) for path in args.files]
+
+
 def cmd_compile(args) -> int:
     from . import build, verify
 
-    program = _load_reporting(args.file)
-    built = build.controllers(program, _selected(program, args.rulebase), args.strategy, args.rom_budget)
+    built = [pair for program in _programs(args)
+             for pair in build.controllers(program, _selected(program, args.rulebase), args.strategy,
+                                           args.rom_budget)]
+    names = [controller.name for _, controller in built]
+    clash = sorted({n for n in names if names.count(n) > 1})
+    if clash:
+        raise UsageError(f"rule bases of the same name in several files: {', '.join(clash)}")
     files: dict[str, str] = {}
     for _, controller in built:
         files.update(build.render(controller, args.target))
@@ -272,16 +283,17 @@ def _size_report(controller) -> str:
 def cmd_verify(args) -> int:
     from . import build, m68k, verify
 
-    program = _load_reporting(args.file)
     if args.m68k and not m68k.available():
         raise UsageError("--m68k needs m68k-linux-gnu-gcc and qemu-m68k "
                          "(apt-get install gcc-m68k-linux-gnu qemu-user)")
     ok = True
-    for rb, controller in build.controllers(program, _selected(program, args.rulebase), args.strategy,
-                                            args.rom_budget):
-        report = verify.verify(program, rb, controller, samples=args.samples, seed=args.seed, m68k=args.m68k)
-        print(verify.render_report(report))
-        ok = ok and report.ok
+    for program in _programs(args):
+        for rb, controller in build.controllers(program, _selected(program, args.rulebase), args.strategy,
+                                                args.rom_budget):
+            report = verify.verify(program, rb, controller, samples=args.samples, seed=args.seed,
+                                   m68k=args.m68k)
+            print(verify.render_report(report), flush=True)
+            ok = ok and report.ok
     return EXIT_OK if ok else EXIT_INPUT
 
 
@@ -316,8 +328,8 @@ def _parser() -> argparse.ArgumentParser:
 
     comp = sub.add_parser("compile", help="generate fixed-point C and/or Python from a .fuzzy file",
                           epilog=EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
-    comp.add_argument("file", metavar="FILE")
-    comp.add_argument("--rulebase", metavar="NAME", help="only this rule base (default: all)")
+    comp.add_argument("files", nargs="+", metavar="FILE")
+    comp.add_argument("--rulebase", metavar="NAME", help="only this rule base of a single FILE (default: all)")
     comp.add_argument("--target", choices=("c", "python", "all"), default="all")
     comp.add_argument("-o", "--output", metavar="DIR", required=True, help="folder for the generated files")
     comp.add_argument("--report", action="store_true",
@@ -328,8 +340,8 @@ def _parser() -> argparse.ArgumentParser:
 
     ver = sub.add_parser("verify", help="prove that the generated C and Python agree bit for bit",
                          epilog=EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ver.add_argument("file", metavar="FILE")
-    ver.add_argument("--rulebase", metavar="NAME", help="only this rule base (default: all)")
+    ver.add_argument("files", nargs="+", metavar="FILE")
+    ver.add_argument("--rulebase", metavar="NAME", help="only this rule base of a single FILE (default: all)")
     ver.add_argument("--samples", type=int, default=100_000, help="random points (default 100000)")
     ver.add_argument("--seed", type=int, default=0)
     ver.add_argument("--m68k", action="store_true",

@@ -131,7 +131,8 @@ def render(report: Coverage, limit: int = 30) -> str:
         for pattern in report.uncovered[:limit]:
             lines.append("    " + " ".join((t or "-").ljust(w) for t, w in zip(pattern, width)).rstrip())
         if len(report.uncovered) > limit:
-            lines.append(f"    ... and {len(report.uncovered) - limit} more patterns")
+            more = len(report.uncovered) - limit
+            lines.append(f"    ... and {more} more pattern{'s' * (more != 1)}")
         defaults = ", ".join(f"{v.name} = {v.fallback:g}" for v in rb.outputs)
         lines.append(
             f"  at the prototype points of {report.silent} of the {report.uncovered_count} uncovered "
@@ -149,7 +150,8 @@ def render(report: Coverage, limit: int = 30) -> str:
             lines.append(f"    lines {o.first.line} and {o.second.line} share {o.shared} "
                          f"combination{'s' * (o.shared != 1)}, e.g. {example}")
         if len(report.overlaps) > limit:
-            lines.append(f"    ... and {len(report.overlaps) - limit} more pairs")
+            more = len(report.overlaps) - limit
+            lines.append(f"    ... and {more} more pair{'s' * (more != 1)}")
     else:
         lines.append("  no overlapping rules with different consequents")
     return "\n".join(lines)
