@@ -1,7 +1,7 @@
 """Benchmark of the generated controllers: accuracy, CPU32 size and cost, Python and host-C speed.
 
-    python bench/run.py            # full run (about a minute or two)
-    python bench/run.py --quick    # fewer points and rows
+    python bench/run.py            # full run (about 30 s on a 2-CPU Xeon VM)
+    python bench/run.py --quick    # fewer points and rows (about 10 s)
 
 Every rule base in rules/*.fuzzy is compiled with the default `rules` strategy and measured
 against the targets below; one table is printed with each figure, its target and PASS/FAIL
@@ -41,12 +41,19 @@ instructions per evaluation (CPU32 code run as m68020 under qemu-m68k)
     count exactly the sum of the per-point counts, and the driver's repeat mode (count -5)
     must count exactly 5 times the single evaluation of the same point.  As extra information
     (no target), the mean over every accuracy point from one batch run is printed too.
+    Because random points rarely put every input between two terms at once (where the most
+    rules are candidates), the maximum is also taken over "overlap probes": per input and per
+    pair of neighbouring terms the raw value where the upper term's degree is nearest 1/2, all
+    combinations over the inputs (the 400 with the most candidate rules, 40 with --quick, when
+    there are more), one qemu run each; this max is held to the same target.
+    `python bench/profile.py rules/X.fuzzy RAW...` shows where one evaluation's instructions go.
 Python speed
     `eval_raw` on 200,000 uniformly random in-range raw rows (int64 array), best of 3, as
     evaluations per second (target >= 1,000,000/s for collision_avoidance; numpy's elementwise
     code runs on one core); one call `eval_raw(row)` with a 1-D row, median over 3000 calls
-    on different rows (target < 50 us).  The timings run after all qemu work, on an idle
-    machine as far as this script is concerned.
+    on different rows (target < 50 us).  The timings run after all qemu work, one at a time;
+    the notes give the spread of the repeats and how much of the timing phase this process
+    actually had a CPU, since wall-clock figures move with other load on the machine.
 host C
     `NAME_eval_batch` through cffi (`verify.build_c`, cc -O2) on 1,000,000 random rows (200,000
     with --quick), best of 5, in ns per evaluation (no target; includes the cffi call and the
@@ -69,6 +76,7 @@ import sys
 import tempfile
 import time
 from concurrent.futures import ThreadPoolExecutor
+from itertools import product
 from pathlib import Path
 
 import numpy as np
@@ -202,16 +210,73 @@ def insn_sample(rb, count: int) -> np.ndarray:
     return np.concatenate([pick_fixed, pick_random])
 
 
+def overlap_probes(controller, limit: int) -> tuple[np.ndarray, int]:
+    """One raw point per combination of adjacent term pairs (every input between two of its terms).
+
+    Per input and per pair of neighbouring terms (k, k+1), the raw value where term k+1's degree
+    is closest to one half; the rows are the cartesian product over the inputs.  When there are
+    more than `limit` combinations, those with the most candidate rules (from the IR's rule
+    masks) are kept.  Returns the rows and the total number of combinations.
+    """
+    choices, actives = [], []
+    for inp in controller.inputs:
+        ch = inp.chain
+        g = np.arange(inp.raw_hi - inp.raw_lo + 1)
+        cells, starts = np.array(ch.cells), np.array(ch.starts)
+        bases, slopes = np.array(ch.bases), np.array(ch.slopes, dtype=np.int64)
+        seg = cells[g >> ch.shift]
+        later = np.minimum(seg + 1, len(starts) - 1)
+        seg = np.where((seg + 1 < len(starts)) & (g >= starts[later]), seg + 1, seg)
+        position = np.minimum(bases[seg] + (((g - starts[seg]) * slopes[seg]) >> 16),
+                              (len(inp.terms) - 1) << ch.frac_bits)
+        k, frac = position >> ch.frac_bits, position & ((1 << ch.frac_bits) - 1)
+        values, terms = [], []
+        for t in range(len(inp.terms) - 1):
+            where = np.nonzero((k == t) & (frac > 0))[0]
+            if len(where):
+                best = where[np.argmin(np.abs(frac[where] - (1 << (ch.frac_bits - 1))))]
+                values.append(int(best) + inp.raw_lo)
+                terms.append(t)
+        choices.append(values)
+        actives.append(terms)
+    combos = list(product(*[range(len(c)) for c in choices]))
+    if len(combos) > limit:
+        def candidates(combo):
+            words = []
+            for w in range(controller.mask_words):
+                word = 0xFFFFFFFF
+                for i, c in enumerate(combo):
+                    t = actives[i][c]
+                    word &= controller.masks[i][t][w] | controller.masks[i][t + 1][w]
+                words.append(bin(word).count("1"))
+            return sum(words)
+        combos = sorted(combos, key=candidates, reverse=True)[:limit]
+    rows = np.array([[choices[i][c] for i, c in enumerate(combo)] for combo in combos], dtype=np.int64)
+    return rows, len(list(product(*[range(len(c)) for c in choices])))
+
+
 # ---------------------------------------------------------------- one rule base
 
 
-def best_of(repeats: int, f) -> float:
-    best = float("inf")
+def best_of(repeats: int, f) -> tuple[float, float]:
+    """(best, worst) wall time of `repeats` calls."""
+    times = []
     for _ in range(repeats):
         t = time.perf_counter()
         f()
-        best = min(best, time.perf_counter() - t)
-    return best
+        times.append(time.perf_counter() - t)
+    return min(times), max(times)
+
+
+def load_and_steal() -> tuple[float, int]:
+    """1-minute load average and the machine's steal ticks so far (a VM's stolen time)."""
+    load = os.getloadavg()[0]
+    try:
+        fields = Path("/proc/stat").read_text().split("\n", 1)[0].split()
+        steal = int(fields[8]) if len(fields) > 8 else 0
+    except OSError:
+        steal = 0
+    return load, steal
 
 
 class Bench:
@@ -314,6 +379,17 @@ class Bench:
         self.worst = sample[int(counts.argmax())].tolist()
         self.notes.append(f"most expensive sampled point (raw inputs): {self.worst}, {counts.max()} insns; "
                           f"cheapest {sample[int(counts.argmin())].tolist()}, {counts.min()} insns")
+        probes, combinations = overlap_probes(self.controller, self.args.probes)
+        with ThreadPoolExecutor(max_workers=os.cpu_count() or 1) as pool:
+            results = list(pool.map(one, probes))
+        probe_counts = np.array([c for c, _ in results])
+        if (np.concatenate([parse_outputs(o) for _, o in results]) != self.c_eval(probes)).any():
+            raise Broken(f"{self.name}: CPU32 (qemu) and host C disagree on the overlap probes")
+        label = f"all {combinations}" if len(probes) == combinations else f"{len(probes)} of {combinations}"
+        self.add(f"CPU32 insns/eval, max of {label} overlap probes", str(probe_counts.max()), target,
+                 probe_counts.max() <= limit if limit else None)
+        self.notes.append(f"most expensive overlap probe: {probes[int(probe_counts.argmax())].tolist()}, "
+                          f"{probe_counts.max()} insns (probe mean {probe_counts.mean():.0f})")
 
     # -- host timings
     def timings(self):
@@ -322,7 +398,8 @@ class Bench:
         lo = np.array([b[0] for b in bounds])
         hi = np.array([b[1] for b in bounds])
         rows = rng.integers(lo, hi + 1, size=(self.args.py_rows, len(bounds)))
-        seconds = best_of(3, lambda: self.python.eval_raw(rows))
+        seconds, worst = best_of(3, lambda: self.python.eval_raw(rows))
+        spread = [f"Python batch {100 * (worst / seconds - 1):.0f}%"]
         rate = len(rows) / seconds
         limit = PY_RATE_TARGET.get(self.name)
         self.add(f"Python eval_raw batch ({len(rows) // 1000}k rows, evals/s)", f"{rate:,.0f}",
@@ -341,7 +418,11 @@ class Bench:
                  f"< {SINGLE_CALL_TARGET_US:g}", median < SINGLE_CALL_TARGET_US)
         c_rows = rng.integers(lo, hi + 1, size=(self.args.c_rows, len(bounds))).astype(np.int16)
         self.c_eval(c_rows[:1000])
-        seconds = best_of(5, lambda: self.c_eval(c_rows))
+        seconds, worst = best_of(5, lambda: self.c_eval(c_rows))
+        spread.append(f"C batch {100 * (worst / seconds - 1):.0f}%")
+        q1, q3 = np.percentile(times, [25, 75]) / 1000
+        spread.append(f"one-row calls interquartile {q1:.1f} .. {q3:.1f} us")
+        self.notes.append("timing spread (worst over best repeat): " + ", ".join(spread))
         self.add(f"host C via cffi batch ({len(c_rows) // 1000}k rows, ns/eval)",
                  f"{1e9 * seconds / len(c_rows):.1f}")
 
@@ -373,19 +454,21 @@ def table(benches: list[Bench]) -> str:
 
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--quick", action="store_true", help="fewer points and rows (about 20 s)")
+    parser.add_argument("--quick", action="store_true", help="fewer points and rows (about 10 s)")
     args = parser.parse_args(argv)
     args.samples = 20_000 if args.quick else 100_000
     args.insn_points = 50 if args.quick else 200
     args.py_rows = 50_000 if args.quick else 200_000
     args.single_calls = 500 if args.quick else 3000
     args.c_rows = 200_000 if args.quick else 1_000_000
+    args.probes = 40 if args.quick else 400
 
     if not m68k.available():
         print(f"bench: needs {m68k.GCC} and {m68k.QEMU}", file=sys.stderr)
         return 1
     started = time.perf_counter()
-    paths = sorted((ROOT / "rules").glob("*.fuzzy"))
+    paper = {"path_tracking": 0, "contour_tracking": 1, "collision_avoidance": 2}  # the paper's order first
+    paths = sorted((ROOT / "rules").glob("*.fuzzy"), key=lambda p: (paper.get(p.stem, 3), p.stem))
     try:
         with tempfile.TemporaryDirectory(prefix="fuzzyc-bench-") as tmp:
             work = Path(tmp)
@@ -400,11 +483,19 @@ def main(argv=None) -> int:
                 print(f"bench: {b.name}: CPU32 instruction counts ...", file=sys.stderr, flush=True)
                 b.instructions()
                 benches.append(b)
+            load, steal = load_and_steal()
+            t0, c0 = time.perf_counter(), time.process_time()
             for b in benches:  # after all qemu work, one at a time
                 print(f"bench: {b.name}: host timings ...", file=sys.stderr, flush=True)
                 b.timings()
-    except Broken as error:
-        print(f"bench: BROKEN: {error}", file=sys.stderr)
+            stolen = (load_and_steal()[1] - steal) / os.sysconf("SC_CLK_TCK")
+            wall, cpu = time.perf_counter() - t0, time.process_time() - c0
+            timing_note = (f"host timings: {wall:.1f} s wall, this process on a CPU {100 * cpu / wall:.0f}% of it, "
+                           f"{stolen:.2f} s stolen by the hypervisor (load average {load:.2f} at the start, "
+                           "from this script's own qemu runs too); the host figures vary with other load")
+    except (Broken, fuzzyc.CompileError) as error:
+        text = error.render() if isinstance(error, fuzzyc.CompileError) else str(error)
+        print(f"bench: BROKEN: {text}", file=sys.stderr)
         return 1
 
     print(f"fuzzyc benchmark{' (--quick)' if args.quick else ''}: rules strategy, "
@@ -416,6 +507,7 @@ def main(argv=None) -> int:
     for b in benches:
         for note in b.notes:
             print(f"{b.name}: {note}")
+    print(timing_note)
     failed = [(b.name, r[0]) for b in benches for r in b.rows if r[3] is False]
     print()
     print(f"{sum(r[3] is not None for b in benches for r in b.rows) - len(failed)} targets met, "

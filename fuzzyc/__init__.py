@@ -17,13 +17,11 @@ __all__ = ["CompileError", "Diagnostic", "Program", "load", "loads", "loads_with
 
 
 def loads_with_warnings(text: str, path: str = "<input>") -> tuple[Program, list[Diagnostic]]:
-    """Parse and check source text; raises `CompileError` if it has errors."""
-    from .check import check
-    from .syntax import parse
+    """Parse and check source text (and the files it imports); raises `CompileError`
+    if it has errors."""
+    from .frontend import load_program
 
-    rulebases, diagnostics = check(parse(text, path))
-    diagnostics.raise_if_errors({path: text})
-    return Program(path, text, rulebases), diagnostics.warnings
+    return load_program(text, path)
 
 
 def loads(text: str, path: str = "<input>") -> Program:

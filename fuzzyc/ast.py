@@ -160,7 +160,62 @@ class RuleBaseDecl:
     span: Span
 
 
+# Controllers ------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class Ref:
+    """`RB.VAR` (a rule base's variable) or `NAME` (a controller input or output)."""
+
+    scope: Name | None
+    name: Name
+    span: Span
+
+
+@dataclass(frozen=True)
+class Call:
+    function: Name
+    arguments: tuple["Value", ...]
+    options: tuple[tuple[Name, Number], ...]
+    span: Span
+
+
+Value = Ref | Call
+
+
+@dataclass(frozen=True)
+class Use:
+    rulebase: Name
+    alias: Name | None
+
+
+@dataclass(frozen=True)
+class Binding:
+    kind: str  # "output"; "input" is an error the checker reports
+    names: tuple[Name, ...]
+    value: Value
+    span: Span
+
+
+@dataclass(frozen=True)
+class ControllerDecl:
+    name: Name
+    description: str | None
+    uses: tuple[Use, ...]
+    variables: tuple[VariableDecl, ...]
+    bindings: tuple[Binding, ...]
+    span: Span
+
+
+@dataclass(frozen=True)
+class Import:
+    path: str
+    span: Span
+
+
 @dataclass(frozen=True)
 class File:
     path: str
     rulebases: tuple[RuleBaseDecl, ...]
+    imports: tuple[Import, ...] = ()
+    controllers: tuple[ControllerDecl, ...] = ()

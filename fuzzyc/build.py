@@ -13,24 +13,33 @@ import tempfile
 from pathlib import Path
 
 from . import ir, model
-from .backends import c as c_backend, python as python_backend
+from .backends import c as c_backend, composite as composite_backend, python as python_backend
 from .lower import lower
+from .lower_compose import lower_controller
 
 TARGETS = ("c", "python", "all")
 
 
 def controllers(program: model.Program, names: list[str] | None, strategy: str = "auto",
-                rom_budget: int | None = None) -> list[tuple[model.RuleBase, ir.Controller]]:
+                rom_budget: int | None = None):
+    """(model, IR) of each rule base and controller of the file (or of those named)."""
     chosen = [rb for rb in program.rulebases if names is None or rb.name in names]
-    return [(rb, lower(rb, program.path, program.source, strategy, rom_budget)) for rb in chosen]
+    built = [(rb, lower(rb, program.path, program.source, strategy, rom_budget)) for rb in chosen]
+    sources = dict(program.sources) or {program.path: program.source}
+    for controller in program.controllers:
+        if names is None or controller.name in names:
+            built.append((controller, lower_controller(controller, program.path, sources, strategy, rom_budget)))
+    return built
 
 
-def render(controller: ir.Controller, target: str) -> dict[str, str]:
+def render(controller: ir.Controller | ir.Composite, target: str) -> dict[str, str]:
+    composite = isinstance(controller, ir.Composite)
     files: dict[str, str] = {}
     if target in ("c", "all"):
-        files.update(c_backend.render(controller))
+        files.update(composite_backend.render_c(controller) if composite else c_backend.render(controller))
     if target in ("python", "all"):
-        files.update(python_backend.render(controller))
+        files.update(composite_backend.render_python(controller) if composite
+                     else python_backend.render(controller))
     return files
 
 

@@ -26,7 +26,7 @@ def check(file: ast.File) -> tuple[tuple[model.RuleBase, ...], Diagnostics]:
         rulebase = _RuleBaseChecker(decl, diagnostics).check()
         if rulebase is not None:
             rulebases.append(rulebase)
-    if not file.rulebases:
+    if not file.rulebases and not file.controllers:
         diagnostics.error("the file defines no rule base", Span(file.path, 1, 1))
     return tuple(rulebases), diagnostics
 
@@ -74,6 +74,7 @@ class _RuleBaseChecker:
             inference=inference,
             description=self.decl.description,
             line=self.decl.span.line,
+            source_path=self.decl.span.path,
         )
 
     # -------------------------------------------------------------- inference
@@ -166,29 +167,11 @@ class _RuleBaseChecker:
         if not decl.terms and not decl.partitions:
             self.diag.error(f"variable '{decl.name.text}' has no terms", decl.name.span)
         default = self._default(decl, lo, hi)
-        step = self._step(decl, lo, hi)
+        step = check_step(decl, lo, hi, self.diag)
         return model.Variable(
             name=decl.name.text, kind=decl.kind, lo=lo, hi=hi, terms=tuple(found), unit=decl.unit,
             description=decl.description, default=default, step=step, line=decl.span.line,
         )
-
-    def _step(self, decl: ast.VariableDecl, lo: float, hi: float) -> float | None:
-        for extra in decl.steps[1:]:
-            self.diag.error(f"'{decl.name.text}' has more than one step", extra.span)
-        step = decl.steps[0].value if decl.steps else None
-        span = decl.steps[0].span if decl.steps else decl.name.span
-        if step is not None and step <= 0:
-            self.diag.error(f"the step of '{decl.name.text}' must be positive, not {step:g}", span)
-            return None
-        resolution = step if step is not None else model.default_step(lo, hi)
-        extent = max(abs(lo), abs(hi), hi - lo) / resolution
-        if extent > model.RAW_LIMIT:
-            self.diag.error(
-                f"'{decl.name.text}' does not fit 16-bit raw units at step {resolution:g}: "
-                f"{extent:.0f} steps, at most {model.RAW_LIMIT}", span,
-                f"declare a coarser step, e.g. 'step {resolution * 10:g}'",
-            )
-        return step
 
     def _term(self, decl: ast.TermDecl, var: ast.VariableDecl, lo: float, hi: float) -> model.Term | None:
         shape = decl.shape.text
@@ -422,6 +405,42 @@ class _RuleBaseChecker:
                 self.diag.warning(f"input '{name}' is never used by a rule", decl.name.span)
             if decl.kind == "output" and name not in set_ and rules:
                 self.diag.warning(f"output '{name}' is never set by a rule", decl.name.span)
+
+
+def check_step(decl: ast.VariableDecl, lo: float, hi: float, diag: Diagnostics) -> float | None:
+    """The declared step of a variable, checked to give int16 raw values."""
+    for extra in decl.steps[1:]:
+        diag.error(f"'{decl.name.text}' has more than one step", extra.span)
+    step = decl.steps[0].value if decl.steps else None
+    span = decl.steps[0].span if decl.steps else decl.name.span
+    if step is not None and step <= 0:
+        diag.error(f"the step of '{decl.name.text}' must be positive, not {step:g}", span)
+        return None
+    resolution = step if step is not None else model.default_step(lo, hi)
+    extent = max(abs(lo), abs(hi), hi - lo) / resolution
+    if extent > model.RAW_LIMIT:
+        diag.error(
+            f"'{decl.name.text}' does not fit 16-bit raw units at step {resolution:g}: "
+            f"{extent:.0f} steps, at most {model.RAW_LIMIT}", span,
+            f"declare a coarser step, e.g. 'step {resolution * 10:g}'",
+        )
+    return step
+
+
+def plain_input(decl: ast.VariableDecl, diag: Diagnostics) -> model.Variable | None:
+    """A controller's own input: a universe and a step, no terms (it feeds no rule)."""
+    lo, hi = decl.lo.value, decl.hi.value
+    if not lo < hi:
+        diag.error(f"the universe of '{decl.name.text}' is empty: {lo:g} .. {hi:g} (LO must be below HI)",
+                   decl.hi.span)
+        return None
+    if decl.terms or decl.partitions or decl.defaults:
+        diag.error(f"controller input '{decl.name.text}' feeds no rule: give it no terms or default",
+                   decl.name.span)
+        return None
+    return model.Variable(name=decl.name.text, kind="input", lo=lo, hi=hi, terms=(), unit=decl.unit,
+                          description=decl.description, step=check_step(decl, lo, hi, diag),
+                          line=decl.span.line)
 
 
 def _in_source_order(decl: ast.VariableDecl):

@@ -17,8 +17,8 @@ import numpy as np
 
 from . import coverage, format as fmt, loads_with_warnings
 from .diagnostics import CompileError, Diagnostic, ERROR, Span, did_you_mean
-from .model import Program, RuleBase
-from .reference import ReferenceEngine
+from .model import Controller, Program, RuleBase
+from .reference import ControllerEngine, ReferenceEngine
 
 EXIT_OK, EXIT_INPUT, EXIT_USAGE = 0, 1, 2
 
@@ -57,16 +57,17 @@ def _load_reporting(path: str, werror: bool = False) -> Program:
     return program
 
 
-def _rulebase(program: Program, name: str | None) -> RuleBase:
-    names = [rb.name for rb in program.rulebases]
+def _rulebase(program: Program, name: str | None):
+    """The rule base or controller of that name, or the only one of the file."""
+    everything = {item.name: item for item in program.rulebases + program.controllers}
     if name is None:
-        if len(names) != 1:
-            raise UsageError(f"{program.path} has rule bases {', '.join(names)}: choose one with --rulebase")
-        return program.rulebases[0]
-    if name not in names:
-        hint = did_you_mean(name, names)
-        raise UsageError(f"{program.path} has no rule base '{name}'" + (f"; {hint}" if hint else ""))
-    return program.rulebase(name)
+        if len(everything) != 1:
+            raise UsageError(f"{program.path} has {', '.join(everything)}: choose one with --rulebase")
+        return next(iter(everything.values()))
+    if name not in everything:
+        hint = did_you_mean(name, everything)
+        raise UsageError(f"{program.path} has no rule base or controller '{name}'" + (f"; {hint}" if hint else ""))
+    return everything[name]
 
 
 # ---------------------------------------------------------------- check
@@ -82,8 +83,10 @@ def cmd_check(args) -> int:
             failed = True
             continue
         rules = sum(len(rb.rules) for rb in program.rulebases)
-        print(f"{path}: ok ({len(program.rulebases)} rule base{'s' * (len(program.rulebases) != 1)}, "
-              f"{rules} rules)")
+        parts = [f"{len(program.rulebases)} rule base{'s' * (len(program.rulebases) != 1)}, {rules} rules"]
+        for controller in program.controllers:
+            parts.append(f"controller {controller.name} of {', '.join(rb.name for rb in controller.rulebases)}")
+        print(f"{path}: ok ({'; '.join(parts)})")
         if args.coverage:
             for rb in program.rulebases:
                 report = coverage.analyse(rb)
@@ -97,7 +100,7 @@ def cmd_check(args) -> int:
 # ---------------------------------------------------------------- eval
 
 
-def _parse_assignments(rb: RuleBase, assignments: list[str]) -> list[float]:
+def _parse_assignments(rb, assignments: list[str]) -> list[float]:
     values: dict[str, float] = {}
     names = [v.name for v in rb.inputs]
     for item in assignments:
@@ -117,30 +120,42 @@ def _parse_assignments(rb: RuleBase, assignments: list[str]) -> list[float]:
     return [values[n] for n in names]
 
 
-def _warn_clamped(rb: RuleBase, row: list[float]) -> None:
+def _warn_clamped(rb, row: list[float]) -> None:
     for var, value in zip(rb.inputs, row):
         if not var.lo <= value <= var.hi:
             print(f"warning: {var.name} = {value:g} is outside {var.lo:g} .. {var.hi:g}; "
                   "clamped to the universe", file=sys.stderr)
 
 
+def _fired(target, row: list[float]) -> list[tuple[str, object, float]]:
+    """(rule base, rule, strength) of every rule that fires at the row."""
+    parts = target.rulebases if isinstance(target, Controller) else (target,)
+    names = [v.name for v in target.inputs]
+    fired = []
+    for rb in parts:
+        columns = [row[names.index(v.name)] for v in rb.inputs]
+        strengths = ReferenceEngine(rb).firing([columns])[0]
+        fired.extend((rb.name, rule, float(s)) for rule, s in zip(rb.rules, strengths) if s > 0)
+    return fired
+
+
 def cmd_eval(args) -> int:
     program = _load_reporting(args.file)
     rb = _rulebase(program, args.rulebase)
-    engine = ReferenceEngine(rb)
+    engine = ControllerEngine(rb) if isinstance(rb, Controller) else ReferenceEngine(rb)
     if args.csv:
         return _eval_csv(rb, engine, args.csv)
     row = _parse_assignments(rb, args.values)
     _warn_clamped(rb, row)
     outputs = dict(zip(engine.output_names, engine.evaluate([row])[0].tolist()))
-    strengths = engine.firing([row])[0]
-    fired = [(rule, float(s)) for rule, s in zip(rb.rules, strengths) if s > 0]
+    fired = [(rule, s) for _, rule, s in _fired(rb, row)]
+    rules = len(rb.rules) if isinstance(rb, RuleBase) else sum(len(p.rules) for p in rb.rulebases)
     if args.json:
         print(json.dumps({
             "rulebase": rb.name,
             "outputs": outputs,
-            "fired": [{"line": r.line, "strength": s, "rule": r.text, "description": r.description}
-                      for r, s in fired],
+            "fired": [{"rulebase": name, "line": r.line, "strength": s, "rule": r.text,
+                       "description": r.description} for name, r, s in _fired(rb, row)],
         }, indent=2))
         return EXIT_OK
     inputs = ", ".join(f"{v.name} = {x:g}{' ' + v.unit if v.unit else ''}" for v, x in zip(rb.inputs, row))
@@ -150,14 +165,14 @@ def cmd_eval(args) -> int:
     if not fired:
         print("no rule fired: every output is its default")
         return EXIT_OK
-    print(f"fired rules ({len(fired)} of {len(rb.rules)}), strongest first:")
+    print(f"fired rules ({len(fired)} of {rules}), strongest first:")
     for rule, strength in sorted(fired, key=lambda f: (-f[1], f[0].line)):
         label = f"   [{rule.description}]" if rule.description else ""
         print(f"  {strength:.4f}  line {rule.line:<4} {rule.text}{label}")
     return EXIT_OK
 
 
-def _eval_csv(rb: RuleBase, engine: ReferenceEngine, path: str) -> int:
+def _eval_csv(rb, engine, path: str) -> int:
     text = _read(path)
     reader = csv.reader(io.StringIO(text))
     header = next(reader, None)
@@ -209,7 +224,15 @@ def _json_model(program: Program) -> dict:
         data.update({"then": r.consequents, "weight": r.weight, "line": r.line, "description": r.description})
         return data
 
-    return {"rulebases": [{
+    def controller(c):
+        return {"name": c.name, "description": c.description, "uses": [rb.name for rb in c.rulebases],
+                "inputs": [v.name for v in c.inputs],
+                "outputs": [{"name": v.name, "range": [v.lo, v.hi], "unit": v.unit, "step": v.resolution}
+                            for v in c.outputs],
+                "bindings": [{"outputs": list(b.outputs), "value": fmt.composition(b.value), "line": b.line}
+                             for b in c.bindings]}
+
+    return {"controllers": [controller(c) for c in program.controllers], "rulebases": [{
         "name": rb.name, "description": rb.description,
         "inputs": [variable(v) for v in rb.inputs], "outputs": [variable(v) for v in rb.outputs],
         "inference": rb.inference.as_dict(), "rules": [rule(r) for r in rb.rules],
@@ -250,7 +273,10 @@ def cmd_compile(args) -> int:
         raise UsageError(f"rule bases of the same name in several files: {', '.join(clash)}")
     files: dict[str, str] = {}
     for _, controller in built:
-        files.update(build.render(controller, args.target))
+        for filename, text in build.render(controller, args.target).items():
+            if files.get(filename, text) != text:
+                raise UsageError(f"two different versions of {filename} (rule bases of the same name?)")
+            files[filename] = text
     for path in build.write_atomically(files, args.output):
         print(f"wrote {path}")
     if args.report:
@@ -269,7 +295,8 @@ def cmd_compile(args) -> int:
 
 
 def _size_report(controller) -> str:
-    lines = [f"rule base {controller.name}: {controller.strategy} strategy, "
+    what = "controller" if controller.strategy == "composite" else "rule base"
+    lines = [f"{what} {controller.name}: {controller.strategy} strategy, "
              f"{controller.sizes.rom} bytes of tables (ROM), {controller.sizes.ram} bytes of stack (RAM), "
              "no static RAM"]
     for table, size in controller.sizes.tables:

@@ -75,5 +75,33 @@ def rulebase(rb: model.RuleBase) -> str:
     return "\n".join(lines) + "\n"
 
 
+def composition(value: model.Composition) -> str:
+    if isinstance(value, model.Pass):
+        return value.source.text
+    if isinstance(value, model.Wheels):
+        return (f"wheels({value.speed.text}, {value.steer.text}, base = {number(value.base)}, "
+                f"lever = {number(value.lever)})")
+    name = "blend" if isinstance(value, model.Blend) else "select"
+    first = value.weight if isinstance(value, model.Blend) else value.condition
+    return f"{name}({first.text}, {value.first.text}, {value.second.text})"
+
+
+def controller(c: model.Controller) -> str:
+    lines = [f"controller {c.name}{_quote(c.description)} {{"]
+    lines += [f"    use {rb.name}" for rb in c.rulebases]
+    used = {v.name for rb in c.rulebases for v in rb.inputs}
+    for var in c.inputs:
+        if var.name not in used:
+            lines += variable(var)
+    for b in c.bindings:
+        lines.append(f"    output {', '.join(b.outputs)} = {composition(b.value)}")
+    lines.append("}")
+    return "\n".join(lines) + "\n"
+
+
 def program(prog: model.Program) -> str:
-    return "\n".join(rulebase(rb) for rb in prog.rulebases)
+    """The file's rule bases and controllers (a controller's rule bases from
+    imported files are named, not repeated: the imports stay as written)."""
+    imports = "".join(f'import "{path}"\n' for path in prog.imports)
+    blocks = [rulebase(rb) for rb in prog.rulebases] + [controller(c) for c in prog.controllers]
+    return (imports + "\n" if imports else "") + "\n".join(blocks)

@@ -141,6 +141,26 @@ class Sizes:
 
 
 @dataclass(frozen=True)
+class Stage:
+    """One step of a composite controller, on int16 slots (see `Composite`).
+
+    pass    targets[0] = sources[0]
+    blend   k = clamp(sources[0], lo, hi);  w = ((k - lo) << 15) / (hi - lo)
+            targets[0] = ASR(w * sources[1] + (ONE - w) * sources[2] + 2^14, 15)
+    select  targets[0] = sources[1] if 2 * sources[0] >= lo + hi else sources[2]
+    table   bilinear interpolation over a grid of sources[0] x sources[1], each
+            clamped to its range, with the surface arithmetic; one grid per target
+    params: blend and select (lo, hi); table (x_lo, x_hi, x_points, y_lo, y_hi, y_points)
+    """
+
+    kind: str
+    sources: tuple[int, ...]
+    targets: tuple[int, ...]
+    params: tuple[int, ...]
+    tables: tuple[tuple[int, ...], ...] = ()  # table: values per target, x varying slowest
+
+
+@dataclass(frozen=True)
 class Controller:
     name: str  # a valid C identifier: the prefix of every generated symbol
     source_path: str
@@ -154,3 +174,25 @@ class Controller:
     mask_words: int = 0
     surface: tuple[tuple[int, ...], ...] = ()  # [output] -> int16 values, input 0 varying slowest
     sizes: Sizes = Sizes(0, 0, ())
+
+
+@dataclass(frozen=True)
+class Composite:
+    """A controller: rule bases evaluated on its inputs, then stages on int16 slots.
+
+    Slots: the clamped inputs first, then every part's outputs in order, then the
+    controller's outputs in order.  C gets one entry point NAME_step; the parts
+    keep their own files."""
+
+    name: str
+    source_path: str
+    source_sha256: str
+    inputs: tuple[Input, ...]
+    outputs: tuple[Output, ...]
+    parts: tuple[Controller, ...]
+    part_inputs: tuple[tuple[int, ...], ...]  # per part: the slot of each of its inputs
+    part_slots: tuple[int, ...]  # per part: the slot of its first output
+    output_slot: int  # the slot of the first controller output
+    stages: tuple[Stage, ...]
+    sizes: Sizes = Sizes(0, 0, ())
+    strategy: str = "composite"

@@ -62,11 +62,15 @@ def facts(obj: Path) -> ObjectFacts:
 
 def build_driver(files: dict[str, str], name: str, n_in: int, n_out: int, directory: Path) -> Path:
     compile_object(files, name, directory)
+    header = files[f"{name}.h"]
+    function = f"{name}_step" if f"void {name}_step(" in header else f"{name}_eval"
     driver = directory / f"{name}_driver.c"
-    driver.write_text(environment().get_template("c/driver.c.j2").render(name=name, n_in=n_in, n_out=n_out))
+    driver.write_text(environment().get_template("c/driver.c.j2").render(
+        name=name, function=function, n_in=n_in, n_out=n_out))
     binary = directory / f"{name}.m68k"
+    sources = sorted(str(directory / f) for f in files if f.endswith(".c"))
     _run([GCC, "-std=c99", "-O2", "-mcpu=cpu32", "-static", "-I", str(directory), "-o", str(binary),
-          str(driver), str(directory / f"{name}.c")])
+          str(driver), *sources])
     return binary
 
 

@@ -204,6 +204,7 @@ class RuleBase:
     inference: Inference = Inference()
     description: str | None = None
     line: int = 0
+    source_path: str = ""  # the file it is defined in
 
     def input(self, name: str) -> Variable:
         return next(v for v in self.inputs if v.name == name)
@@ -216,13 +217,105 @@ class RuleBase:
         return self.inputs + self.outputs
 
 
+# Controllers -------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class Source:
+    """Where a controller takes a value: a rule base's output, or (rulebase None)
+    one of the controller's inputs or earlier outputs."""
+
+    rulebase: str | None
+    variable: str
+
+    @property
+    def text(self) -> str:
+        return f"{self.rulebase}.{self.variable}" if self.rulebase else self.variable
+
+
+@dataclass(frozen=True)
+class Pass:
+    source: Source
+
+
+@dataclass(frozen=True)
+class Blend:
+    """weight * first + (1 - weight) * second, the weight normalised to 0 .. 1 by its universe."""
+
+    weight: Source
+    first: Source
+    second: Source
+
+
+@dataclass(frozen=True)
+class Select:
+    """first where the condition lies in the upper half of its universe, else second."""
+
+    condition: Source
+    first: Source
+    second: Source
+
+
+@dataclass(frozen=True)
+class Wheels:
+    """The paper's computation table: forward Speed and Steer (deg, > 0 turns right)
+    to left and right wheel speeds.  A virtual steering wheel `lever` ahead of the
+    axle moves at Speed in the direction Steer, so the robot advances at
+    Speed cos(Steer) and turns at Speed sin(Steer) / lever; each wheel, base / 2 to
+    the side, adds or takes away that turn."""
+
+    speed: Source
+    steer: Source
+    base: float
+    lever: float
+
+    def left_right(self, speed, steer_deg):
+        import numpy as np
+
+        angle = np.radians(steer_deg)
+        turn = np.sin(angle) * self.base / (2 * self.lever)
+        return speed * (np.cos(angle) + turn), speed * (np.cos(angle) - turn)
+
+
+Composition = Pass | Blend | Select | Wheels
+
+
+@dataclass(frozen=True)
+class Binding:
+    outputs: tuple[str, ...]
+    value: Composition
+    line: int = 0
+
+
+@dataclass(frozen=True)
+class Controller:
+    """Rule bases composed into one entry point (the paper's Fig. 12)."""
+
+    name: str
+    rulebases: tuple[RuleBase, ...]
+    inputs: tuple[Variable, ...]  # the rule bases' inputs (one per name), then its own
+    outputs: tuple[Variable, ...]  # in binding order
+    bindings: tuple[Binding, ...]
+    description: str | None = None
+    line: int = 0
+
+    def variable(self, source: Source) -> Variable:
+        if source.rulebase is None:
+            return next(v for v in self.inputs + self.outputs if v.name == source.variable)
+        rb = next(r for r in self.rulebases if r.name == source.rulebase)
+        return rb.output(source.variable)
+
+
 @dataclass(frozen=True)
 class Program:
-    """A checked file: its rule bases, and the source text it came from."""
+    """A checked file: its rule bases and controllers, and the source text it came from."""
 
     path: str
     source: str
     rulebases: tuple[RuleBase, ...]
+    controllers: tuple[Controller, ...] = ()
+    sources: tuple[tuple[str, str], ...] = ()  # (path, text) of every file read, imports included
+    imports: tuple[str, ...] = ()  # as written in this file
 
     def rulebase(self, name: str | None = None) -> RuleBase:
         """The named rule base, or the only one when name is None."""

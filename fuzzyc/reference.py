@@ -330,3 +330,55 @@ def _mean_of_maxima(points, a, b, ua, ub, pieces, inference) -> np.ndarray:
         by_points = (peak * points).sum(axis=1) / peak.sum(axis=1)
         result = np.where(length > 0, middle / np.where(length > 0, length, 1.0), by_points)
     return np.where(top > _TOL, result, np.nan)
+
+
+class ControllerEngine:
+    """Exact evaluation of a composed controller: its rule bases' reference
+    engines, then the bindings in floating point (the wheel formula itself, not
+    the table the compiler makes of it)."""
+
+    def __init__(self, controller: model.Controller):
+        self.controller = controller
+        self.input_names = [v.name for v in controller.inputs]
+        self.output_names = [v.name for v in controller.outputs]
+        self._engines = [(rb, ReferenceEngine(rb)) for rb in controller.rulebases]
+        self._lo = np.array([v.lo for v in controller.inputs])
+        self._hi = np.array([v.hi for v in controller.inputs])
+
+    def evaluate(self, x) -> np.ndarray:
+        x = np.clip(np.atleast_2d(np.asarray(x, dtype=float)), self._lo, self._hi)
+        values: dict[tuple[str | None, str], np.ndarray] = {}
+        for i, name in enumerate(self.input_names):
+            values[(None, name)] = x[:, i]
+        for rb, engine in self._engines:
+            columns = [self.input_names.index(v.name) for v in rb.inputs]
+            out = engine.evaluate(x[:, columns])
+            for j, var in enumerate(rb.outputs):
+                values[(rb.name, var.name)] = out[:, j]
+
+        def get(source: model.Source) -> np.ndarray:
+            return values[(source.rulebase, source.variable)]
+
+        for binding in self.controller.bindings:
+            value = binding.value
+            if isinstance(value, model.Pass):
+                results = [get(value.source)]
+            elif isinstance(value, model.Blend):
+                var = self.controller.variable(value.weight)
+                k = np.clip((get(value.weight) - var.lo) / (var.hi - var.lo), 0.0, 1.0)
+                results = [k * get(value.first) + (1 - k) * get(value.second)]
+            elif isinstance(value, model.Select):
+                var = self.controller.variable(value.condition)
+                high = get(value.condition) >= (var.lo + var.hi) / 2
+                results = [np.where(high, get(value.first), get(value.second))]
+            else:
+                speed = np.clip(get(value.speed), *_bounds(self.controller.variable(value.speed)))
+                steer = np.clip(get(value.steer), *_bounds(self.controller.variable(value.steer)))
+                results = list(value.left_right(speed, steer))
+            for name, result in zip(binding.outputs, results):
+                values[(None, name)] = result
+        return np.stack([values[(None, name)] for name in self.output_names], axis=1)
+
+
+def _bounds(var: model.Variable) -> tuple[float, float]:
+    return var.lo, var.hi

@@ -73,8 +73,56 @@ class _ToAst(Transformer):
     def unit(self, *parts):
         return "/".join(str(p) for p in parts)
 
-    def start(self, *rulebases):
-        return ast.File(self.path, tuple(rulebases))
+    def start(self, *items):
+        return ast.File(
+            self.path,
+            rulebases=tuple(i for i in items if isinstance(i, ast.RuleBaseDecl)),
+            imports=tuple(i for i in items if isinstance(i, ast.Import)),
+            controllers=tuple(i for i in items if isinstance(i, ast.ControllerDecl)),
+        )
+
+    @v_args(meta=True, inline=True)
+    def import_(self, meta, path):
+        return ast.Import(_unquote(path), _span(self.path, meta))
+
+    # controllers
+    @v_args(meta=True, inline=True)
+    def controller(self, meta, name, description, *items):
+        return ast.ControllerDecl(
+            name=self._name(name),
+            description=_unquote(description),
+            uses=tuple(i for i in items if isinstance(i, ast.Use)),
+            variables=tuple(i for i in items if isinstance(i, ast.VariableDecl)),
+            bindings=tuple(i for i in items if isinstance(i, ast.Binding)),
+            span=_span(self.path, meta),
+        )
+
+    def use(self, rulebase, alias):
+        return ast.Use(self._name(rulebase), None if alias is None else self._name(alias))
+
+    @v_args(meta=True, inline=True)
+    def binding(self, meta, kind, *parts):
+        *names, value = parts
+        return ast.Binding(str(kind), tuple(self._name(n) for n in names), value, _span(self.path, meta))
+
+    @v_args(meta=True, inline=True)
+    def ref(self, meta, first, second):
+        if second is None:
+            return ast.Ref(None, self._name(first), _span(self.path, meta))
+        return ast.Ref(self._name(first), self._name(second), _span(self.path, meta))
+
+    @v_args(meta=True, inline=True)
+    def call(self, meta, function, *arguments):
+        arguments = [a for a in arguments if a is not None]
+        return ast.Call(
+            self._name(function),
+            tuple(a for a in arguments if not isinstance(a, tuple)),
+            tuple(a for a in arguments if isinstance(a, tuple)),
+            _span(self.path, meta),
+        )
+
+    def option(self, name, value):
+        return (self._name(name), value)
 
     @v_args(meta=True, inline=True)
     def rulebase(self, meta, name, description, *items):

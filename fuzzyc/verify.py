@@ -25,7 +25,7 @@ import numpy as np
 from . import ir, model, terms
 from .build import render
 from .lower import _raw_bounds, _step
-from .reference import ReferenceEngine
+from .reference import ControllerEngine, ReferenceEngine
 
 GRID_LIMIT = 1 << 22
 STRICT_FLAGS = ["-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic"]
@@ -69,27 +69,34 @@ def load_python_module(text: str, name: str) -> types.ModuleType:
     return module
 
 
+def entry_point(files: dict[str, str], name: str) -> str:
+    """The batch function of a rule base (NAME_eval_batch) or a controller (NAME_step_batch)."""
+    return f"{name}_step_batch" if f"void {name}_step_batch(" in files[f"{name}.h"] else f"{name}_eval_batch"
+
+
 def build_c(files: dict[str, str], name: str, n_out: int, directory: Path):
     """Compile the generated C with cffi; returns a batch function raw -> raw."""
     import cffi
 
     for filename, text in files.items():
         (directory / filename).write_text(text, encoding="utf-8")
-    source = directory / f"{name}.c"
-    check = subprocess.run(["cc", *STRICT_FLAGS, "-O2", "-c", str(source), "-o", str(directory / "strict.o")],
-                           capture_output=True, text=True)
-    if check.returncode != 0:
-        raise RuntimeError(f"generated C does not compile warning-free:\n{check.stderr}")
+    sources = sorted(str(directory / f) for f in files if f.endswith(".c"))
+    for source in sources:
+        check = subprocess.run(["cc", *STRICT_FLAGS, "-O2", "-c", source, "-o", str(directory / "strict.o")],
+                               capture_output=True, text=True)
+        if check.returncode != 0:
+            raise RuntimeError(f"generated C does not compile warning-free:\n{check.stderr}")
+    entry = entry_point(files, name)
     ffi = cffi.FFI()
-    ffi.cdef(f"void {name}_eval_batch(const int16_t *in, int16_t *out, int32_t count);")
+    ffi.cdef(f"void {entry}(const int16_t *in, int16_t *out, int32_t count);")
     module_name = f"_fuzzyc_{name}"
-    ffi.set_source(module_name, f'#include "{name}.h"', sources=[str(source)], include_dirs=[str(directory)],
+    ffi.set_source(module_name, f'#include "{name}.h"', sources=sources, include_dirs=[str(directory)],
                    extra_compile_args=["-std=c99", "-O2"])
     library_path = ffi.compile(tmpdir=str(directory), verbose=False)
     spec = importlib.util.spec_from_file_location(module_name, library_path)
     extension = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(extension)
-    batch = getattr(extension.lib, f"{name}_eval_batch")
+    batch = getattr(extension.lib, entry)
 
     def evaluate(raw: np.ndarray) -> np.ndarray:
         raw = np.ascontiguousarray(raw, dtype=np.int16)
@@ -135,10 +142,23 @@ def special_values(var: model.Variable) -> list[int]:
     return sorted(v for v in values if -32768 <= v <= 32767)
 
 
-def points(rb: model.RuleBase, samples: int, seed: int) -> np.ndarray:
+def points(rb: model.RuleBase | model.Controller, samples: int, seed: int) -> np.ndarray:
+    """Raw input rows to check: prototypes, special values, the small grid, random."""
     rng = np.random.default_rng(seed)
-    rows = [row for _, proto in prototype_points(rb) for row in proto]
     specials = [special_values(v) for v in rb.inputs]
+    if isinstance(rb, model.Controller):
+        names = [v.name for v in rb.inputs]
+        rows = []
+        for part in rb.rulebases:  # each part's prototypes, the other inputs at special values
+            columns = [names.index(v.name) for v in part.inputs]
+            for _, proto in prototype_points(part):
+                for row in proto:
+                    full = [int(rng.choice(s)) for s in specials]
+                    for c, v in zip(columns, row):
+                        full[c] = v
+                    rows.append(full)
+    else:
+        rows = [row for _, proto in prototype_points(rb) for row in proto]
     for i, values in enumerate(specials):
         for v in values:  # each special value with the other inputs at random special values
             for _ in range(4):
@@ -162,7 +182,8 @@ def accuracy(rb: model.RuleBase, raw_in: np.ndarray, raw_out: np.ndarray) -> lis
     """Error of fixed-point outputs against the reference engine, at the same inputs."""
     steps_in = np.array([float(_step(v)) for v in rb.inputs])
     steps_out = np.array([float(_step(v)) for v in rb.outputs])
-    exact = ReferenceEngine(rb).evaluate(raw_in * steps_in)
+    engine = ControllerEngine(rb) if isinstance(rb, model.Controller) else ReferenceEngine(rb)
+    exact = engine.evaluate(raw_in * steps_in)
     error = np.abs(raw_out * steps_out - exact)
     result = []
     for j, var in enumerate(rb.outputs):
@@ -188,11 +209,14 @@ def overlapped_rules(rb: model.RuleBase) -> list[tuple[int, list[int]]]:
     return found
 
 
-def verify(program: model.Program, rb: model.RuleBase, controller: ir.Controller, samples: int = 100_000,
+def verify(program: model.Program, rb: model.RuleBase | model.Controller, controller: ir.Controller | ir.Composite,
+           samples: int = 100_000,
            seed: int = 0, m68k: bool = False) -> Report:
     files = render(controller, "all")
     python = load_python_module(files[f"{controller.name}.py"], controller.name)
     raw_in = points(rb, samples, seed)
+    if isinstance(rb, model.Controller) and not len(raw_in):
+        raw_in = np.zeros((0, len(rb.inputs)), dtype=np.int64)
     with tempfile.TemporaryDirectory(prefix="fuzzyc-verify-") as tmp:
         c_eval = build_c(files, controller.name, len(controller.outputs), Path(tmp))
         from_c = c_eval(np.clip(raw_in, -32768, 32767))
@@ -205,7 +229,7 @@ def verify(program: model.Program, rb: model.RuleBase, controller: ir.Controller
             name=controller.name, strategy=controller.strategy, points=len(raw_in),
             mismatches=[(raw_in[k].tolist(), from_c[k].tolist(), from_python[k].tolist()) for k in differ[:10]],
             mismatch_count=len(differ), errors=accuracy(rb, np.clip(raw_in, -32768, 32767), from_c),
-            overlapped=overlapped_rules(rb),
+            overlapped=overlapped_rules(rb) if isinstance(rb, model.RuleBase) else [],
         )
         if m68k:
             from .m68k import run_points
@@ -217,7 +241,8 @@ def verify(program: model.Program, rb: model.RuleBase, controller: ir.Controller
 
 
 def render_report(report: Report) -> str:
-    lines = [f"rule base {report.name} ({report.strategy} strategy): {report.points} points checked",
+    what = "controller" if report.strategy == "composite" else "rule base"
+    lines = [f"{what} {report.name} ({report.strategy} strategy): {report.points} points checked",
              f"  C and Python mismatches: {report.mismatch_count}"]
     for raw, c_out, py_out in report.mismatches:
         lines.append(f"    inputs {raw}: C {c_out}, Python {py_out}")
@@ -228,7 +253,9 @@ def render_report(report: Report) -> str:
         unit = f" {e.unit}" if e.unit else ""
         lines.append(f"    {e.name:<10} max {e.max_error:.4g}{unit} ({e.max_percent:.3f}% of range), "
                      f"mean {e.mean_error:.3g}{unit} ({e.mean_percent:.4f}%)")
-    if report.overlapped:
+    if report.strategy == "composite":
+        pass  # its rule bases' overlaps are reported when their own files are verified
+    elif report.overlapped:
         lines.append(f"  rules whose prototype point does not give their own consequent alone "
                      f"({len(report.overlapped)}):")
         for line, others in report.overlapped[:20]:

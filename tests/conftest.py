@@ -10,6 +10,8 @@ import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
 RULES = sorted((ROOT / "rules").glob("*.fuzzy"))
+# the files that define rule bases (the others define controllers of them)
+RULEBASE_FILES = [p for p in RULES if "\nrulebase " in p.read_text(encoding="utf-8")]
 
 
 @pytest.fixture

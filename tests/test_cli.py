@@ -139,7 +139,7 @@ def test_eval_csv_errors_name_the_line(run_cli, write):
     assert result.returncode == 1 and "no column for x" in result.stderr
 
 
-@pytest.mark.parametrize("path", RULES, ids=lambda p: p.stem)
+@pytest.mark.parametrize("path", [p for p in RULES if fuzzyc.load(p).rulebases], ids=lambda p: p.stem)
 def test_eval_every_paper_rule_base_at_its_first_rule(run_cli, path):
     rb = fuzzyc.load(path).rulebase()
     rule = rb.rules[0]
@@ -174,13 +174,39 @@ def test_show_json_gives_expr_for_non_conjunctive_rules(run_cli, write):
     assert rules[1]["expr"] == "x is not A or x is B" and "if" not in rules[1]
 
 
-def test_show_text_parses_back_to_the_same_model(run_cli, write):
+def test_show_text_parses_back_to_the_same_model(run_cli, tmp_path):
+    import shutil
+
+    copy = tmp_path / "rules"
+    shutil.copytree(ROOT / "rules", copy)  # so that imports resolve beside the shown files
     for path in RULES:
         text = run_cli("show", path).stdout
-        again = write(path.name, text)
+        again = copy / path.name
+        again.write_text(text)
         first = json.loads(run_cli("show", path, "--json").stdout)
         second = json.loads(run_cli("show", again, "--json").stdout)
         for rb in first["rulebases"] + second["rulebases"]:
             for rule in rb["rules"]:
                 rule.pop("line")
+        for c in first["controllers"] + second["controllers"]:
+            for binding in c["bindings"]:
+                binding.pop("line")
         assert first == second
+
+
+def test_eval_a_controller_blends_its_rule_bases(run_cli):
+    from fuzzyc.reference import ControllerEngine
+
+    path = ROOT / "rules" / "navigation.fuzzy"
+    values = {"d": -30, "a": 10, "SL85": 400, "SL45": 120, "SLR0": 30, "SR45": 0, "SR85": 0}
+    data = json.loads(run_cli("eval", path, *(f"{k}={v}" for k, v in values.items()), "--json").stdout)
+    lca = ReferenceEngine(fuzzyc.load(ROOT / "rules" / "collision_avoidance.fuzzy").rulebase())(
+        **{k: v for k, v in values.items() if k.startswith("S")})
+    pt = ReferenceEngine(fuzzyc.load(ROOT / "rules" / "path_tracking.fuzzy").rulebase())(d=-30, a=10)
+    k = lca["K"]  # K's universe is 0 .. 1, so it is its own weight
+    assert data["outputs"]["Speed"] == pytest.approx(k * lca["Speed"] + (1 - k) * pt["Speed"])
+    assert data["outputs"]["Steer"] == pytest.approx(k * lca["Steer"] + (1 - k) * pt["Steer"])
+    assert data["outputs"]["Replan"] == pytest.approx(lca["Replan"])
+    assert {f["rulebase"] for f in data["fired"]} == {"path_tracking", "collision_avoidance"}
+    engine = ControllerEngine(fuzzyc.load(path).controllers[0])
+    assert data["outputs"]["left"] == pytest.approx(engine.evaluate([list(values.values())])[0][4])

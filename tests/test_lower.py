@@ -10,7 +10,7 @@ from fuzzyc import ir
 from fuzzyc.lower import _physical, _raw_bounds, lower
 from fuzzyc.reference import _clipped, _corners
 
-from conftest import RULES
+from conftest import RULEBASE_FILES as RULES
 
 TWO_INPUTS = """\
 rulebase two {

@@ -202,7 +202,8 @@ rulebase demo "a demo" {
 }
 """
 RULE_FILES = sorted((Path(__file__).parent.parent / "rules").glob("*.fuzzy"))
-SOURCES = [VALID] + [min((p.read_text(encoding="utf-8") for p in RULE_FILES), key=len)]
+# the shortest self-contained rule file (controllers import others, which a text alone cannot)
+SOURCES = [VALID] + [min((p.read_text(encoding="utf-8") for p in RULE_FILES if "\nimport " not in p.read_text(encoding="utf-8")), key=len)]
 
 TOKENS = ["rulebase", "input", "output", "term", "partition", "default", "inference", "table",
           "if", "then", "is", "not", "and", "or", "weight", "{", "}", "(", ")", ",", "=", "@",

@@ -23,6 +23,7 @@ def environment() -> jinja2.Environment:
     )
     env.filters["ints"] = _ints
     env.filters["pyrepr"] = repr
+    env.filters["pytuple"] = lambda values: repr(tuple(int(v) for v in values))
     env.filters["upper_id"] = lambda name: name.upper()
     env.filters["add_suffix"] = lambda text, suffix: f"{text}{suffix}"
     return env

@@ -1,0 +1,67 @@
+"""The front half of the pipeline for one file and the files it imports.
+
+parse -> check rule bases -> resolve imports -> check controllers -> Program.
+Imports are read relative to the importing file, each once; a cycle or a
+missing file is a diagnostic at the `import` line.  Diagnostics of imported
+files carry their own path and source text.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from . import model
+from .check import check
+from .compose import check_controller
+from .diagnostics import CompileError, Diagnostics
+from .syntax import parse
+
+
+def load_program(text: str, path: str) -> tuple[model.Program, list]:
+    sources: dict[str, str] = {path: text}
+    diagnostics = Diagnostics()
+    imported: dict[str, model.RuleBase] = {}
+    rulebases, controllers, imports = _load(text, path, sources, diagnostics, imported,
+                                            stack=(str(Path(path).resolve()),))
+    diagnostics.raise_if_errors(sources)
+    program = model.Program(path, text, rulebases, controllers, tuple(sources.items()), imports)
+    return program, diagnostics.warnings
+
+
+def _load(text, path, sources, diagnostics, imported, stack):
+    try:
+        file = parse(text, path)
+    except CompileError as error:
+        diagnostics.items.extend(error.diagnostics)
+        return (), (), ()
+    rulebases, found = check(file)
+    diagnostics.extend(found)
+    available = {}
+    for imp in file.imports:
+        target = (Path(path).parent / imp.path)
+        key = str(target.resolve())
+        if key in stack:
+            diagnostics.error(f"'{imp.path}' imports itself (through {' -> '.join(Path(s).name for s in stack)})",
+                              imp.span)
+            continue
+        try:
+            other = target.read_text(encoding="utf-8")
+        except OSError as error:
+            diagnostics.error(f"cannot import '{imp.path}': {error.strerror}", imp.span)
+            continue
+        sources[str(target)] = other
+        theirs, _, _ = _load(other, str(target), sources, diagnostics, imported, stack + (key,))
+        for rb in theirs:
+            available[rb.name] = rb
+            imported[rb.name] = rb
+    for rb in rulebases:
+        available[rb.name] = rb
+    controllers = []
+    for decl in file.controllers:
+        if decl.name.text in available:
+            diagnostics.error(f"'{decl.name.text}' names a rule base and a controller", decl.name.span)
+            continue
+        controller = check_controller(decl, available, diagnostics)
+        if controller is not None:
+            controllers.append(controller)
+    return tuple(rulebases), tuple(controllers), tuple(i.path for i in file.imports)
