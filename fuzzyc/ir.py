@@ -18,7 +18,7 @@ floors for negative numbers too, written portably in C):
   clamp       raw = min(max(raw, raw_lo), raw_hi);  g = raw - raw_lo
   fuzzify     (chain input: a strong partition whose terms are ordered)
               seg = cells[g >> shift];  if seg + 1 < segments and g >= starts[seg + 1]: seg += 1
-              position = bases[seg] + (((g - starts[seg]) * slopes[seg]) >> 16)
+              position = bases[seg] + (((g - starts[seg]) * slopes[seg] + 2^15) >> 16)  (rounded: exact at the peaks)
               k = position >> frac_bits;  d = (position & (2^frac_bits - 1)) << (15 - frac_bits)
               term k has degree ONE - d and term k + 1 degree d; all others 0
   candidates  rules whose every literal can be non-zero: the AND over inputs of the

@@ -170,7 +170,7 @@ def _chain(var: model.Variable) -> ir.Chain:
     if len(starts) > 255:
         raise Unsupported(f"input '{var.name}' has more than 255 segments")
     for s, e, slope in zip(starts, ends, slopes):
-        if (e - s) * slope > INT31:
+        if (e - s) * slope + 32768 > INT31:
             raise Unsupported(f"input '{var.name}': a segment's position would overflow")
     return ir.Chain(shift=shift, cells=tuple(cells), starts=tuple(starts), bases=tuple(bases),
                     slopes=tuple(slopes), frac_bits=frac_bits)

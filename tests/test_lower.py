@@ -37,7 +37,7 @@ def _positions(chain: ir.Chain, g: np.ndarray, terms: int) -> np.ndarray:
     seg = cells[g >> chain.shift]
     later = np.minimum(seg + 1, len(starts) - 1)
     seg = np.where((seg + 1 < len(starts)) & (g >= starts[later]), seg + 1, seg)
-    return np.minimum(bases[seg] + (((g - starts[seg]) * slopes[seg]) >> 16), (terms - 1) << chain.frac_bits)
+    return np.minimum(bases[seg] + (((g - starts[seg]) * slopes[seg] + 32768) >> 16), (terms - 1) << chain.frac_bits)
 
 
 @pytest.mark.parametrize("path", RULES, ids=lambda p: p.stem)
@@ -53,6 +53,22 @@ def test_segment_tables_give_every_degree_within_one_step(path):
         # one unit of the last place, and the slope's rounding across a segment
         assert np.abs(position - exact).max() <= 2.0 / (1 << inp.chain.frac_bits)
         assert len(inp.chain.cells) <= (hi - lo) // 16 + 1  # the shift keeps the table small
+
+
+@pytest.mark.parametrize("path", RULES, ids=lambda p: p.stem)
+def test_degrees_are_exact_at_every_peak_and_bound(path):
+    """A neighbour's degree of one LSB where it should be 0 would let a weakly
+    firing rule pull the centroid when the other rules fire weakly too."""
+    program = fuzzyc.load(path)
+    rb = program.rulebase()
+    controller = lower(rb, program.path, program.source)
+    for var, inp in zip(rb.inputs, controller.inputs):
+        lo, hi = _raw_bounds(var)
+        for k, term in enumerate(var.terms):
+            g = np.array([round(term.peak / var.resolution) - lo])
+            assert _positions(inp.chain, g, len(var.terms))[0] == k << inp.chain.frac_bits
+        top = _positions(inp.chain, np.array([hi - lo]), len(var.terms))[0]
+        assert top == (len(var.terms) - 1) << inp.chain.frac_bits or var.terms[-1].peak < var.hi
 
 
 @pytest.mark.parametrize("path", RULES, ids=lambda p: p.stem)

@@ -105,3 +105,35 @@ def test_verify_cli(run_cli):
     result = run_cli("verify", RULES[0], "--samples", "1000")
     assert result.returncode == 0, result.stderr
     assert "C and Python mismatches: 0" in result.stdout and "agree bit for bit" in result.stdout
+
+
+MIXED = """\
+rulebase mix {
+    inference { and = product }
+    input x 0 .. 10 { partition A@0 B@4 C@10 }
+    input y -5 .. 5 { step 0.1 partition N@-5 Z@0 P@5 }
+    output u 0 .. 1 { term L = singleton(0.1) term M = singleton(0.5) term H = singleton(0.9) default 0.5 }
+    output v -1 .. 1 { partition L@-1 Z@0 H@1 default 0 }
+    if x is A and y is not N then u is L, v is H weight 0.5
+    if x is B or y is P then u is M
+    if x is C and y is N then u is H, v is L
+    if y is Z then v is Z weight 0.8
+}
+"""
+
+
+@pytest.mark.parametrize("text", [MIXED, MIXED.replace("and = product", "and = min"),
+                                  "\n".join(line for line in MIXED.splitlines() if "output v" not in line)
+                                  .replace(", v is H", "").replace(", v is L", "")
+                                  .replace("if y is Z then v is Z weight 0.8", "")],
+                         ids=["product-mixed-outputs", "min-mixed-outputs", "singletons-only"])
+def test_weights_negation_or_product_and_singletons_agree(write, text):
+    path = write("mix.fuzzy", text)
+    program = fuzzyc.load(path)
+    ((rb, controller),) = build.controllers(program, None)
+    assert controller.strategy == "rules"
+    report = verify.verify(program, rb, controller, samples=2000, seed=3, m68k=_on_target())
+    assert report.points > 1001 * 101  # the whole raw grid is small enough to check
+    assert report.mismatch_count == 0 and report.m68k_mismatches == 0, verify.render_report(report)
+    for error in report.errors:
+        assert error.max_percent <= TARGET_PERCENT, error

@@ -49,7 +49,10 @@ def _rules_view(c: ir.Controller) -> dict:
             same = _Table(len(tables), inp.chain)
             tables.append(same)
         table_of.append(same.id)
-    polys = [p for o in c.outputs for p in o.polys]
+    # indexed by each output's first term: outputs of the other kind hold zeros there
+    zero = ir.Polynomial(0, 0, 0, 0, 0)
+    polys = [p for o in c.outputs for p in (o.polys or (zero,) * len(o.terms))]
+    positions = [p for o in c.outputs for p in (o.positions or (0,) * len(o.terms))]
     return dict(
         chain_tables=tables, table_of=table_of,
         first_term=_offsets(len(i.terms) for i in c.inputs), total_terms=sum(len(i.terms) for i in c.inputs),
@@ -57,8 +60,8 @@ def _rules_view(c: ir.Controller) -> dict:
         total_out_terms=sum(len(o.terms) for o in c.outputs),
         pair_first=_offsets(len(o.pairs) for o in c.outputs),
         polys=polys if any(o.method == "centroid" for o in c.outputs) else [],
+        positions=positions if any(o.method == "singletons" for o in c.outputs) else [],
         pairs=[p for o in c.outputs for p in o.pairs],
-        positions=[p for o in c.outputs for p in o.positions],
         weighted=any(r.weight != ir.ONE for r in c.rules),
     )
 
