@@ -48,6 +48,16 @@ class PartitionDecl:
 
 
 @dataclass(frozen=True)
+class BSplineDecl:
+    """`bspline order K [knots(...)] NAME...`: the basis functions of a B-spline."""
+
+    order: Number
+    knots: tuple[Number, ...] | None
+    names: tuple[Name, ...]
+    span: Span
+
+
+@dataclass(frozen=True)
 class VariableDecl:
     kind: str  # "input" or "output"
     name: Name
@@ -56,7 +66,7 @@ class VariableDecl:
     unit: str | None
     description: str | None
     terms: tuple[TermDecl, ...]
-    partitions: tuple[PartitionDecl, ...]
+    partitions: tuple[PartitionDecl | BSplineDecl, ...]
     defaults: tuple[Number, ...]
     steps: tuple[Number, ...]
     span: Span

@@ -56,6 +56,8 @@ class _RuleBaseChecker:
         if not outputs:
             self.diag.error(f"rule base '{self.decl.name.text}' has no output variable", self.decl.name.span)
         self._outputs_fit_inference(outputs, inference)
+        if inference.smooth == "true":
+            self._smoothness(inputs, outputs, inference)
         rules = []
         for item in self.decl.rules:
             rules.extend(self._table(item) if isinstance(item, ast.TableDecl) else [self._rule(item)])
@@ -119,11 +121,31 @@ class _RuleBaseChecker:
                     self._decl_of(var).name.span,
                     "use weighted_average (or centroid, which means the same for singletons)",
                 )
-            elif not all(singletons) and inference.defuzzify == "weighted_average":
+            elif not all(singletons) and inference.defuzzify in ("weighted_average", "weighted_sum"):
                 self.diag.error(
-                    f"weighted_average needs singleton terms, but output '{var.name}' has area terms",
+                    f"{inference.defuzzify} needs singleton terms, but output '{var.name}' has area terms",
                     self._decl_of(var).name.span, "use centroid, or declare the terms as singleton(x)",
                 )
+
+    def _smoothness(self, inputs, outputs, inference: model.Inference) -> None:
+        """A rule base declared smooth must be a B-spline controller (Zhang and Knoll):
+        order >= 3 B-spline inputs, product AND, singleton outputs, summed and weighted."""
+        span = next((s.key.span for block in self.decl.inferences for s in block.settings
+                     if s.key.text == "smooth"), self.decl.name.span)
+        why = []
+        if inference.and_ != "product":
+            why.append("'and = min' kinks the surface where the minimum switches inputs: use 'and = product'")
+        if inference.aggregation != "sum":
+            why.append("'aggregation = max' kinks it where the maximum switches rules: use 'aggregation = sum'")
+        if inference.defuzzify not in ("weighted_sum", "weighted_average") or not all(
+                t.is_singleton for v in outputs for t in v.terms):
+            why.append("a centroid of clipped sets is not smooth: use singleton outputs with weighted_sum")
+        for var in inputs:
+            if any(t.shape != "bspline" or t.params[0] < 3 for t in var.terms):
+                why.append(f"input '{var.name}' is not a B-spline partition of order 3 or more, so the "
+                           "surface is only continuous there (triangles are order 2)")
+        for reason in why:
+            self.diag.error(f"declared smooth, but {reason}", span)
 
     def _decl_of(self, var: model.Variable) -> ast.VariableDecl:
         return next(d for d in self.decl.variables if d.name.text == var.name)
@@ -158,6 +180,12 @@ class _RuleBaseChecker:
                     add(term, term_decl.name.span)
                 else:
                     self.broken_terms.add((decl.name.text, term_decl.name.text))
+            elif isinstance(term_decl, ast.BSplineDecl):
+                made = self._bspline(term_decl, decl, lo, hi)
+                for term, span in made:
+                    add(term, span)
+                if not made:
+                    self.broken_terms.update((decl.name.text, n.text) for n in term_decl.names)
             else:
                 made = self._partition(term_decl, lo, hi)
                 for term, span in made:
@@ -196,6 +224,28 @@ class _RuleBaseChecker:
             return None
         return model.Term(decl.name.text, shape, params, terms.peak(shape, params, lo, hi), decl.description,
                           decl.span.line)
+
+    def _bspline(self, decl: ast.BSplineDecl, var: ast.VariableDecl, lo: float, hi: float):
+        if var.kind != "input":
+            self.diag.error(f"B-spline terms are for inputs; output '{var.name.text}' takes singletons "
+                            "(the control vertices) or area terms", decl.span)
+            return []
+        order = decl.order.value
+        knots = (tuple(k.value for k in decl.knots) if decl.knots is not None
+                 else terms.uniform_knots(int(order), len(decl.names), lo, hi) if order == int(order)
+                 and len(decl.names) >= order >= 2 else ())
+        problems = terms.bspline_problems(order, len(decl.names), knots, lo, hi)
+        for message in problems:
+            span = decl.order.span if "order" in message else (decl.knots[0].span if decl.knots else decl.span)
+            self.diag.error(message, span)
+        if problems:
+            return []
+        made = []
+        for index, name in enumerate(decl.names):
+            params = (float(order), float(index)) + tuple(float(k) for k in knots)
+            made.append((model.Term(name.text, "bspline", params, terms.peak("bspline", params, lo, hi), None,
+                                    name.span.line), name.span))
+        return made
 
     def _partition(self, decl: ast.PartitionDecl, lo: float, hi: float):
         ok = True

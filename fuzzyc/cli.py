@@ -324,6 +324,46 @@ def cmd_verify(args) -> int:
     return EXIT_OK if ok else EXIT_INPUT
 
 
+# ---------------------------------------------------------------- fit
+
+
+def cmd_fit(args) -> int:
+    from . import fit as fitting
+    from .build import write_atomically
+
+    program = _load_reporting(args.file)
+    rb = _rulebase(program, args.rulebase)
+    if not isinstance(rb, RuleBase):
+        raise UsageError(f"{rb.name} is a controller; fit one of its rule bases")
+    text = _read(args.data)
+    rows = list(csv.reader(io.StringIO(text)))
+    header = [h.strip() for h in rows[0]] if rows else []
+    missing = [v.name for v in rb.inputs if v.name not in header]
+    targets = [v.name for v in rb.outputs if v.name in header]
+    if missing or not targets:
+        what = f"no column for {', '.join(missing)}" if missing else "no column for any output"
+        raise CompileError([Diagnostic(ERROR, f"the header has {what}", Span(args.data, 1, 1))], {args.data: text})
+    try:
+        data = np.array([[float(r[header.index(n)]) for n in [v.name for v in rb.inputs] + targets]
+                         for r in rows[1:] if any(c.strip() for c in r)])
+    except (ValueError, IndexError):
+        raise CompileError([Diagnostic(ERROR, "expected a number in every input and output column",
+                                       Span(args.data, 0, 0))]) from None
+    n_in = len(rb.inputs)
+    result = fitting.fit(rb, data[:, :n_in], {n: data[:, n_in + k] for k, n in enumerate(targets)},
+                         ridge=args.ridge, holdout=args.holdout)
+    fitted = fitting.rewrite(program.source, program.path, rb.name, result.values)
+    write_atomically({Path(args.output).name: fitted}, Path(args.output).parent)
+    print(f"fitted {sum(len(v) for v in result.values.values())} values of {rb.name} on {len(data)} samples "
+          f"({100 * args.holdout:.0f}% held out); wrote {args.output}")
+    for name, e in result.errors.items():
+        print(f"  {name:<10} rms {e['train_rms']:.4g} max {e['train_max']:.4g} (training), "
+              f"rms {e['holdout_rms']:.4g} max {e['holdout_max']:.4g} (held out)")
+    if result.clipped:
+        print(f"  clipped into the universe: {', '.join(result.clipped)}")
+    return EXIT_OK
+
+
 # ---------------------------------------------------------------- main
 
 
@@ -375,6 +415,16 @@ def _parser() -> argparse.ArgumentParser:
                      help="also run the C on the CPU32 target under qemu and require identical results")
     _strategy_options(ver)
     ver.set_defaults(run=cmd_verify)
+
+    fit = sub.add_parser("fit", help="learn the singleton output values of a rule base from samples",
+                         epilog=EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
+    fit.add_argument("file", metavar="FILE")
+    fit.add_argument("--rulebase", metavar="NAME")
+    fit.add_argument("--data", metavar="CSV", required=True, help="samples: one column per input and output")
+    fit.add_argument("--ridge", type=float, default=0.0, help="ridge regularisation (default 0)")
+    fit.add_argument("--holdout", type=float, default=0.2, help="share of samples held out (default 0.2)")
+    fit.add_argument("-o", "--output", metavar="FITTED.fuzzy", required=True)
+    fit.set_defaults(run=cmd_fit)
 
     show = sub.add_parser("show", help="print the checked model (canonical .fuzzy text, or JSON)",
                           epilog=EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)

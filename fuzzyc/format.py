@@ -23,7 +23,20 @@ def _quote(text: str | None) -> str:
 def variable(var: model.Variable, indent: str = "    ") -> list[str]:
     unit = f" {var.unit}" if var.unit else ""
     lines = [f"{indent}{var.kind} {var.name} {number(var.lo)} .. {number(var.hi)}{unit}{_quote(var.description)} {{"]
-    for t in var.terms:
+    group: list[model.Term] = []
+    for t in var.terms + (None,):
+        if t is not None and t.shape == "bspline" and (not group or group[0].params[2:] == t.params[2:]):
+            group.append(t)
+            continue
+        if group:  # consecutive basis functions of one B-spline: its statement
+            knots = ", ".join(number(k) for k in group[0].params[2:])
+            names = " ".join(g.name for g in group)
+            lines.append(f"{indent}    bspline order {number(group[0].params[0])} knots({knots}) {names}")
+            group = [t] if t is not None and t.shape == "bspline" else []
+            if group:
+                continue
+        if t is None:
+            break
         params = ", ".join(number(p) for p in t.params)
         lines.append(f"{indent}    term {t.name}{_quote(t.description)} = {t.shape}({params})")
     if var.default is not None:

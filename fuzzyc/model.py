@@ -173,7 +173,10 @@ INFERENCE_CHOICES: dict[str, tuple[str, ...]] = {
     "or": ("max", "probabilistic_sum"),
     "implication": ("min", "product"),
     "aggregation": ("max", "sum"),
-    "defuzzify": ("centroid", "bisector", "mean_of_maxima", "weighted_average"),
+    "defuzzify": ("centroid", "bisector", "mean_of_maxima", "weighted_average", "weighted_sum"),
+    # declares the control surface C1 (or smoother): the checker then rejects
+    # every choice that would break it
+    "smooth": ("false", "true"),
 }
 
 
@@ -184,6 +187,7 @@ class Inference:
     implication: str = "min"
     aggregation: str = "max"
     defuzzify: str = "centroid"
+    smooth: str = "false"
 
     def as_dict(self) -> dict[str, str]:
         return {
@@ -192,6 +196,7 @@ class Inference:
             "implication": self.implication,
             "aggregation": self.aggregation,
             "defuzzify": self.defuzzify,
+            "smooth": self.smooth,
         }
 
 

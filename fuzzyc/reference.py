@@ -139,6 +139,9 @@ def _singletons(pieces, aggregation: str, method: str) -> np.ndarray:
     heights = np.stack([level for _, level in pieces], axis=1)
     if aggregation == "max":  # pieces are already one per term
         pass
+    if method == "weighted_sum":  # on a partition of unity the strengths already sum to one
+        total = heights.sum(axis=1)
+        return np.where(total > 0, (heights * positions).sum(axis=1), np.nan)
     if method == "mean_of_maxima":
         top = heights.max(axis=1, keepdims=True)
         at_top = (heights >= top - _TOL) & (top > 0)

@@ -146,7 +146,7 @@ class _ToAst(Transformer):
             unit=unit,
             description=_unquote(description),
             terms=tuple(i for i in items if isinstance(i, ast.TermDecl)),
-            partitions=tuple(i for i in items if isinstance(i, ast.PartitionDecl)),
+            partitions=tuple(i for i in items if isinstance(i, (ast.PartitionDecl, ast.BSplineDecl))),
             defaults=tuple(i[1] for i in items if isinstance(i, tuple) and i[0] == "default"),
             steps=tuple(i[1] for i in items if isinstance(i, tuple) and i[0] == "step"),
             span=_span(self.path, meta),
@@ -165,6 +165,13 @@ class _ToAst(Transformer):
     @v_args(meta=True, inline=True)
     def partition(self, meta, *peaks):
         return ast.PartitionDecl(tuple(peaks), _span(self.path, meta))
+
+    @v_args(meta=True, inline=True)
+    def bspline(self, meta, order, knots, *names):
+        return ast.BSplineDecl(order, knots, tuple(self._name(n) for n in names), _span(self.path, meta))
+
+    def knots(self, *values):
+        return tuple(values)
 
     def peak(self, name, at):
         return ast.Peak(self._name(name), at)

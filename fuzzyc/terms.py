@@ -80,6 +80,8 @@ def membership(shape: str, params: tuple[float, ...], x) -> np.ndarray:
     x = np.asarray(x, dtype=float)
     if shape == "singleton":
         return (x == params[0]).astype(float)
+    if shape == "bspline":
+        return bspline(params, x)
     xs, ms = polyline(shape, params)
     return np.maximum(one_sided(xs, ms, x, "left"), one_sided(xs, ms, x, "right"))
 
@@ -94,6 +96,8 @@ def peak(shape: str, params: tuple[float, ...], lo: float, hi: float) -> float:
         return params[0]
     if shape == "triangle":
         return params[1]
+    if shape == "bspline":
+        return bspline_peak(params, lo, hi)
     a, b, c, d = params
     if a == b == lo and c < hi:
         return c
@@ -120,3 +124,75 @@ def partition(peaks: list[float], lo: float, hi: float) -> list[tuple[str, tuple
         else:
             shapes.append(("triangle", (peaks[i - 1], p, peaks[i + 1])))
     return shapes
+
+
+# ---------------------------------------------------------------- B-splines
+#
+# A B-spline term's params are (order, index, *knots): the index-th basis
+# function of that order over the knot vector.  They are not piecewise linear
+# (order 3 is quadratic), so they are for inputs, whose degrees are only ever
+# evaluated pointwise.
+
+
+def uniform_knots(order: int, count: int, lo: float, hi: float) -> tuple[float, ...]:
+    """Clamped uniform knots: `count` basis functions of `order` summing to one on [lo, hi]."""
+    inner = np.linspace(lo, hi, count - order + 2)
+    return tuple([lo] * (order - 1) + inner.tolist() + [hi] * (order - 1))
+
+
+def bspline_problems(order: int, count: int, knots: tuple[float, ...], lo: float, hi: float) -> list[str]:
+    found = []
+    if order != int(order) or not 2 <= order <= 5:
+        return [f"a B-spline order is 2, 3, 4 or 5, not {order:g}"]
+    order = int(order)
+    if count < order:
+        found.append(f"a B-spline of order {order:g} needs at least {order:g} terms, not {count}")
+    if len(knots) != count + order:
+        found.append(f"{count} terms of order {order:g} need {count + order:g} knots, not {len(knots)}")
+    elif any(b < a for a, b in zip(knots, knots[1:])):
+        found.append("B-spline knots must not decrease")
+    elif not (knots[order - 1] <= lo and knots[count] >= hi):
+        found.append(f"the knots must cover the universe: knot {order} must be at most {lo:g} and knot "
+                     f"{count + 1} at least {hi:g}, so that the terms sum to one there")
+    return found
+
+
+def bspline(params: tuple[float, ...], x) -> np.ndarray:
+    """The basis function by Cox-de Boor, closed at the last knot."""
+    order, index = int(params[0]), int(params[1])
+    t = np.asarray(params[2:], dtype=float)
+    x = np.asarray(x, dtype=float)
+    last = max(i for i in range(len(t) - 1) if t[i] < t[i + 1])
+    basis = [((t[i] <= x) & (x < t[i + 1])) | ((i == last) & (x == t[last + 1])) for i in range(len(t) - 1)]
+    basis = [b.astype(float) for b in basis]
+    for k in range(2, order + 1):
+        raised = []
+        for i in range(len(t) - k):
+            left = t[i + k - 1] - t[i]
+            right = t[i + k] - t[i + 1]
+            value = np.zeros_like(x)
+            if left > 0:
+                value = value + (x - t[i]) / left * basis[i]
+            if right > 0:
+                value = value + (t[i + k] - x) / right * basis[i + 1]
+            raised.append(value)
+        basis = raised
+    return basis[index]
+
+
+def bspline_peak(params: tuple[float, ...], lo: float, hi: float) -> float:
+    """Where the basis function is highest (within the universe)."""
+    order, index = int(params[0]), int(params[1])
+    t = params[2:]
+    grid = np.linspace(max(lo, t[index]), min(hi, t[index + order]), 2001)
+    return float(grid[np.argmax(bspline(params, grid))])
+
+
+def corners(shape: str, params: tuple[float, ...]) -> tuple[float, ...]:
+    """Points where a shape's formula changes: polyline corners, or B-spline knots."""
+    if shape == "bspline":
+        order, index = int(params[0]), int(params[1])
+        return tuple(params[2 + index: 2 + index + order + 1])
+    if shape == "singleton":
+        return (params[0],)
+    return tuple(polyline(shape, params)[0])

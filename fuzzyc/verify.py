@@ -136,7 +136,7 @@ def special_values(var: model.Variable) -> list[int]:
     values = {lo, hi, lo - 1, hi + 1, -32768, 32767, lo + 1, hi - 1}
     step = float(_step(var))
     for t in var.terms:
-        for x in terms.polyline(t.shape, t.params)[0]:
+        for x in terms.corners(t.shape, t.params):
             b = x / step
             values.update({int(np.floor(b)) - 1, int(np.floor(b)), int(np.ceil(b)), int(np.ceil(b)) + 1})
     return sorted(v for v in values if -32768 <= v <= 32767)

@@ -1,0 +1,49 @@
+"""Simulator speed: control steps per second (one step = 50 ms of robot time, 10 physics steps).
+
+    python bench/sim.py [--seconds S]
+
+Only stepping is timed (a scenario that finishes is set up again, untimed).  Targets: one robot
+>= 2000 steps/s (100x real time); a batch of robots stepped together
+>= 20,000 robot-steps/s.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+from pathlib import Path
+
+from fuzzyc.sim.scenario import Run, load_scenario
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def measure(name: str, n: int, seconds: float) -> float:
+    sc = load_scenario(ROOT / "scenarios" / f"{name}.toml")
+    run = Run(sc, n, seed=0, record=False)
+    steps, busy = 0, 0.0
+    while busy < seconds:       # stepping time only; a finished run is replaced (not timed)
+        t0 = time.perf_counter()
+        for _ in range(20):
+            run.step()
+        busy += time.perf_counter() - t0
+        steps += 20
+        if run.task.finished():
+            run = Run(sc, n, seed=steps, record=False)
+    return steps * n / busy
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--seconds", type=float, default=3.0)
+    args = ap.parse_args()
+    print(f"{'scenario':16s} {'robots':>7s} {'steps/s':>10s} {'x real time':>12s}")
+    for name in ("path_tracking", "avoid_obstacle", "integrated", "exploration"):
+        for n in (1, 100, 1000):
+            rate = measure(name, n, args.seconds)
+            print(f"{name:16s} {n:7d} {rate:10.0f} {rate * 0.05 / n if n == 1 else rate * 0.05:12.0f}"
+                  + ("" if n == 1 else "  (robot-seconds per second)"))
+
+
+if __name__ == "__main__":
+    main()

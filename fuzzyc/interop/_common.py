@@ -1,0 +1,350 @@
+"""What the FCL and FLL importers share: positions, errors, names, and the
+step from an imported rule base to checked, hand-written-looking .fuzzy text.
+
+An importer parses its format into the plain records below (`IVar`, `ITerm`,
+`IRule`) with the position of every construct, then `build` renames what is not
+a valid .fuzzy name, builds a `model.RuleBase`, prints it with `fuzzyc.format`
+(rules as a table when they are all plain conjunctions) and checks the text with
+`fuzzyc.loads`.  Whatever the checker rejects is reported at the construct's
+line and column in the imported file, not in the generated text.
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass, field
+
+from .. import format as fmt
+from .. import model, terms
+from ..diagnostics import ERROR, WARNING, CompileError, Diagnostic, Span
+
+
+# ---------------------------------------------------------------- positions and errors
+
+
+@dataclass(frozen=True)
+class Where:
+    line: int
+    column: int
+    length: int = 1
+
+
+class Source:
+    """The imported file: its path and text, and the diagnostics found so far."""
+
+    def __init__(self, text: str, path: str, language: str):
+        self.text = text
+        self.path = path
+        self.language = language  # "FCL" or "FLL", for messages
+        self.warnings: list[Diagnostic] = []
+
+    def span(self, where: Where | None) -> Span:
+        if where is None:
+            return Span(self.path, 0, 0)
+        return Span(self.path, where.line, where.column, max(1, where.length))
+
+    def error(self, message: str, where: Where | None, hint: str | None = None):
+        """Raise a CompileError at `where` (never returns)."""
+        raise CompileError([Diagnostic(ERROR, message, self.span(where), hint)], {self.path: self.text})
+
+    def warn(self, message: str, where: Where | None, hint: str | None = None) -> None:
+        self.warnings.append(Diagnostic(WARNING, message, self.span(where), hint))
+
+
+# ---------------------------------------------------------------- imported records
+
+
+@dataclass
+class ITerm:
+    name: str
+    shape: str  # a fuzzyc shape: triangle, trapezoid, singleton
+    params: tuple[float, ...]
+    where: Where
+
+
+@dataclass
+class IVar:
+    name: str
+    kind: str  # input | output
+    where: Where
+    lo: float | None = None
+    hi: float | None = None
+    terms: list[ITerm] = field(default_factory=list)
+    default: float | None = None
+    # output settings as fuzzyc names, with where they were written
+    settings: dict[str, tuple[str, Where]] = field(default_factory=dict)
+
+
+@dataclass
+class IRule:
+    antecedent: model.Expr  # with the imported names
+    then: list[tuple[str, str]]
+    weight: float
+    where: Where
+    # where each name of the rule was written: (variable, term) -> Where, for error messages
+    names: dict[tuple[str, str | None], Where] = field(default_factory=dict)
+
+
+# ---------------------------------------------------------------- names
+
+NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
+# rule-language words that cannot be a variable or term name in .fuzzy
+# (case-insensitive, like the rule keywords themselves)
+RESERVED = {"if", "then", "is", "not", "and", "or", "weight"}
+
+
+def valid_name(name: str) -> str:
+    """`name` as a .fuzzy name: invalid characters become '_', a leading digit gets
+    a leading '_', a reserved word a trailing '_'."""
+    fixed = re.sub(r"[^A-Za-z0-9_]", "_", name) or "_"
+    if fixed[0].isdigit():
+        fixed = "_" + fixed
+    if fixed.lower() in RESERVED:
+        fixed += "_"
+    return fixed
+
+
+class Renamer:
+    """Unique valid names within one scope, remembering what was renamed."""
+
+    def __init__(self, what: str, renamed: list[str]):
+        self.what = what
+        self.renamed = renamed
+        self.map: dict[str, str] = {}
+        self.used: set[str] = set()
+
+    def __call__(self, name: str) -> str:
+        if name in self.map:
+            return self.map[name]
+        new = valid_name(name)
+        base, n = new, 2
+        while new in self.used:
+            new, n = f"{base}_{n}", n + 1
+        self.map[name] = new
+        self.used.add(new)
+        if new != name:
+            self.renamed.append(f"{self.what} '{name}' -> '{new}'")
+        return new
+
+
+# ---------------------------------------------------------------- shapes
+
+
+def number(text: str, src: Source, where: Where, what: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        src.error(f"{src.language} {what}: '{text}' is not a number", where)
+    return value
+
+
+def finite(value: float, src: Source, where: Where, what: str) -> float:
+    if value != value or value in (float("inf"), float("-inf")):
+        src.error(f"{what} is {value:g}; fuzzyc needs finite numbers here", where)
+    return value
+
+
+def ramp(start: float, end: float, lo: float, hi: float, src: Source, where: Where, what: str):
+    """A ramp as a shoulder trapezoid, where it reaches the universe bound it rises to."""
+    if start == end:
+        src.error(f"{what} is a ramp of zero width ({start:g} .. {end:g})", where)
+    if not (lo <= min(start, end) and max(start, end) <= hi):
+        src.error(f"{what} is a ramp from {start:g} to {end:g} that leaves the range {lo:g} .. {hi:g}; "
+                  "fuzzyc can represent a ramp only as a shoulder inside the range", where)
+    if start < end:
+        return "trapezoid", (start, end, hi, hi)
+    return "trapezoid", (lo, lo, end, start)
+
+
+def points_shape(points: list[tuple[float, float]], lo: float, hi: float, src: Source, where: Where, what: str):
+    """A point list (x, degree), constant beyond its ends as IEC 61131-7 says, as a
+    triangle or trapezoid (a ramp is a shoulder trapezoid)."""
+    xs = [x for x, _ in points]
+    if any(b < a for a, b in zip(xs, xs[1:])):
+        src.error(f"{what}: the points of a point list must not decrease in x", where)
+    if any(not 0.0 <= m <= 1.0 for _, m in points):
+        src.error(f"{what}: membership degrees of a point list lie in 0 .. 1", where)
+    pts = [p for i, p in enumerate(points) if i == 0 or p != points[i - 1]]
+    # inner points of a constant run add nothing
+    pts = [p for i, p in enumerate(pts) if i in (0, len(pts) - 1) or not pts[i - 1][1] == p[1] == pts[i + 1][1]]
+    # beyond the ends the degree is constant: of a constant run at an end only its inner point matters
+    while len(pts) >= 2 and pts[0][1] == pts[1][1]:
+        pts = pts[1:]
+    while len(pts) >= 2 and pts[-1][1] == pts[-2][1]:
+        pts = pts[:-1]
+    degrees = [m for _, m in pts]
+    if any(m not in (0.0, 1.0) for m in degrees):
+        src.error(f"{what}: a point list with intermediate degrees ({', '.join(f'{m:g}' for m in degrees)}) "
+                  "is not a triangle, trapezoid or ramp, and fuzzyc has no discrete shape yet", where)
+    pattern = "".join(str(int(m)) for m in degrees)
+    x = [p for p, _ in pts]
+    shapes = {
+        "010": lambda: ("triangle", (x[0], x[1], x[2])),
+        "0110": lambda: ("trapezoid", (x[0], x[1], x[2], x[3])),
+        "10": lambda: ("trapezoid", (lo, lo, x[0], x[1])),
+        "01": lambda: ("trapezoid", (x[0], x[1], hi, hi)),
+        "1": lambda: ("trapezoid", (lo, lo, hi, hi)),
+    }
+    if pattern not in shapes:
+        src.error(f"{what}: the point list ({' '.join(f'({a:g}, {b:g})' for a, b in points)}) is not a "
+                  "triangle, trapezoid or ramp", where)
+    return shapes[pattern]()
+
+
+# ---------------------------------------------------------------- building the .fuzzy text
+
+
+def _rename_expr(expr: model.Expr, var_name, term_name) -> model.Expr:
+    if isinstance(expr, model.Is):
+        return model.Is(var_name(expr.variable), term_name(expr.variable, expr.term), expr.negated)
+    if isinstance(expr, model.Not):
+        return model.Not(_rename_expr(expr.operand, var_name, term_name))
+    cls = type(expr)
+    return cls(tuple(_rename_expr(o, var_name, term_name) for o in expr.operands))
+
+
+def build(src: Source, name: str, description: str | None, variables: list[IVar], rules: list[IRule],
+          inference: dict[str, str], where: Where | None) -> str:
+    """The imported rule base as checked .fuzzy text (CompileError at the imported
+    construct if the checker rejects it)."""
+    renamed: list[str] = []
+    rb_name = Renamer("rule base", renamed)(name)
+    var_names = Renamer("variable", renamed)
+    term_renamers: dict[str, Renamer] = {}
+    by_name = {v.name: v for v in variables}
+    for v in variables:
+        var_names(v.name)
+        term_renamers[v.name] = Renamer(f"term '{v.name}'", renamed)
+        for t in v.terms:
+            term_renamers[v.name](t.name)
+
+    def term_name(var: str, term: str) -> str:
+        return term_renamers[var](term) if var in term_renamers else term
+
+    def var_name(var: str) -> str:
+        return var_names.map.get(var, var)
+
+    built_vars = []
+    origin: dict[tuple, Where] = {}
+    for v in variables:
+        lo, hi = v.lo, v.hi
+        made = []
+        for t in v.terms:
+            made.append(model.Term(term_name(v.name, t.name), t.shape, tuple(float(p) for p in t.params),
+                                   terms.peak(t.shape, t.params, lo, hi) if t.shape in ("triangle", "trapezoid",
+                                                                                       "singleton") else 0.0))
+            origin[("term", var_name(v.name), made[-1].name)] = t.where
+        built_vars.append(model.Variable(var_name(v.name), v.kind, float(lo), float(hi), tuple(made),
+                                         default=v.default))
+        origin[("var", var_name(v.name))] = v.where
+    built_rules = []
+    for i, r in enumerate(rules):
+        antecedent = _rename_expr(r.antecedent, var_name, lambda var, term: term_name(var, term))
+        then = tuple((var_name(o), term_name(o, t)) for o, t in r.then)
+        built_rules.append(model.Rule(antecedent, then, r.weight))
+        origin[("rule", i)] = r.where
+    inputs = tuple(v for v in built_vars if v.kind == "input")
+    outputs = tuple(v for v in built_vars if v.kind == "output")
+    keys = {"and": "and_", "or": "or_"}
+    rb = model.RuleBase(rb_name, inputs, outputs, tuple(built_rules),
+                        model.Inference(**{keys.get(k, k): v for k, v in inference.items()}), description)
+    header = [f"# Imported from {src.path} ({src.language}) by fuzzyc."]
+    if renamed:
+        header.append("# Renamed to valid .fuzzy names: " + "; ".join(renamed) + ".")
+    for w in src.warnings:
+        header.append(f"# warning: {w.span}: {w.message}")
+    text = "\n".join(header) + "\n\n" + fmt.rulebase(rb)
+    _check(src, text, origin, by_name)
+    return text
+
+
+def _line_origins(text: str, origin: dict[tuple, Where]) -> dict[int, Where]:
+    """Generated line number -> where its construct was written in the imported file,
+    by reading the canonical text the way fuzzyc.format writes it."""
+    lines = text.split("\n")
+    found: dict[int, Where] = {}
+    var = None
+    in_table = header_seen = False
+    rule = 0
+    for number_, line in enumerate(lines, 1):
+        s = line.strip()
+        m = re.match(r"(input|output)\s+(\S+)", s)
+        if m and s.endswith("{") and not in_table:
+            var = m.group(2)
+            if ("var", var) in origin:
+                found[number_] = origin[("var", var)]
+            continue
+        m = re.match(r"term\s+(\S+)", s)
+        if m and var is not None and not in_table:
+            if ("term", var, m.group(1)) in origin:
+                found[number_] = origin[("term", var, m.group(1))]
+            continue
+        if s.startswith("table {") or s == "table {":
+            in_table, header_seen = True, False
+            continue
+        if in_table:
+            if s == "}":
+                in_table = False
+            elif not header_seen:
+                header_seen = True
+            elif not s.startswith('"'):
+                if ("rule", rule) in origin:
+                    found[number_] = origin[("rule", rule)]
+                rule += 1
+            continue
+        if re.match(r'(".*"\s+)?if\s', s, re.IGNORECASE):
+            if ("rule", rule) in origin:
+                found[number_] = origin[("rule", rule)]
+            rule += 1
+    return found
+
+
+def _check(src: Source, text: str, origin: dict[tuple, Where], by_name) -> None:
+    from .. import loads_with_warnings
+
+    generated = f"{src.path}.fuzzy"
+    try:
+        _, warnings = loads_with_warnings(text, generated)
+    except CompileError as error:
+        lines = _line_origins(text, origin)
+        diagnostics = []
+        for d in error.diagnostics:
+            where = lines.get(d.span.line) if d.span is not None and d.span.path == generated else None
+            message = f"{d.message} (in the imported model)"
+            diagnostics.append(Diagnostic(d.severity, message, src.span(where) if where else Span(src.path, 0, 0),
+                                          d.hint))
+        raise CompileError(diagnostics, {src.path: src.text}) from None
+    lines = _line_origins(text, origin)
+    for d in warnings:
+        where = lines.get(d.span.line) if d.span is not None else None
+        src.warnings.append(Diagnostic(WARNING, d.message, src.span(where) if where else Span(src.path, 0, 0),
+                                       d.hint))
+
+
+def merge_settings(src: Source, outputs: list[IVar], block: dict[str, tuple[str, Where]]) -> dict[str, str]:
+    """One inference for the rule base from the rule block's settings and each
+    output's own (aggregation, defuzzify): fuzzyc has one per rule base, so the
+    outputs must agree."""
+    chosen: dict[str, tuple[str, Where | None]] = dict(block)
+    for var in outputs:
+        for key, (value, where) in var.settings.items():
+            if key in chosen and chosen[key][0] != value:
+                first = chosen[key][1]
+                src.error(f"output '{var.name}' uses {key} = {value}, but {chosen[key][0]} is used "
+                          f"{'on line ' + str(first.line) if first else 'elsewhere'}; fuzzyc has one "
+                          f"{key} per rule base", where)
+            chosen.setdefault(key, (value, where))
+    return {k: v for k, (v, _) in chosen.items()}
+
+
+def require_choice(src: Source, key: str, value: str, where: Where, written: str) -> str:
+    """`value` if the core supports it for `key`, else an error naming what was written."""
+    if value not in model.INFERENCE_CHOICES.get(key, ()):
+        src.error(f"{src.language} {written} is not supported by fuzzyc yet (its {key} choices are "
+                  f"{', '.join(model.INFERENCE_CHOICES.get(key, ()))})", where)
+    return value
+
+
+def check_term_shape(src: Source, shape: str, where: Where, what: str) -> None:
+    if shape not in terms.SHAPES:
+        src.error(f"{what} uses {shape}, which fuzzyc does not support yet", where)

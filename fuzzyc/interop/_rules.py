@@ -1,0 +1,196 @@
+"""Tokens and the rule parser that FCL and FLL share.
+
+Both write rules the same way, keywords case-insensitive:
+
+    IF x IS a AND (y IS NOT b OR NOT z IS c) THEN u IS d, v IS e WITH 0.5
+
+(FLL: `and` between consequents, `not` as a hedge: `x is not a`).  The parser
+checks every name against the declared variables and terms so that an unknown
+one is reported where it was written.
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass
+
+from .. import model
+from ._common import IRule, IVar, Source, Where
+
+_TOKEN = re.compile(r"""
+    (?P<ws>[ \t\r\f\v]+|\n)
+  | (?P<num>[+-]?(\d+(\.\d+)?|\.\d+)([eE][+-]?\d+)?(?![A-Za-z_]))
+  | (?P<name>[A-Za-z_][A-Za-z0-9_]*(?:\.[A-Za-z0-9_]+)*)
+  | (?P<op>:=|\.\.|[():;,=\[\]])
+""", re.VERBOSE)
+
+
+@dataclass(frozen=True)
+class Token:
+    kind: str  # name | num | op | eof
+    text: str
+    where: Where
+
+    def is_(self, *words: str) -> bool:
+        return self.kind == "name" and self.text.lower() in words
+
+
+def tokenize(text: str, src: Source, line: int = 1, column: int = 1) -> list[Token]:
+    """Tokens of `text` (comments already blanked out), positions counted from
+    (line, column)."""
+    tokens = []
+    pos = 0
+    while pos < len(text):
+        m = _TOKEN.match(text, pos)
+        if m is None:
+            src.error(f"{src.language}: unexpected character {text[pos]!r}", Where(line, column))
+        kind = m.lastgroup
+        value = m.group()
+        if kind == "ws":
+            if value == "\n":
+                line, column = line + 1, 1
+            else:
+                column += len(value)
+        else:
+            tokens.append(Token(kind, value, Where(line, column, len(value))))
+            column += len(value)
+        pos = m.end()
+    tokens.append(Token("eof", "", Where(line, column)))
+    return tokens
+
+
+def describe(token: Token) -> str:
+    return "the end of the input" if token.kind == "eof" else f"'{token.text}'"
+
+
+KEYWORDS = {"if", "then", "is", "not", "and", "or", "with"}
+HEDGES = {"very", "somewhat", "extremely", "seldom", "any", "more_or_less", "rather", "slightly"}
+
+
+class RuleParser:
+    """Parses one rule from tokens[pos:] (up to `stop`, a closing ';' in FCL)."""
+
+    def __init__(self, tokens: list[Token], src: Source, variables: dict[str, IVar], what: str):
+        self.tokens = tokens
+        self.pos = 0
+        self.src = src
+        self.vars = variables
+        self.what = what  # e.g. "FCL rule 3"
+
+    @property
+    def tok(self) -> Token:
+        return self.tokens[self.pos]
+
+    def next(self) -> Token:
+        t = self.tokens[self.pos]
+        self.pos += 1
+        return t
+
+    def expect_word(self, word: str, context: str) -> Token:
+        if not self.tok.is_(word):
+            self.src.error(f"{self.what}: expected '{word.upper()}' {context}, found {describe(self.tok)}",
+                           self.tok.where)
+        return self.next()
+
+    def parse(self, end=("eof",)) -> IRule:
+        start = self.tok.where
+        self.names: dict = {}
+        self.expect_word("if", "to start the rule")
+        antecedent = self.disjunction()
+        self.expect_word("then", "after the condition")
+        then = [self.consequent()]
+        while self.tok.is_("and") or (self.tok.kind == "op" and self.tok.text == ","):
+            self.next()
+            then.append(self.consequent())
+        weight = 1.0
+        if self.tok.is_("with"):
+            self.next()
+            t = self.next()
+            if t.kind != "num":
+                self.src.error(f"{self.what}: expected a weight after WITH, found {describe(t)}", t.where)
+            weight = float(t.text)
+        if self.tok.kind not in end and not (self.tok.kind == "op" and self.tok.text in end):
+            self.src.error(f"{self.what}: unexpected {describe(self.tok)} after the rule", self.tok.where)
+        return IRule(antecedent, then, weight, start, self.names)
+
+    def disjunction(self) -> model.Expr:
+        parts = [self.conjunction()]
+        while self.tok.is_("or"):
+            self.next()
+            parts.append(self.conjunction())
+        return parts[0] if len(parts) == 1 else model.Or(tuple(parts))
+
+    def conjunction(self) -> model.Expr:
+        parts = [self.negation()]
+        while self.tok.is_("and"):
+            self.next()
+            parts.append(self.negation())
+        return parts[0] if len(parts) == 1 else model.And(tuple(parts))
+
+    def negation(self) -> model.Expr:
+        if self.tok.is_("not"):
+            self.next()
+            return model.Not(self.negation())
+        if self.tok.kind == "op" and self.tok.text == "(":
+            self.next()
+            inner = self.disjunction()
+            self.close()
+            return inner
+        return self.condition()
+
+    def close(self) -> None:
+        if not (self.tok.kind == "op" and self.tok.text == ")"):
+            self.src.error(f"{self.what}: expected ')', found {describe(self.tok)}", self.tok.where)
+        self.next()
+
+    def _name(self, role: str) -> Token:
+        t = self.next()
+        if t.kind != "name" or t.text.lower() in KEYWORDS - {"not"}:
+            self.src.error(f"{self.what}: expected {role}, found {describe(t)}", t.where)
+        return t
+
+    def _variable(self, kind: str) -> tuple[Token, IVar]:
+        t = self._name("a variable")
+        var = self.vars.get(t.text)
+        if var is None:
+            self.src.error(f"{self.what}: unknown variable '{t.text}'", t.where,
+                           f"the variables are {', '.join(self.vars)}")
+        if var.kind != kind:
+            role = "a condition" if kind == "input" else "a conclusion"
+            self.src.error(f"{self.what}: '{t.text}' is an {var.kind} and cannot appear in {role}", t.where)
+        return t, var
+
+    def _term(self, var: IVar) -> Token:
+        t = self._name("a term")
+        following = self.tok
+        if (t.text.lower() in HEDGES and following.kind == "name"
+                and following.text.lower() not in KEYWORDS) or t.text.lower() == "any":
+            self.src.error(f"{self.what}: the hedge '{t.text}' is not supported by fuzzyc yet", t.where)
+        if t.text not in {term.name for term in var.terms}:
+            self.src.error(f"{self.what}: '{var.name}' has no term '{t.text}'", t.where,
+                           f"its terms are {' '.join(term.name for term in var.terms)}")
+        return t
+
+    def condition(self) -> model.Expr:
+        vt, var = self._variable("input")
+        self.expect_word("is", f"after '{vt.text}'")
+        negated = False
+        while self.tok.is_("not"):
+            self.next()
+            negated = not negated
+        tt = self._term(var)
+        self.names[(var.name, tt.text)] = tt.where
+        return model.Is(var.name, tt.text, negated)
+
+    def consequent(self) -> tuple[str, str]:
+        paren = self.tok.kind == "op" and self.tok.text == "("
+        if paren:
+            self.next()
+        vt, var = self._variable("output")
+        self.expect_word("is", f"after '{vt.text}'")
+        if self.tok.is_("not"):
+            self.src.error(f"{self.what}: a conclusion cannot be negated ('{vt.text} is not ...')", self.tok.where)
+        tt = self._term(var)
+        if paren:
+            self.close()
+        return var.name, tt.text

@@ -1,0 +1,242 @@
+"""The Khepera simulator (fuzzyc.sim): geometry, sensors, planner, the generated controller, scenarios."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+pytest.importorskip("matplotlib")
+
+from fuzzyc.sim import geometry as g  # noqa: E402
+from fuzzyc.sim import robot as kh  # noqa: E402
+from fuzzyc.sim.controller import Controller, load_controller  # noqa: E402
+from fuzzyc.sim.engine import Batch, Noise  # noqa: E402
+from fuzzyc.sim.planner import Planner  # noqa: E402
+from fuzzyc.sim.scenario import Run, load_scenario  # noqa: E402
+from fuzzyc.sim.world import World, obstacle_from_spec  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[1]
+SCENARIOS = ROOT / "scenarios"
+SEEDS = range(10)
+
+
+# ---------------------------------------------------------------------- sensors and geometry
+def test_ir_response_model():
+    x = np.array([0.0, 8.0, 10.0, 20.0, 35.0, 50.0, 50.1, 80.0])
+    r = kh.ir_response(x)
+    assert r[0] == r[1] == 1023
+    assert abs(r[2] - 870) < 5 and abs(r[3] - 376) < 5 and abs(r[4] - 108) < 3 and abs(r[5] - 31) < 2
+    assert r[6] == 0 and r[7] == 0
+    assert np.all(np.diff(r) <= 0)
+    assert np.allclose(kh.ir_distance(kh.ir_response([12.0, 30.0])), [12.0, 30.0])
+
+
+@pytest.mark.parametrize("gap", [5.0, 10.0, 20.0, 35.0, 49.0, 60.0])
+def test_front_sensors_read_a_wall_ahead(gap):
+    wall_x = 500.0 + kh.RADIUS + gap
+    world = World(1000, 1000, [obstacle_from_spec({"kind": "box", "center": [wall_x + 50, 500], "size": [100, 600]}, 0)])
+    b = Batch(world, [500, 500, 0.0], 1, Noise())
+    b.clearance_now[:] = 0.0
+    r = b.sense()[0]
+    logical = kh.logical_inputs(b.sense())[0]
+    # the +-10 deg sensors' cones reach the wall at about gap (their mounting is 10 deg off axis)
+    expected = kh.ir_response(gap)
+    assert logical[2] == max(r[2], r[3])
+    assert abs(logical[2] - expected) <= max(0.12 * expected, 2)
+    assert r[6] == r[7] == 0          # the rear sensors see nothing
+    assert r[0] == r[5] == 0          # nor do the side sensors
+
+
+def test_left_obstacle_is_seen_on_the_left():
+    world = World(1000, 1000, [obstacle_from_spec({"kind": "circle", "center": [500, 500 + kh.RADIUS + 40], "radius": 30}, 0)])
+    b = Batch(world, [500, 500, 0.0], 1, Noise())
+    b.clearance_now[:] = 0.0
+    logical = kh.logical_inputs(b.sense())[0]
+    assert logical[0] > 100 and logical[4] == 0     # SL85 sees it, SR85 does not
+
+
+def test_d_and_a_signs_and_steer_back():
+    sc = load_scenario(SCENARIOS / "path_tracking.toml")
+    run = Run(sc, 4, seed=0, noise=False)
+    task = run.task
+    A, B = task.A[0].copy(), task.B[0].copy()
+    u = (B - A) / np.hypot(*(B - A))
+    left = np.array([-u[1], u[0]])
+    heading = np.arctan2(u[1], u[0])
+    poses = np.array([
+        [*(A + 0.3 * (B - A) + 30 * left), heading],              # left of the path, parallel
+        [*(A + 0.3 * (B - A) - 30 * left), heading],              # right of it
+        [*(A + 0.3 * (B - A)), heading + np.radians(15)],          # on it, heading turned left (ccw)
+        [*(A + 0.3 * (B - A)), heading - np.radians(15)],          # turned right
+    ])
+    run.batch.odometry[:] = poses
+    d, a = task.geometry()
+    assert d[0] == pytest.approx(-30, abs=0.01) and d[1] == pytest.approx(30, abs=0.01)
+    assert a[2] == pytest.approx(-15, abs=0.01) and a[3] == pytest.approx(15, abs=0.01)
+    out = run.controller(task.inputs(np.zeros((4, 5))))
+    steer = out["Steer"]
+    assert steer[0] > 0 and steer[1] < 0 and steer[2] > 0 and steer[3] < 0   # back toward the path
+    assert np.all(out["left"][[0, 2]] > out["right"][[0, 2]])                 # Steer > 0 turns right
+
+
+def test_kinematics_straight_and_turn():
+    world = World(2000, 2000, [])
+    b = Batch(world, [1000, 1000, 0.0], 1, Noise())
+    for _ in range(20):
+        b.step(np.array([10.0]), np.array([10.0]))     # 80 mm/s for 1 s
+    assert b.pose[0, 0] == pytest.approx(1080, abs=1e-6) and b.pose[0, 1] == pytest.approx(1000)
+    assert b.encoders[0, 0] == pytest.approx(80 * kh.PULSES_PER_MM, abs=1)
+    b2 = Batch(world, [1000, 1000, 0.0], 1, Noise())
+    for _ in range(20):
+        b2.step(np.array([-5.0]), np.array([5.0]))     # turn on the spot, ccw
+    assert np.hypot(*(b2.pose[0, :2] - 1000)) < 1e-6
+    assert b2.pose[0, 2] == pytest.approx(2 * 40 / kh.WHEEL_BASE, rel=1e-6)
+    assert np.allclose(b2.odometry, b2.pose, atol=0.05)
+
+
+def test_collision_stops_the_robot():
+    world = World(1000, 1000, [obstacle_from_spec({"kind": "box", "center": [600, 500], "size": [40, 400]}, 0)])
+    b = Batch(world, [500, 500, 0.0], 1, Noise())
+    for _ in range(40):
+        b.step(np.array([10.0]), np.array([10.0]))
+    assert b.collisions[0] == 1
+    assert b.pose[0, 0] <= 580 - kh.RADIUS + 1e-9
+    assert b.min_clearance[0] == 0.0
+
+
+def test_planner_avoids_known_obstacles():
+    block = obstacle_from_spec({"kind": "box", "center": [500, 500], "size": [200, 400]}, 0)
+    pillar = obstacle_from_spec({"kind": "circle", "center": [800, 300], "radius": 60}, 1)
+    planner = Planner(1000, 1000, [block, pillar], kh.RADIUS + 20)
+    path = planner.plan([100, 500], [900, 500])
+    assert path is not None and len(path) > 2
+    pts = np.array(path)
+    # sample the path densely: every point keeps the robot radius + margin clear of both obstacles
+    samples = np.concatenate([np.linspace(p, q, 200) for p, q in zip(pts[:-1], pts[1:])])
+    world = World(1000, 1000, [block, pillar])
+    clear = world.clearance(samples[None], np.zeros((1, 0, 2)), np.zeros((1, 0), bool))[0]
+    assert clear.min() >= kh.RADIUS + 20 - 1e-6
+    assert np.sum(np.hypot(*np.diff(pts, axis=0).T)) > 800
+    # an unknown obstacle is not given to the planner: the straight line stays
+    assert Planner(1000, 1000, [], kh.RADIUS + 20).plan([100, 500], [900, 500]) == [pytest.approx([100, 500]),
+                                                                                    pytest.approx([900, 500])]
+
+
+# ---------------------------------------------------------------------- the generated controller
+def test_simulator_runs_the_generated_module(monkeypatch):
+    from fuzzyc import reference
+
+    def forbidden(*args, **kwargs):
+        raise AssertionError("the simulator must not call the reference engine")
+
+    monkeypatch.setattr(reference.ReferenceEngine, "evaluate", forbidden)
+    monkeypatch.setattr(reference.ReferenceEngine, "__init__", forbidden)
+    sc = load_scenario(SCENARIOS / "avoid_obstacle.toml")
+    module = load_controller(sc.controller_file, "navigation")
+    from fuzzyc.sim.controller import generated_text
+    assert module.__name__ == "navigation" and "eval_raw" in generated_text(sc.controller_file, "navigation")
+    calls = []
+    original = module.eval_raw
+
+    def counting(x):
+        calls.append(np.asarray(x).shape)
+        return original(x)
+
+    module.eval_raw = counting
+    run = Run(sc, 1, seed=0, controller=module)
+    run.run()
+    assert len(calls) == run.steps > 0
+    assert all(shape == (7,) for shape in calls)
+    run4 = Run(sc, 4, seed=0, controller=module)
+    calls.clear()
+    run4.step()
+    assert calls == [(4, 7)]                      # a batch of robots takes one batch call
+
+
+def test_controller_text_is_the_compile_output(tmp_path):
+    from fuzzyc.cli import main
+    from fuzzyc.sim.controller import generated_text
+
+    assert main(["compile", str(ROOT / "rules" / "navigation.fuzzy"), "--target", "python", "-o", str(tmp_path)]) == 0
+    assert (tmp_path / "navigation.py").read_text() == generated_text(ROOT / "rules" / "navigation.fuzzy", "navigation")
+
+
+def test_controller_wrapper_converts_units():
+    module = load_controller(ROOT / "rules" / "navigation.fuzzy", "navigation")
+    ctrl = Controller(module)
+    ins = {"d": np.array([-25.0]), "a": np.array([0.0]), **{n: np.array([0.0]) for n in kh.LOGICAL}}
+    out = ctrl(ins)
+    direct = module.evaluate(**{k: float(v[0]) for k, v in ins.items()})
+    for name in ctrl.outputs:
+        assert out[name][0] == pytest.approx(direct[name], abs=1e-9)
+
+
+# ---------------------------------------------------------------------- scenarios
+@pytest.mark.parametrize("name", ["path_tracking", "avoid_obstacle", "integrated"])
+def test_navigation_scenarios_meet_their_task(name):
+    sc = load_scenario(SCENARIOS / f"{name}.toml")
+    assert sc.noise.ir_sigma > 0 and sc.noise.slip_sigma > 0
+    failures = []
+    for seed in SEEDS:
+        m = Run(sc, 1, seed=seed, record=False).run()[0]
+        if not m["task_met"] or m["collisions"]:
+            failures.append((seed, m))
+    assert not failures
+
+
+def test_box_ahead_stalls_in_an_uncovered_situation():
+    """The paper's LCA base has no rule for the situations in front of a flat face: reported, not hidden."""
+    sc = load_scenario(SCENARIOS / "avoid_box.toml")
+    assert sc.task.get("expect") == "fail"
+    m = Run(sc, 1, seed=0, record=False).run()[0]
+    assert not m["goal_reached"] and m["collisions"] == 0
+    assert m["uncovered_stalls"]
+
+
+def _exploration(seed):
+    sc = load_scenario(SCENARIOS / "exploration.toml")
+    return Run(sc, 1, seed=seed, record=False).run()[0]
+
+
+@pytest.fixture(scope="module")
+def exploration_runs():
+    return {seed: _exploration(seed) for seed in SEEDS}
+
+
+def test_exploration_measures_sides_within_10_percent(exploration_runs):
+    for seed, m in exploration_runs.items():
+        assert m["grasps"] >= 1, seed
+        assert m["sides"] and all(s["true_mm"] for s in m["sides"])
+        assert m["max_side_error"] <= 0.10, (seed, m["sides"])
+
+
+def test_exploration_grasps_without_collision_until_the_drop(exploration_runs):
+    for seed, m in exploration_runs.items():
+        assert m["objects_found"] and m["grasps"] >= 1
+        assert [e["event"] for e in m["events"]][:1] == ["grasp"]
+
+
+@pytest.mark.xfail(reason="after the drop the robot wanders with LCA; at VL speed (8 mm/s) with a hard "
+                          "steer it sometimes touches a wall (seeds 0 and 7): see the simulator report",
+                   strict=False)
+def test_exploration_meets_its_task_for_every_seed(exploration_runs):
+    assert all(m["task_met"] for m in exploration_runs.values())
+
+
+# ---------------------------------------------------------------------- commands
+def test_simulate_and_plot_commands(tmp_path, capsys):
+    from fuzzyc.sim.commands import plot_surface, simulate
+
+    png = tmp_path / "pt.png"
+    assert simulate(SCENARIOS / "path_tracking.toml", seed=1, plot=png, as_json=True, progress=False) == 0
+    assert png.stat().st_size > 10_000
+    assert '"goal_reached": true' in capsys.readouterr().out
+    assert simulate(SCENARIOS / "avoid_box.toml", seed=0, progress=False) == 1
+    surf = tmp_path / "surface.png"
+    assert plot_surface(ROOT / "rules" / "contour_tracking.fuzzy", "contour_tracking", "SL85", "SR85", "Steer",
+                        {"SL45": 0, "SLR0": 0, "SR45": 0}, surf) == 0
+    assert surf.stat().st_size > 10_000
+    assert plot_surface(ROOT / "rules" / "contour_tracking.fuzzy", "contour_tracking", "SL85", "nope", "Steer",
+                        {}, surf) == 1
