@@ -364,6 +364,71 @@ def cmd_fit(args) -> int:
     return EXIT_OK
 
 
+# ---------------------------------------------------------------- interchange
+
+
+def cmd_import(args) -> int:
+    from .build import write_atomically
+    from .interop import import_text
+
+    text = _read(args.file)
+    fuzzy, warnings = import_text(text, args.file, args.format)
+    for w in warnings:
+        print(w.render({args.file: text}), file=sys.stderr)
+    if args.output:
+        write_atomically({Path(args.output).name: fuzzy}, Path(args.output).parent)
+        print(f"wrote {args.output}")
+    else:
+        sys.stdout.write(fuzzy)
+    return EXIT_OK
+
+
+def cmd_export(args) -> int:
+    from .build import write_atomically
+    from .interop import export
+
+    program = _load_reporting(args.file)
+    if args.rulebase:
+        _rulebase(program, args.rulebase)
+    text = export(program, args.format, args.rulebase)
+    if args.output:
+        write_atomically({Path(args.output).name: text}, Path(args.output).parent)
+        print(f"wrote {args.output}")
+    else:
+        sys.stdout.write(text)
+    return EXIT_OK
+
+
+# ---------------------------------------------------------------- simulation
+
+
+def cmd_simulate(args) -> int:
+    from .sim.commands import simulate
+
+    if not Path(args.scenario).is_file():
+        raise UsageError(f"no scenario file {args.scenario}")
+    return simulate(args.scenario, seed=args.seed, plot=args.plot, as_json=args.json,
+                    progress=not args.quiet)
+
+
+def cmd_plot(args) -> int:
+    from .sim.commands import plot_surface
+
+    program = _load_reporting(args.file)
+    name = _rulebase(program, args.rulebase).name
+    fixed = {}
+    for item in args.values:
+        var, sep, value = item.partition("=")
+        try:
+            fixed[var] = float(value)
+        except ValueError:
+            raise UsageError(f"'{item}' is not VAR=VALUE") from None
+        if not sep:
+            raise UsageError(f"'{item}' is not VAR=VALUE")
+    code = plot_surface(args.file, name, args.x, args.y, args.output_var, fixed, args.out)
+    return EXIT_OK if code == 0 else EXIT_USAGE
+
+
 # ---------------------------------------------------------------- main
 
 
@@ -425,6 +490,41 @@ def _parser() -> argparse.ArgumentParser:
     fit.add_argument("--holdout", type=float, default=0.2, help="share of samples held out (default 0.2)")
     fit.add_argument("-o", "--output", metavar="FITTED.fuzzy", required=True)
     fit.set_defaults(run=cmd_fit)
+
+    imp = sub.add_parser("import", help="convert an FCL (IEC 61131-7) or FLL (fuzzylite) file to .fuzzy",
+                         epilog=EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
+    imp.add_argument("file", metavar="FILE.fcl|FILE.fll")
+    imp.add_argument("--format", choices=("fcl", "fll"), help="default: from the file's suffix")
+    imp.add_argument("-o", "--output", metavar="FILE.fuzzy", help="default: standard output")
+    imp.set_defaults(run=cmd_import)
+
+    exp = sub.add_parser("export", help="write a .fuzzy file as FCL or FLL", epilog=EPILOG,
+                         formatter_class=argparse.RawDescriptionHelpFormatter)
+    exp.add_argument("file", metavar="FILE.fuzzy")
+    exp.add_argument("--format", choices=("fcl", "fll"), required=True)
+    exp.add_argument("--rulebase", metavar="NAME")
+    exp.add_argument("-o", "--output", metavar="OUT", help="default: standard output")
+    exp.set_defaults(run=cmd_export)
+
+    sim = sub.add_parser("simulate", help="run a Khepera scenario with the generated controller module",
+                         epilog=EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
+    sim.add_argument("scenario", metavar="SCENARIO.toml")
+    sim.add_argument("--seed", type=int, default=0)
+    sim.add_argument("--plot", metavar="OUT.png", help="draw the world and the trajectory")
+    sim.add_argument("--json", action="store_true", help="print the metrics as JSON")
+    sim.add_argument("--quiet", action="store_true", help="no progress on standard error")
+    sim.set_defaults(run=cmd_simulate)
+
+    plot = sub.add_parser("plot", help="draw a control surface of a rule base or controller (paper, Fig. 2)",
+                          epilog=EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
+    plot.add_argument("file", metavar="FILE")
+    plot.add_argument("values", nargs="*", metavar="VAR=VALUE", help="the other inputs (default: mid-range)")
+    plot.add_argument("--rulebase", metavar="NAME")
+    plot.add_argument("--x", required=True, metavar="INPUT")
+    plot.add_argument("--y", required=True, metavar="INPUT")
+    plot.add_argument("--output", dest="output_var", required=True, metavar="OUTPUT")
+    plot.add_argument("-o", dest="out", required=True, metavar="SURFACE.png")
+    plot.set_defaults(run=cmd_plot)
 
     show = sub.add_parser("show", help="print the checked model (canonical .fuzzy text, or JSON)",
                           epilog=EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)

@@ -21,12 +21,17 @@ floors for negative numbers too, written portably in C):
               position = bases[seg] + (((g - starts[seg]) * slopes[seg] + 2^15) >> 16)  (rounded: exact at the peaks)
               k = position >> frac_bits;  d = (position & (2^frac_bits - 1)) << (15 - frac_bits)
               term k has degree ONE - d and term k + 1 degree d; all others 0
+              (table input: any partition, e.g. a B-spline of order 3)
+              i = g >> shift;  f = g & (2^shift - 1);  for j < width: term t = first[i] + j,
+              v0 = degrees[i][j] - BIAS, v1 = degrees[i + 1][t - first[i + 1]] - BIAS (0 outside
+              that row), degree of t = clamp(v0 + ASR((v1 - v0) * f, shift), 0, ONE); others 0
   candidates  rules whose every literal can be non-zero: the AND over inputs of the
               OR of masks[input][term] over the input's non-zero terms
   strength    per candidate: min of its literal degrees (negated: ONE - degree), or
               the product (a * b + 2^14) >> 15 folded left to right; then
               strength = (strength * weight + 2^14) >> 15
-  levels      level[output][term] = max of the strengths of the rules concluding it
+  levels      level[output][term] = max (aggregation = sum: the sum) of the strengths of the
+              rules concluding it
   centroid    for every term with level h > 0:
                   area   += (G0 - ((G1 * h) >> 15)) * h
                   moment += (P0 + ASR((P1 + ASR(P2 * h, 15)) * h, 15)) * h
@@ -35,6 +40,9 @@ floors for negative numbers too, written portably in C):
               clipped sets is their sum minus their minimum, and `lower` checks that
               no point lies under three terms.  Moment is clamped to 0 .. area.
   singletons  area = sum of levels;  moment = sum of (level * Y[term]) >> weight_shift
+  weighted sum  (singletons, no normalisation: the strengths of a partition of unity sum to one)
+              no level > 0: out = default_raw;  else acc = sum of ASR(level * R[term], p), R the
+              term's raw value, p = weight_shift;  out = clamp(ASR(acc + 2^(14 - p), 15 - p))
   divide      area == 0: out = default_raw.  Else s = the smallest shift with
               (area >> s) < 2^15;  q = min(((moment >> s) << ratio_shift) / (area >> s), 65536)
               out = raw_lo + ((q * (raw_hi - raw_lo) + 2^15) >> 16)
@@ -50,6 +58,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 ONE = 1 << 15  # degree 1.0
+TABLE_BIAS = 1 << 14  # added to stored table degrees (uint16), so that they may dip below 0
 COORD_BITS = 14
 RATIO_ONE = 1 << 16
 SURFACE_FRAC_BITS = 12
@@ -72,6 +81,17 @@ class Chain:
 
 
 @dataclass(frozen=True)
+class Table:
+    """Fuzzifier of any partition: the degrees of `width` consecutive terms from
+    first[i] at the grid points g = i << shift, interpolated between points."""
+
+    shift: int
+    width: int
+    first: tuple[int, ...]  # uint8 per grid point
+    degrees: tuple[int, ...]  # uint16 Q15, `width` per grid point
+
+
+@dataclass(frozen=True)
 class Input:
     name: str
     index: int
@@ -81,8 +101,9 @@ class Input:
     step_den: int
     unit: str | None
     terms: tuple[str, ...]
-    chain: Chain | None  # rules strategy only
+    chain: Chain | None  # rules strategy: a strong partition ...
     points: int  # surface strategy only: grid points along this input
+    table: Table | None = None  # ... or any other partition
 
 
 @dataclass(frozen=True)
@@ -115,7 +136,7 @@ class Output:
     unit: str | None
     terms: tuple[str, ...]
     default_raw: int
-    method: str  # "centroid" or "singletons" (rules strategy); "surface"
+    method: str  # "centroid", "singletons" or "weighted_sum" (rules strategy); "surface"
     polys: tuple[Polynomial, ...] = ()
     pairs: tuple[Pair, ...] = ()
     positions: tuple[int, ...] = ()  # singletons: coordinate (Q14) of each term
@@ -170,6 +191,7 @@ class Controller:
     inputs: tuple[Input, ...]
     outputs: tuple[Output, ...]
     rules: tuple[Rule, ...] = ()
+    aggregation: str = "max"  # or "sum" (weighted-sum outputs only)
     masks: tuple[tuple[tuple[int, ...], ...], ...] = ()  # [input][term] -> uint32 words
     mask_words: int = 0
     surface: tuple[tuple[int, ...], ...] = ()  # [output] -> int16 values, input 0 varying slowest

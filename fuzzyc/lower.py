@@ -117,11 +117,22 @@ def _input_common(var: model.Variable, index: int) -> dict:
 
 
 def _lower_rules(rb: model.RuleBase, path: str, sha: str) -> ir.Controller:
-    inputs = tuple(ir.Input(**_input_common(v, i), chain=_chain(v), points=0) for i, v in enumerate(rb.inputs))
+    inputs = tuple(_fuzzifier(v, i) for i, v in enumerate(rb.inputs))
     rules = tuple(_rules(rb))
     if not rules:
         raise Unsupported("it has no rules")
     outputs = tuple(_output(rb, v, j) for j, v in enumerate(rb.outputs))
+    if rb.inference.aggregation == "sum" and any(o.method != "weighted_sum" for o in outputs):
+        raise Unsupported("'aggregation = sum' needs weighted_sum outputs in the rules strategy")
+    if any(o.method == "weighted_sum" for o in outputs):
+        if any(lit != ir.DONT_CARE and lit & ir.NEGATED for r in rules for lit in r.literals):
+            raise Unsupported("weighted_sum bounds the strengths' sum by the partitions of unity, which "
+                              "'is not' breaks")
+        for var in rb.inputs:
+            x = _physical(var, _clamped_raw(var))
+            if sum(t.membership(x) for t in var.terms).max() > 1 + 1e-9:
+                raise Unsupported(f"weighted_sum needs inputs whose degrees sum to at most one; those of "
+                                  f"'{var.name}' sum to more somewhere")
     words = (len(rules) + 31) // 32
     masks = tuple(
         tuple(_mask(rules, i, t, words) for t in range(len(v.terms))) for i, v in enumerate(rb.inputs)
@@ -129,8 +140,83 @@ def _lower_rules(rb: model.RuleBase, path: str, sha: str) -> ir.Controller:
     controller = ir.Controller(
         name=rb.name, source_path=path, source_sha256=sha, strategy="rules", and_op=rb.inference.and_,
         inputs=inputs, outputs=outputs, rules=rules, masks=masks, mask_words=words,
+        aggregation=rb.inference.aggregation,
     )
     return _with_sizes(controller)
+
+
+def _fuzzifier(var: model.Variable, index: int) -> ir.Input:
+    """A strong partition gets the exact segment table; any other partition the
+    interpolated table of its active terms' degrees."""
+    try:
+        return ir.Input(**_input_common(var, index), chain=_chain(var), points=0)
+    except Unsupported as reason:
+        chain_reason = reason
+    table = _table(var)
+    if table is None:
+        raise chain_reason
+    return ir.Input(**_input_common(var, index), chain=None, points=0, table=table)
+
+
+TABLE_TOLERANCE = 1.0 / 2048  # largest degree error of an interpolated table
+
+
+def _table(var: model.Variable) -> ir.Table | None:
+    """The coarsest grid whose interpolated degrees stay within TABLE_TOLERANCE."""
+    lo, hi = _raw_bounds(var)
+    span = hi - lo
+    exact = np.stack([t.membership(_physical(var, lo + np.arange(span + 1))) for t in var.terms])
+    best = None
+    for shift in range(0, 16):
+        if (span >> shift) < 1 and shift > 0:
+            break
+        table = _grid_table(var, exact, lo, span, shift)
+        if table is None:
+            break
+        error = np.abs(_table_degrees(table, np.arange(span + 1), len(var.terms)) / ir.ONE - exact).max()
+        steps = np.abs(np.diff(np.array(table.degrees).reshape(-1, table.width), axis=0)).max()
+        if error > TABLE_TOLERANCE or (steps + ir.ONE) * ((1 << shift) - 1) > INT31:
+            break
+        best = table
+    return best
+
+
+def _grid_table(var: model.Variable, exact: np.ndarray, lo: int, span: int, shift: int) -> ir.Table | None:
+    n = len(var.terms)
+    count = (span >> shift) + 2
+    g = np.minimum(np.arange(count) << shift, span)
+    values = exact[:, g]
+    last = (span >> shift) << shift
+    if last < span:  # the point past the top continues the last cell's line, so that g = span is exact
+        values[:, -1] = values[:, -2] + (exact[:, span] - values[:, -2]) * (1 << shift) / (span - last)
+    # stored with a bias, so that the extrapolated point may dip below zero
+    degrees = np.clip(np.round(values * ir.ONE) + ir.TABLE_BIAS, 0, 65535).astype(int)  # (terms, points), uint16
+    nonzero = np.round(exact[:, g] * ir.ONE) > 0
+    first_nonzero = np.where(nonzero.any(axis=0), nonzero.argmax(axis=0), 0)
+    last_nonzero = np.where(nonzero.any(axis=0), n - 1 - nonzero[::-1].argmax(axis=0), 0)
+    width = min(n, int((last_nonzero - first_nonzero).max()) + 2)
+    first = np.minimum(first_nonzero, n - width)
+    for i in range(count - 1):  # a row must hold every term active anywhere in its cell
+        if first_nonzero[i + 1] < first[i] or last_nonzero[i + 1] >= first[i] + width:
+            return None
+    rows = [degrees[first[i]:first[i] + width, i] for i in range(count)]
+    return ir.Table(shift=shift, width=width, first=tuple(int(f) for f in first),
+                    degrees=tuple(int(v) for row in rows for v in row))
+
+
+def _table_degrees(table: ir.Table, g: np.ndarray, n_terms: int) -> np.ndarray:
+    """Degrees (terms, len(g)) by the table arithmetic of `ir` (Q15)."""
+    first = np.array(table.first)
+    values = np.array(table.degrees).reshape(-1, table.width) - ir.TABLE_BIAS
+    i, f = g >> table.shift, g & ((1 << table.shift) - 1)
+    out = np.zeros((n_terms, len(g)), dtype=np.int64)
+    for j in range(table.width):
+        t = first[i] + j
+        v0 = values[i, j]
+        k = t - first[i + 1]
+        v1 = np.where((k >= 0) & (k < table.width), values[i + 1, np.clip(k, 0, table.width - 1)], 0)
+        out[t, np.arange(len(g))] = np.clip(v0 + (((v1 - v0) * f) >> table.shift), 0, ir.ONE)
+    return out
 
 
 def _chain(var: model.Variable) -> ir.Chain:
@@ -247,6 +333,12 @@ def _output(rb: model.RuleBase, var: model.Variable, index: int) -> ir.Output:
                   step_den=step.denominator, unit=var.unit, terms=tuple(t.name for t in var.terms),
                   default_raw=round(Fraction(repr(var.fallback)) / step))
     inf = rb.inference
+    if var.terms[0].is_singleton and inf.defuzzify == "weighted_sum":
+        raw = [round(Fraction(repr(t.params[0])) / step) for t in var.terms]
+        # the strengths of distinct conjunctive rules over partitions of unity sum to
+        # at most 2^inputs, so shifting each level by inputs + 1 keeps the sum in int32
+        return ir.Output(**common, method="weighted_sum", positions=tuple(raw),
+                         weight_shift=len(rb.inputs) + 1)
     if var.terms[0].is_singleton:
         if inf.aggregation != "max":
             raise Unsupported(f"singleton output '{var.name}' needs 'aggregation = max'")
@@ -373,11 +465,15 @@ def _with_sizes(c: ir.Controller) -> ir.Controller:
 
     tables: list[tuple[str, int]] = []
     if c.strategy == "rules":
-        sharing: dict[ir.Chain, list[str]] = {}
+        sharing: dict[object, list[str]] = {}
         for inp in c.inputs:  # identical tables are emitted once
-            sharing.setdefault(inp.chain, []).append(inp.name)
-        for chain, names in sharing.items():
-            tables.append((f"segments of {' '.join(names)}", len(chain.cells) + 8 * len(chain.starts)))
+            sharing.setdefault(inp.chain or inp.table, []).append(inp.name)
+        for fuzzifier, names in sharing.items():
+            if isinstance(fuzzifier, ir.Chain):
+                tables.append((f"segments of {' '.join(names)}", len(fuzzifier.cells) + 8 * len(fuzzifier.starts)))
+            else:
+                tables.append((f"degree table of {' '.join(names)}",
+                               len(fuzzifier.first) + 2 * len(fuzzifier.degrees)))
         tables.append(("rule masks", 4 * c.mask_words * sum(len(i.terms) for i in c.inputs)))
         tables.append(("rule literals", len(c.rules) * len(c.inputs)))
         tables.append(("rule consequents", len(c.rules) * len(c.outputs)))

@@ -192,13 +192,14 @@ def test_a_failed_compile_touches_nothing(run_cli, tmp_path, write):
 
 def test_unsupported_strategy_is_a_clear_error(run_cli, write, tmp_path):
     text = """rulebase g {
-        input x 0 .. 10 { term A = triangle(0, 0, 6) term B = triangle(4, 10, 10) }
-        output y 0 .. 1 { partition L@0 H@1 default 0 }
+        input x 0 .. 10 { partition A@0 B@10 }
+        output y 0 .. 1 { term L = triangle(0, 0, 1) term M = triangle(0, 0.5, 1) term H = triangle(0, 1, 1)
+                          default 0 }
         if x is A then y is L
         if x is B then y is H
     }"""
     path = write("g.fuzzy", text)
     result = run_cli("compile", path, "-o", tmp_path / "o", "--strategy", "rules")
     assert result.returncode == 1
-    assert "cannot use the rules strategy: the terms of input 'x' are not a strong partition" in result.stderr
+    assert "cannot use the rules strategy: terms L, M, H of output 'y' overlap at one point" in result.stderr
     assert run_cli("compile", path, "-o", tmp_path / "o").returncode == 0  # auto: surface

@@ -141,14 +141,14 @@ def test_eval_csv_errors_name_the_line(run_cli, write):
 
 @pytest.mark.parametrize("path", [p for p in RULES if fuzzyc.load(p).rulebases], ids=lambda p: p.stem)
 def test_eval_every_paper_rule_base_at_its_first_rule(run_cli, path):
-    rb = fuzzyc.load(path).rulebase()
-    rule = rb.rules[0]
-    values = [f"{v.name}={v.term(rule.conditions[v.name]).peak if v.name in rule.conditions else v.lo}"
-              for v in rb.inputs]
-    data = json.loads(run_cli("eval", path, *values, "--json").stdout)
-    assert any(f["line"] == rule.line and f["strength"] == 1.0 for f in data["fired"])
-    for var in rb.outputs:
-        assert var.lo <= data["outputs"][var.name] <= var.hi
+    for rb in fuzzyc.load(path).rulebases:
+        rule = rb.rules[0]
+        values = [f"{v.name}={v.term(rule.conditions[v.name]).peak if v.name in rule.conditions else v.lo}"
+                  for v in rb.inputs]
+        data = json.loads(run_cli("eval", path, *values, "--rulebase", rb.name, "--json").stdout)
+        assert any(f["line"] == rule.line and f["strength"] == 1.0 for f in data["fired"])
+        for var in rb.outputs:
+            assert var.lo <= data["outputs"][var.name] <= var.hi
 
 
 def test_show_json_has_the_documented_shape(run_cli):
@@ -156,7 +156,7 @@ def test_show_json_has_the_documented_shape(run_cli):
     (rb,) = data["rulebases"]
     assert rb["name"] == "path_tracking"
     assert {v["name"] for v in rb["inputs"]} == {"d", "a"}
-    assert set(rb["inference"]) == {"and", "or", "implication", "aggregation", "defuzzify"}
+    assert set(rb["inference"]) >= {"and", "or", "implication", "aggregation", "defuzzify"}
     for var in rb["inputs"] + rb["outputs"]:
         assert len(var["range"]) == 2 and var["range"][0] < var["range"][1]
         for term in var["terms"]:

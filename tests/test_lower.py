@@ -10,7 +10,11 @@ from fuzzyc import ir
 from fuzzyc.lower import _physical, _raw_bounds, lower
 from fuzzyc.reference import _clipped, _corners
 
-from conftest import RULEBASE_FILES as RULES
+from conftest import RULEBASE_FILES
+
+# (file, rule base) of every rule base in rules/
+RULEBASES = [(p, rb.name) for p in RULEBASE_FILES for rb in fuzzyc.load(p).rulebases]
+RULES = RULEBASES
 
 TWO_INPUTS = """\
 rulebase two {
@@ -40,12 +44,18 @@ def _positions(chain: ir.Chain, g: np.ndarray, terms: int) -> np.ndarray:
     return np.minimum(bases[seg] + (((g - starts[seg]) * slopes[seg] + 32768) >> 16), (terms - 1) << chain.frac_bits)
 
 
-@pytest.mark.parametrize("path", RULES, ids=lambda p: p.stem)
-def test_segment_tables_give_every_degree_within_one_step(path):
+def _load(path, name):
     program = fuzzyc.load(path)
-    rb = program.rulebase()
-    controller = lower(rb, program.path, program.source)
+    rb = program.rulebase(name)
+    return rb, lower(rb, program.path, program.source)
+
+
+@pytest.mark.parametrize("path, name", RULEBASES, ids=lambda v: getattr(v, "stem", v))
+def test_segment_tables_give_every_degree_within_one_step(path, name):
+    rb, controller = _load(path, name)
     for var, inp in zip(rb.inputs, controller.inputs):
+        if inp.chain is None:
+            continue  # a B-spline: see the table tests
         lo, hi = _raw_bounds(var)
         g = np.arange(hi - lo + 1)
         position = _positions(inp.chain, g, len(var.terms)) / (1 << inp.chain.frac_bits)
@@ -55,14 +65,14 @@ def test_segment_tables_give_every_degree_within_one_step(path):
         assert len(inp.chain.cells) <= (hi - lo) // 16 + 1  # the shift keeps the table small
 
 
-@pytest.mark.parametrize("path", RULES, ids=lambda p: p.stem)
-def test_degrees_are_exact_at_every_peak_and_bound(path):
+@pytest.mark.parametrize("path, name", RULEBASES, ids=lambda v: getattr(v, "stem", v))
+def test_degrees_are_exact_at_every_peak_and_bound(path, name):
     """A neighbour's degree of one LSB where it should be 0 would let a weakly
     firing rule pull the centroid when the other rules fire weakly too."""
-    program = fuzzyc.load(path)
-    rb = program.rulebase()
-    controller = lower(rb, program.path, program.source)
+    rb, controller = _load(path, name)
     for var, inp in zip(rb.inputs, controller.inputs):
+        if inp.chain is None:
+            continue
         lo, hi = _raw_bounds(var)
         for k, term in enumerate(var.terms):
             g = np.array([round(term.peak / var.resolution) - lo])
@@ -71,11 +81,9 @@ def test_degrees_are_exact_at_every_peak_and_bound(path):
         assert top == (len(var.terms) - 1) << inp.chain.frac_bits or var.terms[-1].peak < var.hi
 
 
-@pytest.mark.parametrize("path", RULES, ids=lambda p: p.stem)
-def test_area_polynomials_match_the_closed_form(path):
-    program = fuzzyc.load(path)
-    rb = program.rulebase()
-    controller = lower(rb, program.path, program.source)
+@pytest.mark.parametrize("path, name", RULEBASES, ids=lambda v: getattr(v, "stem", v))
+def test_area_polynomials_match_the_closed_form(path, name):
+    rb, controller = _load(path, name)
     h = np.arange(0, ir.ONE + 1, 97, dtype=np.int64)
     for var, out in zip(rb.outputs, controller.outputs):
         width = var.hi - var.lo
@@ -90,11 +98,24 @@ def test_area_polynomials_match_the_closed_form(path):
 
 
 def test_paper_rule_bases_take_the_rules_strategy():
-    for path in RULES:
-        program = fuzzyc.load(path)
-        controller = lower(program.rulebase(), program.path, program.source)
+    for path, name in RULEBASES:
+        _, controller = _load(path, name)
         assert controller.strategy == "rules"
         assert controller.sizes.rom < 4096
+
+
+def test_bspline_inputs_get_a_degree_table_within_tolerance():
+    from fuzzyc.lower import TABLE_TOLERANCE, _table_degrees
+
+    rb, controller = _load(next(p for p in RULEBASE_FILES if p.stem == "contour_tracking_bspline"),
+                           "contour_tracking_bspline")
+    for var, inp in zip(rb.inputs, controller.inputs):
+        assert inp.chain is None and inp.table.width == 4  # order 3: three non-zero, one more for the cell
+        lo, hi = _raw_bounds(var)
+        g = np.arange(hi - lo + 1)
+        exact = np.stack([t.membership(_physical(var, lo + g)) for t in var.terms])
+        assert np.abs(_table_degrees(inp.table, g, len(var.terms)) / ir.ONE - exact).max() <= TABLE_TOLERANCE
+    assert [o.method for o in controller.outputs] == ["weighted_sum", "weighted_sum"]
 
 
 def test_or_splits_into_one_ir_rule_per_alternative_and_not_becomes_a_literal():
@@ -114,13 +135,22 @@ def test_masks_hold_the_rules_each_term_can_fire():
     assert all(words[0] & 1 for words in controller.masks[1])
 
 
-def test_a_non_partition_input_falls_back_to_the_surface():
+def test_a_non_partition_input_gets_an_interpolated_degree_table():
     text = TWO_INPUTS.replace("partition A@0 B@4 C@10", "term A = triangle(0, 0, 5) term B = triangle(2, 5, 8) "
                                                         "term C = triangle(5, 10, 10)")
     rb, controller = _lowered(text)
-    assert controller.strategy == "surface"
-    with pytest.raises(fuzzyc.CompileError, match="not a strong partition"):
-        _lowered(text, strategy="rules")
+    assert controller.strategy == "rules"
+    x = controller.inputs[0]
+    assert x.chain is None and x.table is not None
+    from fuzzyc.lower import TABLE_TOLERANCE, _table_degrees
+
+    lo, hi = _raw_bounds(rb.inputs[0])
+    g = np.arange(hi - lo + 1)
+    exact = np.stack([t.membership(_physical(rb.inputs[0], lo + g)) for t in rb.inputs[0].terms])
+    assert np.abs(_table_degrees(x.table, g, 3) / ir.ONE - exact).max() <= TABLE_TOLERANCE
+    # triangles interpolate exactly between corners on the grid: the corners lie at
+    # multiples of 100 raw units, so cells of 4 are exact where 8 are not
+    assert x.table.shift == 2
 
 
 def test_rom_budget_bounds_the_surface():

@@ -186,9 +186,11 @@ def test_navigation_scenarios_meet_their_task(name):
     assert not failures
 
 
-def test_box_ahead_stalls_in_an_uncovered_situation():
-    """The paper's LCA base has no rule for the situations in front of a flat face: reported, not hidden."""
-    sc = load_scenario(SCENARIOS / "avoid_box.toml")
+@pytest.mark.parametrize("name", ["avoid_box", "dead_end"])
+def test_known_failures_stall_in_an_uncovered_situation(name):
+    """The paper's LCA base has no rule for the situations in front of a flat face or at the mouth of
+    a pocket: the robot stops (K = 1, Speed = 0) and the stall is reported, not hidden."""
+    sc = load_scenario(SCENARIOS / f"{name}.toml")
     assert sc.task.get("expect") == "fail"
     m = Run(sc, 1, seed=0, record=False).run()[0]
     assert not m["goal_reached"] and m["collisions"] == 0
@@ -218,8 +220,8 @@ def test_exploration_grasps_without_collision_until_the_drop(exploration_runs):
         assert [e["event"] for e in m["events"]][:1] == ["grasp"]
 
 
-@pytest.mark.xfail(reason="after the drop the robot wanders with LCA; at VL speed (8 mm/s) with a hard "
-                          "steer it sometimes touches a wall (seeds 0 and 7): see the simulator report",
+@pytest.mark.xfail(reason="while carrying and after the drop the robot wanders with LCA; at VL speed "
+                          "(8 mm/s) with a hard steer it sometimes touches a wall (1-2 of 10 seeds)",
                    strict=False)
 def test_exploration_meets_its_task_for_every_seed(exploration_runs):
     assert all(m["task_met"] for m in exploration_runs.values())
@@ -240,3 +242,28 @@ def test_simulate_and_plot_commands(tmp_path, capsys):
     assert surf.stat().st_size > 10_000
     assert plot_surface(ROOT / "rules" / "contour_tracking.fuzzy", "contour_tracking", "SL85", "nope", "Steer",
                         {}, surf) == 1
+
+
+def test_replan_marks_the_dead_end_and_plans_round_it():
+    sc = load_scenario(SCENARIOS / "integrated.toml")
+    run = Run(sc, 1, seed=0, noise=False)
+    task = run.task
+    for _ in range(60):                 # drive a little way along the first segment
+        run.step()
+    before = [p.copy() for p in task.paths[0]]
+    ctrl = run.controller
+
+    def replan_high(inputs):
+        out = ctrl.__class__.__call__(ctrl, inputs)
+        out["Replan"] = np.ones_like(out["Replan"])
+        return out
+
+    run.controller = replan_high
+    for _ in range(task.replan_steps):
+        run.step()
+    assert task.replan_count[0] == 1
+    mark = task.planners[0].polygons[-1]
+    after = np.array(task.paths[0])
+    assert not np.allclose(after[1], before[1]) or len(after) != len(before)
+    assert task.planners[0].free(after[0], after[1])
+    assert g.point_in_convex(mark.mean(0), mark)

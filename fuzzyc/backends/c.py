@@ -40,27 +40,45 @@ def _offsets(counts) -> list[int]:
     return result
 
 
+@dataclass(frozen=True)
+class _DegreeTable:
+    id: int
+    table: ir.Table
+
+
 def _rules_view(c: ir.Controller) -> dict:
     tables: list[_Table] = []
+    degree_tables: list[_DegreeTable] = []
     table_of = []
-    for inp in c.inputs:
-        same = next((t for t in tables if t.chain == inp.chain), None)
-        if same is None:
-            same = _Table(len(tables), inp.chain)
-            tables.append(same)
+    for inp in c.inputs:  # identical tables are emitted once
+        if inp.chain is not None:
+            same = next((t for t in tables if t.chain == inp.chain), None)
+            if same is None:
+                same = _Table(len(tables), inp.chain)
+                tables.append(same)
+        else:
+            same = next((t for t in degree_tables if t.table == inp.table), None)
+            if same is None:
+                same = _DegreeTable(len(degree_tables), inp.table)
+                degree_tables.append(same)
         table_of.append(same.id)
     # indexed by each output's first term: outputs of the other kind hold zeros there
     zero = ir.Polynomial(0, 0, 0, 0, 0)
     polys = [p for o in c.outputs for p in (o.polys or (zero,) * len(o.terms))]
     positions = [p for o in c.outputs for p in (o.positions or (0,) * len(o.terms))]
     return dict(
-        chain_tables=tables, table_of=table_of,
+        chain_tables=tables, table_of=table_of, degree_tables=degree_tables, bias=ir.TABLE_BIAS,
+        chain_inputs=[i for i in c.inputs if i.chain is not None],
+        table_inputs=[i for i in c.inputs if i.table is not None],
         first_term=_offsets(len(i.terms) for i in c.inputs), total_terms=sum(len(i.terms) for i in c.inputs),
         out_first=_offsets(len(o.terms) for o in c.outputs),
         total_out_terms=sum(len(o.terms) for o in c.outputs),
         pair_first=_offsets(len(o.pairs) for o in c.outputs),
         polys=polys if any(o.method == "centroid" for o in c.outputs) else [],
-        positions=positions if any(o.method == "singletons" for o in c.outputs) else [],
+        positions=positions if any(o.method in ("singletons", "weighted_sum") for o in c.outputs) else [],
+        singleton_outputs=any(o.method == "singletons" for o in c.outputs),
+        weighted_sums=any(o.method == "weighted_sum" for o in c.outputs),
+        divides=any(o.method in ("centroid", "singletons") for o in c.outputs),
         pairs=[p for o in c.outputs for p in o.pairs],
         weighted=any(r.weight != ir.ONE for r in c.rules),
     )

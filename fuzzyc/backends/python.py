@@ -8,6 +8,6 @@ from .view import environment, mask_integers, strides
 
 def render(c: ir.Controller) -> dict[str, str]:
     text = environment().get_template("python/module.py.j2").render(
-        c=c, masks=mask_integers(c) if c.strategy == "rules" else [], strides=strides(c),
+        c=c, masks=mask_integers(c) if c.strategy == "rules" else [], strides=strides(c), bias=ir.TABLE_BIAS,
     )
     return {f"{c.name}.py": text}

@@ -71,6 +71,8 @@ class IVar:
     hi: float | None = None
     terms: list[ITerm] = field(default_factory=list)
     default: float | None = None
+    default_where: Where | None = None
+    description: str | None = None
     # output settings as fuzzyc names, with where they were written
     settings: dict[str, tuple[str, Where]] = field(default_factory=dict)
 
@@ -107,8 +109,9 @@ def valid_name(name: str) -> str:
 class Renamer:
     """Unique valid names within one scope, remembering what was renamed."""
 
-    def __init__(self, what: str, renamed: list[str]):
+    def __init__(self, what: str, renamed: list[str], owner: str = ""):
         self.what = what
+        self.owner = owner
         self.renamed = renamed
         self.map: dict[str, str] = {}
         self.used: set[str] = set()
@@ -123,7 +126,7 @@ class Renamer:
         self.map[name] = new
         self.used.add(new)
         if new != name:
-            self.renamed.append(f"{self.what} '{name}' -> '{new}'")
+            self.renamed.append(f"{self.what} '{name}'{self.owner} -> '{new}'")
         return new
 
 
@@ -165,8 +168,14 @@ def points_shape(points: list[tuple[float, float]], lo: float, hi: float, src: S
     if any(not 0.0 <= m <= 1.0 for _, m in points):
         src.error(f"{what}: membership degrees of a point list lie in 0 .. 1", where)
     pts = [p for i, p in enumerate(points) if i == 0 or p != points[i - 1]]
-    # inner points of a constant run add nothing
-    pts = [p for i, p in enumerate(pts) if i in (0, len(pts) - 1) or not pts[i - 1][1] == p[1] == pts[i + 1][1]]
+    # inner points of a straight run add nothing (a sampled triangle is a triangle)
+    kept = pts[:1]
+    for i in range(1, len(pts) - 1):
+        (x0, y0), (x1, y1), (x2, y2) = kept[-1], pts[i], pts[i + 1]
+        scale = max(abs(x2 - x0), 1e-300)
+        if abs((y1 - y0) * (x2 - x1) - (y2 - y1) * (x1 - x0)) > 1e-9 * scale or (x1 - x0) * (x2 - x1) < 0:
+            kept.append(pts[i])
+    pts = kept + pts[-1:] if len(pts) > 1 else pts
     # beyond the ends the degree is constant: of a constant run at an end only its inner point matters
     while len(pts) >= 2 and pts[0][1] == pts[1][1]:
         pts = pts[1:]
@@ -174,7 +183,8 @@ def points_shape(points: list[tuple[float, float]], lo: float, hi: float, src: S
         pts = pts[:-1]
     degrees = [m for _, m in pts]
     if any(m not in (0.0, 1.0) for m in degrees):
-        src.error(f"{what}: a point list with intermediate degrees ({', '.join(f'{m:g}' for m in degrees)}) "
+        shown = ", ".join(f"{m:g}" for m in degrees[:8]) + (", ..." if len(degrees) > 8 else "")
+        src.error(f"{what}: a point list with intermediate degrees ({shown}) "
                   "is not a triangle, trapezoid or ramp, and fuzzyc has no discrete shape yet", where)
     pattern = "".join(str(int(m)) for m in degrees)
     x = [p for p, _ in pts]
@@ -189,6 +199,35 @@ def points_shape(points: list[tuple[float, float]], lo: float, hi: float, src: S
         src.error(f"{what}: the point list ({' '.join(f'({a:g}, {b:g})' for a, b in points)}) is not a "
                   "triangle, trapezoid or ramp", where)
     return shapes[pattern]()
+
+
+def clip(term: ITerm, lo: float, hi: float, src: Source, what: str) -> ITerm:
+    """A triangle or trapezoid that reaches beyond the universe, cut at its bounds
+    where that is exact: where the term is 0 or 1 at the bound (fuzzyc clamps
+    inputs, and output sets are integrated over the universe only)."""
+    if term.shape not in ("triangle", "trapezoid"):
+        return term
+    p = term.params
+    a, b, c, d = p if term.shape == "trapezoid" else (p[0], p[1], p[1], p[2])
+    if lo <= a and d <= hi:
+        return term
+    if d <= lo or a >= hi:
+        src.error(f"{what} lies outside the range {lo:g} .. {hi:g}", term.where)
+    if a < lo:
+        if b > lo:
+            src.error(f"{what} rises across the range bound {lo:g} (its degree there is between 0 and 1), "
+                      "which a triangle or trapezoid inside the range cannot represent", term.where)
+        a = b = lo
+        c = max(c, lo)
+    if d > hi:
+        if c < hi:
+            src.error(f"{what} falls across the range bound {hi:g} (its degree there is between 0 and 1), "
+                      "which a triangle or trapezoid inside the range cannot represent", term.where)
+        c = d = hi
+        b = min(b, hi)
+    src.warn(f"{what} reaches beyond the range {lo:g} .. {hi:g}; cut to trapezoid({a:g}, {b:g}, {c:g}, {d:g}), "
+             "the same inside the range", term.where)
+    return ITerm(term.name, "trapezoid", (a, b, c, d), term.where)
 
 
 # ---------------------------------------------------------------- building the .fuzzy text
@@ -214,7 +253,7 @@ def build(src: Source, name: str, description: str | None, variables: list[IVar]
     by_name = {v.name: v for v in variables}
     for v in variables:
         var_names(v.name)
-        term_renamers[v.name] = Renamer(f"term '{v.name}'", renamed)
+        term_renamers[v.name] = Renamer("term", renamed, f" of '{v.name}'")
         for t in v.terms:
             term_renamers[v.name](t.name)
 
@@ -230,13 +269,16 @@ def build(src: Source, name: str, description: str | None, variables: list[IVar]
         lo, hi = v.lo, v.hi
         made = []
         for t in v.terms:
+            if t.shape == "trapezoid" and t.params[1] == t.params[2]:  # the same set, named as people write it
+                t = ITerm(t.name, "triangle", (t.params[0], t.params[1], t.params[3]), t.where)
             made.append(model.Term(term_name(v.name, t.name), t.shape, tuple(float(p) for p in t.params),
                                    terms.peak(t.shape, t.params, lo, hi) if t.shape in ("triangle", "trapezoid",
                                                                                        "singleton") else 0.0))
             origin[("term", var_name(v.name), made[-1].name)] = t.where
         built_vars.append(model.Variable(var_name(v.name), v.kind, float(lo), float(hi), tuple(made),
-                                         default=v.default))
+                                         default=v.default, description=_text(v.description)))
         origin[("var", var_name(v.name))] = v.where
+        origin[("default", var_name(v.name))] = v.default_where or v.where
     built_rules = []
     for i, r in enumerate(rules):
         antecedent = _rename_expr(r.antecedent, var_name, lambda var, term: term_name(var, term))
@@ -247,7 +289,7 @@ def build(src: Source, name: str, description: str | None, variables: list[IVar]
     outputs = tuple(v for v in built_vars if v.kind == "output")
     keys = {"and": "and_", "or": "or_"}
     rb = model.RuleBase(rb_name, inputs, outputs, tuple(built_rules),
-                        model.Inference(**{keys.get(k, k): v for k, v in inference.items()}), description)
+                        model.Inference(**{keys.get(k, k): v for k, v in inference.items()}), _text(description))
     header = [f"# Imported from {src.path} ({src.language}) by fuzzyc."]
     if renamed:
         header.append("# Renamed to valid .fuzzy names: " + "; ".join(renamed) + ".")
@@ -256,6 +298,13 @@ def build(src: Source, name: str, description: str | None, variables: list[IVar]
     text = "\n".join(header) + "\n\n" + fmt.rulebase(rb)
     _check(src, text, origin, by_name)
     return text
+
+
+def _text(description: str | None) -> str | None:
+    """A description as a .fuzzy string can hold it (one line, no double quotes)."""
+    if not description:
+        return None
+    return " ".join(description.replace('"', "'").split()) or None
 
 
 def _line_origins(text: str, origin: dict[tuple, Where]) -> dict[int, Where]:
@@ -273,6 +322,9 @@ def _line_origins(text: str, origin: dict[tuple, Where]) -> dict[int, Where]:
             var = m.group(2)
             if ("var", var) in origin:
                 found[number_] = origin[("var", var)]
+            continue
+        if var is not None and not in_table and re.match(r"(default|step)\s", s):
+            found[number_] = origin.get(("default", var)) if s.startswith("default") else origin.get(("var", var))
             continue
         m = re.match(r"term\s+(\S+)", s)
         if m and var is not None and not in_table:

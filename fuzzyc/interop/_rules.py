@@ -25,6 +25,15 @@ _TOKEN = re.compile(r"""
 """, re.VERBOSE)
 
 
+# FLL splits rules at white space and parentheses: a name is any other run of characters
+_LOOSE_TOKEN = re.compile(r"""
+    (?P<ws>[ \t\r\f\v]+|\n)
+  | (?P<num>[+-]?(\d+(\.\d+)?|\.\d+)([eE][+-]?\d+)?(?![^\s(),]))
+  | (?P<op>[(),])
+  | (?P<name>[^\s(),]+)
+""", re.VERBOSE)
+
+
 @dataclass(frozen=True)
 class Token:
     kind: str  # name | num | op | eof
@@ -35,13 +44,14 @@ class Token:
         return self.kind == "name" and self.text.lower() in words
 
 
-def tokenize(text: str, src: Source, line: int = 1, column: int = 1) -> list[Token]:
+def tokenize(text: str, src: Source, line: int = 1, column: int = 1, loose: bool = False) -> list[Token]:
     """Tokens of `text` (comments already blanked out), positions counted from
-    (line, column)."""
+    (line, column); `loose`: FLL's names (any run without white space or parentheses)."""
     tokens = []
     pos = 0
+    pattern = _LOOSE_TOKEN if loose else _TOKEN
     while pos < len(text):
-        m = _TOKEN.match(text, pos)
+        m = pattern.match(text, pos)
         if m is None:
             src.error(f"{src.language}: unexpected character {text[pos]!r}", Where(line, column))
         kind = m.lastgroup
@@ -176,6 +186,9 @@ class RuleParser:
         self.expect_word("is", f"after '{vt.text}'")
         negated = False
         while self.tok.is_("not"):
+            following = self.tokens[self.pos + 1]
+            if following.kind != "name" or following.text.lower() in KEYWORDS - {"not"}:
+                break  # 'not' is the term's name
             self.next()
             negated = not negated
         tt = self._term(var)

@@ -1,0 +1,284 @@
+"""Conformance with fuzzylite's example suite (pyfuzzylite's examples/*.fll and .fld).
+
+    python bench/conformance.py            # every example, one table, counts by reason
+    python bench/conformance.py --quick    # at most 200 .fld rows an example
+
+Method
+------
+For every `.fll` under pyfuzzylite's `examples/` (mamdani/, takagi_sugeno/ and the
+others), `fuzzyc.interop.import_fll` imports it; an example that does not import is
+listed with the first construct that stopped it (the importer's diagnostic) and
+counted under a short reason.  An imported one is checked by `fuzzyc.loads` and
+evaluated by fuzzyc's exact reference engine on the `.fld` input columns; its
+outputs are compared with the `.fld` output columns (the values fuzzylite
+computed): the max abs error relative to each output's range, over all outputs.
+Rows where fuzzylite's output is NaN (no rule fired and the example's default is
+nan, which fuzzyc cannot represent: it uses the output's fallback) are left out
+and counted.  Tolerance: 1e-4 of the output range ("within 1e-4").
+
+fuzzylite's Centroid, Bisector and MeanOfMaximum sample the output set at N
+midpoints (N = 100 unless the .fll says otherwise); fuzzyc's are exact.  So an
+imported Mamdani example may miss 1e-4 only because of N.  To tell that from a
+real disagreement, the table also gives the error against pyfuzzylite itself
+run on the same inputs with the resolution raised to 10^4 ("vs fl@1e4"): if
+that is small the difference is fuzzylite's discretisation, not a semantic one.
+Nothing is tuned to make a row match.
+"""
+
+from __future__ import annotations
+
+import argparse
+import collections
+import os
+import re
+import sys
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
+
+import fuzzyc  # noqa: E402
+from fuzzyc.interop import import_fll  # noqa: E402
+from fuzzyc.interop._common import valid_name  # noqa: E402
+from fuzzyc.reference import ReferenceEngine  # noqa: E402
+
+TOLERANCE = 1e-4
+HIGH_RESOLUTION = 10_000
+
+
+@dataclass
+class Row:
+    example: str
+    imported: bool
+    reason: str | None = None  # the importer's first diagnostic
+    error: float | None = None  # max |fuzzyc - fld| / range
+    rows: int = 0
+    nan_rows: int = 0
+    resolution: str = "-"
+    error_high: float | None = None  # max |fuzzyc - pyfuzzylite at HIGH_RESOLUTION| / range
+    crash: str | None = None  # anything but a CompileError: a bug
+
+    @property
+    def matched(self) -> bool:
+        return self.error is not None and self.error <= TOLERANCE
+
+
+def examples_dir() -> Path:
+    import fuzzylite
+
+    return Path(os.path.dirname(fuzzylite.__file__)) / "examples"
+
+
+def reason_key(message: str) -> str:
+    """A short, countable reason from an importer's diagnostic."""
+    m = re.search(r"uses (\w+), which fuzzyc does not support yet", message)
+    if m:
+        return f"term {m.group(1)}"
+    m = re.search(r"FLL (\w+) (\w+)(?: \w+)? is not supported", message)
+    if m:
+        return f"{m.group(1)} {m.group(2)}"
+    m = re.search(r"fuzzyc has one (\w+) per rule base", message)
+    if m:
+        return f"outputs need different {m.group(1)} (hybrid engine)"
+    if "point list with intermediate degrees" in message:
+        return "Discrete term that is not a triangle/trapezoid"
+    if "hedge" in message:
+        return "hedge"
+    return message
+
+
+def read_fld(path: Path) -> tuple[list[str], np.ndarray]:
+    lines = [line for line in path.read_text().splitlines() if line.strip() and not line.startswith("#")]
+    header = lines[0].split()
+    data = np.array([[float(x) for x in line.split()] for line in lines[1:]])
+    return header, data
+
+
+def pyfuzzylite_outputs(fll: str, names_in, names_out, x: np.ndarray, resolution: int) -> np.ndarray:
+    import fuzzylite as fl
+
+    engine = fl.FllImporter().from_string(fll)
+    for ov in engine.output_variables:
+        if hasattr(ov.defuzzifier, "resolution"):
+            ov.defuzzifier.resolution = resolution
+    out = np.empty((len(x), len(names_out)))
+    for start in range(0, len(x), 256):
+        for i, name in enumerate(names_in):
+            engine.input_variable(name).value = x[start:start + 256, i]
+        engine.process()
+        for j, name in enumerate(names_out):
+            out[start:start + 256, j] = engine.output_variable(name).value
+    return out
+
+
+def check(path: Path, base: Path, max_rows: int | None = None) -> Row:
+    name = str(path.relative_to(base))
+    text = path.read_text()
+    try:
+        source = import_fll(text, str(path))
+    except fuzzyc.CompileError as error:
+        return Row(name, False, reason=error.diagnostics[0].message)
+    except Exception as error:  # a bug in the importer: report it, never hide it
+        return Row(name, False, reason=f"importer crashed: {error!r}", crash=repr(error))
+    rb = fuzzyc.loads(source, f"{path}.fuzzy").rulebases[0]
+    fld = path.with_suffix(".fld")
+    row = Row(name, True)
+    resolutions = sorted(set(re.findall(r"defuzzifier:\s*(?:Centroid|Bisector|MeanOfMaximum|SmallestOfMaximum|"
+                                        r"LargestOfMaximum)\s*(\d*)", text)))
+    row.resolution = ",".join(r or "100" for r in resolutions) or "-"
+    if not fld.exists():
+        row.reason = "no .fld data"
+        return row
+    header, data = read_fld(fld)
+    if max_rows:
+        data = data[:max_rows]
+    names_in = [v.name for v in rb.inputs]
+    names_out = [v.name for v in rb.outputs]
+    fll_names = {valid_name(h): h for h in header}
+    col = {valid_name(h): i for i, h in enumerate(header)}
+    x = data[:, [col[n] for n in names_in]]
+    expected = data[:, [col[n] for n in names_out]]
+    got = ReferenceEngine(rb).evaluate(x)
+    span = np.array([v.hi - v.lo for v in rb.outputs])
+    finite = np.all(np.isfinite(expected), axis=1)
+    row.rows, row.nan_rows = int(finite.sum()), int((~finite).sum())
+    if finite.any():
+        row.error = float(np.max(np.abs(got[finite] - expected[finite]) / span))
+    if resolutions:
+        high = pyfuzzylite_outputs(text, [fll_names[n] for n in names_in], [fll_names[n] for n in names_out], x,
+                                   HIGH_RESOLUTION)
+        ok = np.all(np.isfinite(high), axis=1)
+        if ok.any():
+            row.error_high = float(np.max(np.abs(got[ok] - high[ok]) / span))
+    return row
+
+
+def run(max_rows: int | None = None) -> list[Row]:
+    base = examples_dir()
+    return [check(p, base, max_rows) for p in sorted(base.rglob("*.fll"))]
+
+
+def table(rows: list[Row]) -> str:
+    out = [f"{'example':44} {'status':10} {'max err/range':>13} {'<=1e-4':6} {'fl res':>6} {'vs fl@1e4':>9} "
+           f"{'rows':>5} {'nan':>4}  reason (first unsupported construct)"]
+    for r in rows:
+        if not r.imported:
+            out.append(f"{r.example:44} {'unsupported':10} {'':>13} {'':6} {'':>6} {'':>9} {'':>5} {'':>4}  "
+                       f"{r.reason}")
+            continue
+        status = "matched" if r.matched else ("no data" if r.error is None else "differs")
+        err = f"{r.error:.3g}" if r.error is not None else "-"
+        high = f"{r.error_high:.2g}" if r.error_high is not None else "-"
+        out.append(f"{r.example:44} {status:10} {err:>13} {'yes' if r.matched else 'no':6} {r.resolution:>6} "
+                   f"{high:>9} {r.rows:>5} {r.nan_rows:>4}  {r.reason or ''}")
+    return "\n".join(out)
+
+
+def summary(rows: list[Row]) -> str:
+    groups = collections.Counter()
+    for r in rows:
+        if not r.imported:
+            groups[f"unsupported: {reason_key(r.reason)}"] += 1
+        elif r.matched:
+            groups["imported, matched within 1e-4"] += 1
+        elif r.error_high is not None and r.error_high <= TOLERANCE:
+            groups["imported, differs only by fuzzylite's discrete integration (matches fl@1e4)"] += 1
+        else:
+            groups["imported, differs"] += 1
+    out = [f"{len(rows)} examples"]
+    out += [f"{n:4}  {k}" for k, n in sorted(groups.items(), key=lambda kv: (-kv[1], kv[0]))]
+    by_dir = collections.Counter((r.example.split("/")[0], r.matched) for r in rows)
+    for d in sorted({r.example.split("/")[0] for r in rows}):
+        total = sum(n for (dd, _), n in by_dir.items() if dd == d)
+        out.append(f"{d}: {by_dir[(d, True)]} of {total} matched")
+    return "\n".join(out)
+
+
+SUPPORTED_TERMS = {"Triangle", "Trapezoid", "Rectangle", "Ramp", "Constant", "Discrete"}
+SUPPORTED_NORMS = {"Minimum", "Maximum", "AlgebraicProduct", "AlgebraicSum", "none"}
+SUPPORTED_AGGREGATION = {"Maximum", "UnboundedSum", "none"}
+
+
+def blockers(text: str) -> set[str]:
+    """Every construct of an example that fuzzyc lacks, read from the text (a coarse
+    scan for planning, not the importer): term classes, norms, hedges, defuzzifiers."""
+    found = set()
+    for cls in re.findall(r"^\s*term:\s*\S+\s+(\w+)", text, re.M):
+        if cls not in SUPPORTED_TERMS:
+            found.add(f"term {cls}")
+    for key, name in re.findall(r"^\s*(conjunction|disjunction|implication|aggregation):\s*(\w+)", text, re.M):
+        allowed = SUPPORTED_AGGREGATION if key == "aggregation" else SUPPORTED_NORMS
+        if name not in allowed or (key != "disjunction" and key != "aggregation" and name == "AlgebraicSum"):
+            found.add(f"{key} {name}")
+    for name in re.findall(r"^\s*activation:\s*(\w+)", text, re.M):
+        if name not in ("General", "none"):
+            found.add(f"activation {name}")
+    for hedge in re.findall(r"\bis\s+(very|somewhat|extremely|seldom|any)\b", text):
+        found.add(f"hedge {hedge}")
+    defuzz = set(re.findall(r"^\s*defuzzifier:\s*(\w+)(?:\s+(Tsukamoto))?", text, re.M))
+    if any(t for _, t in defuzz):
+        found.add("Tsukamoto defuzzification")
+    kinds = {"weighted" if d.startswith("Weighted") else "integral" for d, _ in defuzz}
+    if len(kinds) > 1 or len({d for d, _ in defuzz}) > 1:
+        found.add("per-output defuzzifier (hybrid engine)")
+    for d, _ in defuzz:
+        if d in ("SmallestOfMaximum", "LargestOfMaximum"):
+            found.add(f"defuzzifier {d}")
+    groups = {"term SShape": "term SShape/ZShape", "term ZShape": "term SShape/ZShape",
+              "hedge very": "hedges", "hedge extremely": "hedges", "hedge somewhat": "hedges",
+              "hedge seldom": "hedges", "hedge any": "hedges"}
+    grouped = set()
+    for f in found:
+        if re.search(r"Einstein", f):
+            grouped.add("Einstein norms")
+        else:
+            grouped.add(groups.get(f, f))
+    return grouped
+
+
+def unlock_order(rows: list[Row], base: Path) -> list[tuple[str, int, int]]:
+    """Greedy: the core feature that, added next, lets the most not-imported examples
+    import (by the coarse scan), with how many examples use it at all."""
+    need = {r.example: blockers((base / r.example).read_text())
+            | ({"discrete point lists"} if "point list with intermediate" in (r.reason or "") else set())
+            for r in rows if not r.imported}
+    need = {k: v for k, v in need.items() if v}
+    uses = collections.Counter(f for v in need.values() for f in v)
+    order = []
+    have: set[str] = set()
+    while need:
+        def gain(feature):
+            return sum(1 for v in need.values() if v - have - {feature} == set())
+        best = max(uses, key=lambda f: (gain(f), uses[f]) if f not in have else (-1, -1))
+        if best in have:
+            break
+        have.add(best)
+        done = [k for k, v in need.items() if not v - have]
+        order.append((best, len(done), uses[best]))
+        for k in done:
+            del need[k]
+    return order
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--quick", action="store_true", help="at most 200 .fld rows an example")
+    args = parser.parse_args()
+    rows = run(200 if args.quick else None)
+    print(table(rows))
+    print()
+    print(summary(rows))
+    print()
+    print("core features in the order that unlocks the most examples (coarse scan of the .fll text):")
+    total = 0
+    for feature, unlocked, used in unlock_order(rows, examples_dir()):
+        total += unlocked
+        print(f"  {feature:45} +{unlocked:2} examples import (cumulative {total:2}); used by {used}")
+    crashes = [r for r in rows if r.crash]
+    return 1 if crashes else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,64 @@
+"""What the FCL and FLL exporters share."""
+
+from __future__ import annotations
+
+from .. import model
+from ..diagnostics import ERROR, CompileError, Diagnostic, Span
+
+
+def export_error(rb: model.RuleBase, line: int, message: str):
+    """A CompileError at a line of the rule base's .fuzzy source (never returns)."""
+    path = rb.source_path or "<model>"
+    raise CompileError([Diagnostic(ERROR, f"cannot export: {message}", Span(path, line, 1) if line else Span(path, 0, 0))])
+
+
+def resolve_rulebase(obj, name: str | None = None) -> model.RuleBase:
+    if isinstance(obj, model.RuleBase):
+        return obj
+    if isinstance(obj, model.Program):
+        if name is None and len(obj.rulebases) != 1:
+            raise CompileError([Diagnostic(
+                ERROR, f"cannot export: {obj.path} has {len(obj.rulebases)} rule bases; name one "
+                       f"({', '.join(rb.name for rb in obj.rulebases) or 'and controllers are not exported'})",
+                Span(obj.path, 0, 0))])
+        try:
+            return obj.rulebase(name)
+        except KeyError:
+            raise CompileError([Diagnostic(ERROR, f"cannot export: {obj.path} has no rule base '{name}'",
+                                           Span(obj.path, 0, 0))]) from None
+    raise TypeError(f"expected a fuzzyc Program or RuleBase, not {type(obj).__name__}")
+
+
+def expr_words(expr: model.Expr, is_: str, not_: str, and_: str, or_: str, top: bool = True) -> str:
+    """The expression in FCL/FLL words, parenthesised where needed."""
+    if isinstance(expr, model.Is):
+        return f"{expr.variable} {is_} {not_ + ' ' if expr.negated else ''}{expr.term}"
+    if isinstance(expr, model.Not):
+        return f"{not_} ({expr_words(expr.operand, is_, not_, and_, or_)})"
+    word = f" {and_} " if isinstance(expr, model.And) else f" {or_} "
+    text = word.join(expr_words(o, is_, not_, and_, or_, top=False) for o in expr.operands)
+    return text if top else f"({text})"
+
+
+def push_not(expr: model.Expr, negate: bool = False) -> model.Expr:
+    """The expression with NOT only on literals (De Morgan).  Exact for the dual
+    pairs min/max and product/probabilistic_sum with NOT = 1 - x:
+    1 - max(a, b) = min(1 - a, 1 - b) and 1 - (a + b - ab) = (1 - a)(1 - b)."""
+    if isinstance(expr, model.Is):
+        return model.Is(expr.variable, expr.term, expr.negated != negate)
+    if isinstance(expr, model.Not):
+        return push_not(expr.operand, not negate)
+    operands = tuple(push_not(o, negate) for o in expr.operands)
+    cls = (model.Or if negate else model.And) if isinstance(expr, model.And) else (model.And if negate else model.Or)
+    flat = []
+    for o in operands:  # a and (b and c) is a and b and c
+        flat.extend(o.operands if isinstance(o, cls) else (o,))
+    return cls(tuple(flat))
+
+
+def has_not(expr: model.Expr) -> bool:
+    if isinstance(expr, model.Not):
+        return True
+    if isinstance(expr, model.Is):
+        return False
+    return any(has_not(o) for o in expr.operands)

@@ -1,0 +1,492 @@
+"""IEC 61131-7 Fuzzy Control Language (FCL): import to .fuzzy text, export from a model.
+
+Import (`import_fcl`) reads one FUNCTION_BLOCK:
+
+- VAR_INPUT / VAR_OUTPUT declarations (`name : REAL;`, an optional `RANGE(lo .. hi)`);
+- FUZZIFY / DEFUZZIFY blocks with `RANGE := (lo .. hi);` and terms: point lists
+  `(x, m) ...` that form a triangle, trapezoid or ramp (constant beyond their ends,
+  as the standard says), a number (a singleton), and the named shapes
+  `Triangle`/`trian`, `Trapezoid`/`trape`, `Rectangle`, `Ramp`, `Singleton`,
+  `Constant` (fuzzylite) and jFuzzyLogic's `singletons` with one point;
+- DEFUZZIFY settings `METHOD : COG | COGS | COA | MM;` (LM and RM are not
+  supported), `DEFAULT := value | NC;` (NC, "no change", is not supported: a
+  warning, and the fallback is used), and `ACCU` there as fuzzylite writes it;
+- RULEBLOCK settings `AND`, `OR`, `ACT`, `ACCU` (jFuzzyLogic and the standard put
+  ACCU here) and `RULE n : IF ... THEN ... [WITH w];`;
+- comments `(* ... *)` and `// ...`.  Keywords are case-insensitive.
+
+Where the standard gives only AND or only OR, the other is its dual
+(MIN/MAX, PROD/ASUM).  Without a RANGE a variable's universe is the span of its
+terms' points.
+
+Export (`export_fcl`) writes the standard dialect: point lists for triangles and
+trapezoids, numbers for singletons, ACCU in the RULEBLOCK.
+"""
+
+from __future__ import annotations
+
+import re
+
+from .. import format as fmt
+from .. import model
+from ..diagnostics import Diagnostic
+from ._common import (ITerm, IVar, Source, Where, build, check_term_shape, clip, finite, merge_settings,
+                      points_shape, ramp, require_choice)
+from ._export import export_error, expr_words, resolve_rulebase
+from ._rules import RuleParser, Token, describe, tokenize
+
+# FCL operator names -> fuzzyc's (names fuzzyc has no choice for are reported as unsupported)
+AND = {"MIN": "min", "PROD": "product", "BDIF": "bounded_difference", "DPROD": "drastic_product",
+       "EPROD": "einstein_product", "HPROD": "hamacher_product", "NMIN": "nilpotent_minimum"}
+OR = {"MAX": "max", "ASUM": "probabilistic_sum", "PROBOR": "probabilistic_sum", "BSUM": "bounded_sum",
+      "NSUM": "normalized_sum", "DSUM": "drastic_sum", "ESUM": "einstein_sum", "HSUM": "hamacher_sum",
+      "NMAX": "nilpotent_maximum", "SUM": "sum"}
+DUAL = {"min": "max", "max": "min", "product": "probabilistic_sum", "probabilistic_sum": "product"}
+ACT = {"MIN": "min", "PROD": "product"}
+# fuzzyc's 'sum' is the unbounded sum: jFuzzyLogic's and fuzzylite's (UnboundedSum) SUM
+ACCU = dict(OR)
+METHOD = {"COG": "centroid", "COGS": "weighted_average", "COA": "bisector", "MM": "mean_of_maxima",
+          "LM": "smallest_of_maxima", "RM": "largest_of_maxima", "COGSS": "weighted_sum"}
+
+UNSUPPORTED_SHAPES = {
+    "gauss": "gauss", "gaussian": "gauss", "gbell": "gbell", "bell": "gbell", "sigm": "sigm",
+    "sigmoid": "sigm", "dsigm": "dsigm", "sigmoiddifference": "dsigm", "psigm": "psigm",
+    "sigmoidproduct": "psigm", "cosine": "cosine", "spike": "spike", "concave": "concave",
+    "pishape": "pishape", "sshape": "sshape", "zshape": "zshape", "freeform": "freeform",
+    "function": "function", "linear": "linear", "gaussianproduct": "gaussianproduct",
+    "discrete": "discrete", "binary": "binary", "arc": "arc", "semiellipse": "semiellipse",
+}
+
+
+def _blank_comments(text: str, src: Source) -> str:
+    """Comments replaced by spaces (newlines kept) so positions stay the same."""
+    out = []
+    i = 0
+    n = len(text)
+    while i < n:
+        if text.startswith("(*", i):
+            end = text.find("*)", i + 2)
+            if end < 0:
+                line = text.count("\n", 0, i) + 1
+                col = i - (text.rfind("\n", 0, i) + 1) + 1
+                src.error("FCL comment '(*' is never closed with '*)'", Where(line, col, 2))
+            out.append(re.sub(r"[^\n]", " ", text[i:end + 2]))
+            i = end + 2
+        elif text.startswith("//", i):
+            end = text.find("\n", i)
+            end = n if end < 0 else end
+            out.append(" " * (end - i))
+            i = end
+        else:
+            out.append(text[i])
+            i += 1
+    return "".join(out)
+
+
+class _Parser:
+    def __init__(self, text: str, path: str):
+        self.src = Source(text, path, "FCL")
+        self.tokens = tokenize(_blank_comments(text, self.src), self.src)
+        self.pos = 0
+        self.vars: dict[str, IVar] = {}
+        self.raw_terms: dict[str, list] = {}  # var -> [(name token, definition tokens)]
+        self.declared_range: dict[str, tuple[float, float, Where]] = {}
+        self.block: dict[str, tuple[str, Where]] = {}
+        self.rule_slices: list[tuple[str, list[Token]]] = []
+        self.name = None
+        self.where = None
+
+    # -------------------------------------------------------------- token helpers
+
+    @property
+    def tok(self) -> Token:
+        return self.tokens[self.pos]
+
+    def next(self) -> Token:
+        t = self.tokens[self.pos]
+        self.pos += 1
+        return t
+
+    def error(self, message, where, hint=None):
+        self.src.error(message, where, hint)
+
+    def expect_op(self, op: str, context: str) -> Token:
+        if not (self.tok.kind == "op" and self.tok.text == op):
+            self.error(f"FCL: expected '{op}' {context}, found {describe(self.tok)}", self.tok.where)
+        return self.next()
+
+    def expect_name(self, context: str) -> Token:
+        if self.tok.kind != "name":
+            self.error(f"FCL: expected a name {context}, found {describe(self.tok)}", self.tok.where)
+        return self.next()
+
+    def expect_num(self, context: str) -> float:
+        if self.tok.kind != "num":
+            self.error(f"FCL: expected a number {context}, found {describe(self.tok)}", self.tok.where)
+        return float(self.next().text)
+
+    def until_semicolon(self, context: str) -> list[Token]:
+        found = []
+        while not (self.tok.kind == "op" and self.tok.text == ";"):
+            if self.tok.kind == "eof":
+                self.error(f"FCL: {context} is not closed with ';'", found[0].where if found else self.tok.where)
+            found.append(self.next())
+        self.next()
+        return found
+
+    # -------------------------------------------------------------- structure
+
+    def parse(self) -> str:
+        if not self.tok.is_("function_block"):
+            self.error(f"FCL: expected FUNCTION_BLOCK, found {describe(self.tok)}", self.tok.where)
+        self.where = self.next().where
+        if self.tok.kind == "name" and not self.tok.is_("var_input", "var_output", "fuzzify", "defuzzify",
+                                                        "ruleblock", "end_function_block"):
+            self.name = self.next()
+        while not self.tok.is_("end_function_block"):
+            t = self.tok
+            if t.is_("var_input", "var_output"):
+                self.declarations()
+            elif t.is_("fuzzify", "defuzzify"):
+                self.fuzzify()
+            elif t.is_("ruleblock"):
+                self.ruleblock()
+            elif t.is_("var"):
+                self.error("FCL: VAR ... END_VAR (local variables) is not supported by fuzzyc", t.where)
+            elif t.kind == "eof":
+                self.error("FCL: FUNCTION_BLOCK is not closed with END_FUNCTION_BLOCK", self.where)
+            else:
+                self.error(f"FCL: unexpected {describe(t)} in the FUNCTION_BLOCK", t.where,
+                           "expected VAR_INPUT, VAR_OUTPUT, FUZZIFY, DEFUZZIFY or RULEBLOCK")
+        self.next()
+        if self.tok.is_("function_block"):
+            self.error("FCL: a second FUNCTION_BLOCK; import takes one per file", self.tok.where)
+        if self.tok.kind != "eof":
+            self.error(f"FCL: unexpected {describe(self.tok)} after END_FUNCTION_BLOCK", self.tok.where)
+        return self.finish()
+
+    def declarations(self) -> None:
+        kind = "input" if self.next().is_("var_input") else "output"
+        while not self.tok.is_("end_var"):
+            if self.tok.kind == "eof":
+                self.error("FCL: VAR_INPUT/VAR_OUTPUT is not closed with END_VAR", self.tok.where)
+            name = self.expect_name("(a variable declaration)")
+            if name.text in self.vars:
+                self.error(f"FCL variable '{name.text}' is declared twice", name.where)
+            self.expect_op(":", f"after '{name.text}'")
+            rest = self.until_semicolon(f"the declaration of '{name.text}'")
+            if not rest or rest[0].kind != "name":
+                self.error(f"FCL: expected a type (REAL) for '{name.text}'", name.where)
+            if not rest[0].is_("real", "lreal", "int", "dint", "sint", "uint"):
+                self.error(f"FCL variable '{name.text}' has type {rest[0].text}; fuzzyc reads REAL variables",
+                           rest[0].where)
+            self.vars[name.text] = IVar(name.text, kind, name.where)
+            self.raw_terms[name.text] = []
+            # jFuzzyLogic: name : REAL; with RANGE(lo .. hi) before the ';'
+            texts = [t.text.upper() for t in rest]
+            if "RANGE" in texts:
+                i = texts.index("RANGE")
+                self.declared_range[name.text] = self._range(rest[i + 1:], rest[i].where)
+        self.next()
+
+    def _range(self, tokens: list[Token], where: Where) -> tuple[float, float, Where]:
+        texts = [t.text for t in tokens]
+        if ".." not in texts:
+            self.error("FCL RANGE must read (lo .. hi)", where)
+        nums = [t for t in tokens if t.kind == "num"]
+        if len(nums) != 2:
+            self.error("FCL RANGE must read (lo .. hi)", where)
+        return float(nums[0].text), float(nums[1].text), where
+
+    def fuzzify(self) -> None:
+        block = self.next()
+        is_output = block.is_("defuzzify")
+        name = self.expect_name(f"after {block.text}")
+        var = self.vars.get(name.text)
+        kind = "VAR_OUTPUT" if is_output else "VAR_INPUT"
+        if var is None or var.kind != ("output" if is_output else "input"):
+            self.error(f"FCL {block.text.upper()} '{name.text}' names no {kind} variable", name.where)
+        end = "end_defuzzify" if is_output else "end_fuzzify"
+        while not self.tok.is_(end):
+            t = self.next()
+            if t.kind == "eof":
+                self.error(f"FCL: {block.text.upper()} '{name.text}' is not closed with {end.upper()}", block.where)
+            if t.is_("term"):
+                tname = self.expect_name("after TERM")
+                self.expect_op(":=", f"after TERM {tname.text}")
+                definition = self.until_semicolon(f"TERM {tname.text}")
+                self.raw_terms[name.text].append((tname, definition))
+            elif t.is_("range"):
+                self.expect_op(":=", "after RANGE")
+                self.declared_range[name.text] = self._range(self.until_semicolon("RANGE"), t.where)
+            elif is_output and t.is_("method"):
+                self.expect_op(":", "after METHOD")
+                m = self.expect_name("after METHOD :")
+                self.until_semicolon("METHOD")
+                value = METHOD.get(m.text.upper())
+                if value is None:
+                    self.error(f"FCL METHOD {m.text} is unknown", m.where, f"the methods are {', '.join(METHOD)}")
+                require_choice(self.src, "defuzzify", value, m.where, f"METHOD {m.text.upper()}")
+                var.settings["defuzzify"] = (value, m.where)
+            elif is_output and t.is_("accu"):
+                var.settings["aggregation"] = (self._accu(), t.where)
+            elif is_output and t.is_("default"):
+                self.expect_op(":=", "after DEFAULT")
+                value = self.until_semicolon("DEFAULT")
+                if len(value) == 1 and value[0].kind == "num":
+                    var.default = float(value[0].text)
+                    var.default_where = value[0].where
+                elif len(value) == 1 and value[0].is_("nc", "nan"):
+                    self.src.warn(f"FCL DEFAULT := {value[0].text} of '{name.text}' (keep the last value) is not "
+                                  "supported; fuzzyc uses its fallback when no rule fires", value[0].where)
+                else:
+                    self.error("FCL DEFAULT takes a number or NC", value[0].where if value else t.where)
+            elif is_output and t.is_("lock"):
+                self.error("FCL LOCK is not supported by fuzzyc", t.where)
+            else:
+                self.error(f"FCL: unexpected {describe(t)} in {block.text.upper()} '{name.text}'", t.where)
+        self.next()
+
+    def _accu(self) -> str:
+        self.expect_op(":", "after ACCU")
+        m = self.expect_name("after ACCU :")
+        self.until_semicolon("ACCU")
+        value = ACCU.get(m.text.upper())
+        if value is None:
+            self.error(f"FCL ACCU {m.text} is unknown", m.where)
+        written = f"ACCU {m.text.upper()}" + {"bounded_sum": " (bounded sum)", "normalized_sum": " (normalized sum)",
+                                              "probabilistic_sum": " (probabilistic sum)"}.get(value, "")
+        return require_choice(self.src, "aggregation", value, m.where, written)
+
+    def ruleblock(self) -> None:
+        start = self.next()
+        if self.tok.kind == "name" and not self.tok.is_("and", "or", "act", "accu", "rule", "end_ruleblock"):
+            self.next()
+        while not self.tok.is_("end_ruleblock"):
+            t = self.next()
+            if t.kind == "eof":
+                self.error("FCL: RULEBLOCK is not closed with END_RULEBLOCK", start.where)
+            if t.is_("and", "or", "act"):
+                self.expect_op(":", f"after {t.text.upper()}")
+                m = self.expect_name(f"after {t.text.upper()} :")
+                self.until_semicolon(t.text.upper())
+                table, key = {"and": (AND, "and"), "or": (OR, "or"), "act": (ACT, "implication")}[t.text.lower()]
+                value = table.get(m.text.upper())
+                if value is None:
+                    self.error(f"FCL {t.text.upper()} {m.text} is unknown", m.where,
+                               f"the choices are {', '.join(table)}")
+                require_choice(self.src, key, value, m.where, f"{t.text.upper()} {m.text.upper()}")
+                self._set(key, value, m.where)
+            elif t.is_("accu"):
+                self._set("aggregation", self._accu(), t.where)
+            elif t.is_("rule"):
+                number = self.next()
+                if number.kind not in ("num", "name"):
+                    self.error(f"FCL: expected a rule number after RULE, found {describe(number)}", number.where)
+                self.expect_op(":", f"after RULE {number.text}")
+                body = self.until_semicolon(f"RULE {number.text}")
+                self.rule_slices.append((number.text, body))
+            else:
+                self.error(f"FCL: unexpected {describe(t)} in the RULEBLOCK", t.where,
+                           "expected AND, OR, ACT, ACCU or RULE")
+        self.next()
+
+    def _set(self, key: str, value: str, where: Where) -> None:
+        if key in self.block and self.block[key][0] != value:
+            self.error(f"FCL {key} is {self.block[key][0]} on line {self.block[key][1].line} and {value} here; "
+                       "fuzzyc has one per rule base", where)
+        self.block[key] = (value, where)
+
+    # -------------------------------------------------------------- terms and the result
+
+    def _term(self, var: IVar, name: Token, definition: list[Token], lo: float, hi: float) -> ITerm:
+        what = f"FCL term '{name.text}'"
+        if not definition:
+            self.error(f"{what} has no definition", name.where)
+        head = definition[0]
+        nums = [t for t in definition[1:] if not (t.kind == "op" and t.text == ",")]
+        if head.kind == "op" and head.text == "(":
+            return ITerm(name.text, *points_shape(self._points(definition, what), lo, hi, self.src, name.where,
+                                                  what), name.where)
+        if head.kind == "num" and len(definition) == 1:
+            return ITerm(name.text, "singleton", (float(head.text),), name.where)
+        if head.kind != "name":
+            self.error(f"{what}: unexpected {describe(head)}", head.where)
+        shape = head.text.lower()
+        if shape == "singletons":
+            points = self._points(definition[1:], what)
+            if len(points) != 1 or points[0][1] != 1.0:
+                self.error(f"{what} uses singletons with {len(points)} points (or a height below 1), which "
+                           "fuzzyc does not support yet: a term is one singleton of height 1", head.where)
+            return ITerm(name.text, "singleton", (points[0][0],), name.where)
+        if shape in UNSUPPORTED_SHAPES:
+            check_term_shape(self.src, UNSUPPORTED_SHAPES[shape], head.where, what)
+        if any(t.kind != "num" for t in nums):
+            bad = next(t for t in nums if t.kind != "num")
+            self.error(f"{what}: expected numbers after {head.text}, found {describe(bad)}", bad.where)
+        values = [finite(float(t.text), self.src, t.where, f"{what}: a parameter") for t in nums]
+        counts = {"triangle": 3, "trian": 3, "trapezoid": 4, "trape": 4, "rectangle": 2, "rect": 2, "ramp": 2,
+                  "singleton": 1, "constant": 1}
+        if shape not in counts:
+            self.error(f"{what} uses the unknown shape '{head.text}'", head.where)
+        n = counts[shape]
+        if len(values) == n + 1 and shape not in ("constant", "singleton"):
+            if values[-1] != 1.0:
+                self.error(f"{what} has height {values[-1]:g}; fuzzyc's terms have height 1", nums[-1].where)
+            values = values[:-1]
+        if len(values) != n:
+            self.error(f"{what}: {head.text} takes {n} parameters, not {len(values)}", head.where)
+        if shape in ("triangle", "trian"):
+            return ITerm(name.text, "triangle", tuple(values), name.where)
+        if shape in ("trapezoid", "trape"):
+            return ITerm(name.text, "trapezoid", tuple(values), name.where)
+        if shape in ("rectangle", "rect"):
+            a, b = sorted(values)
+            return ITerm(name.text, "trapezoid", (a, a, b, b), name.where)
+        if shape == "ramp":
+            return ITerm(name.text, *ramp(values[0], values[1], lo, hi, self.src, name.where, what), name.where)
+        return ITerm(name.text, "singleton", (values[0],), name.where)
+
+    def _points(self, tokens: list[Token], what: str) -> list[tuple[float, float]]:
+        points = []
+        i = 0
+        while i < len(tokens):
+            group = tokens[i:i + 5]
+            shape = [t.kind if t.kind != "op" else t.text for t in group]
+            if shape != ["(", "num", ",", "num", ")"]:
+                where = group[0].where if group else tokens[-1].where
+                self.error(f"{what}: a point list is (x, degree) pairs", where)
+            points.append((float(group[1].text), float(group[3].text)))
+            i += 5
+        return points
+
+    def _universe(self, var: IVar) -> tuple[float, float]:
+        if var.name in self.declared_range:
+            lo, hi, _ = self.declared_range[var.name]
+            return lo, hi
+        xs = []
+        for _, definition in self.raw_terms[var.name]:
+            start = 1 if definition and definition[0].kind == "name" else 0
+            if definition and definition[0].kind == "op":
+                xs += [float(t.text) for i, t in enumerate(definition) if t.kind == "num"
+                       and definition[i - 1].text == "("]
+            else:
+                xs += [float(t.text) for t in definition[start:] if t.kind == "num"]
+        if not xs:
+            self.error(f"FCL variable '{var.name}' has no RANGE and no terms", var.where)
+        self.src.warn(f"FCL variable '{var.name}' has no RANGE; using the span of its terms, "
+                      f"{min(xs):g} .. {max(xs):g}", var.where)
+        return min(xs), max(xs)
+
+    def finish(self) -> str:
+        for var in self.vars.values():
+            var.lo, var.hi = self._universe(var)
+            for name, definition in self.raw_terms[var.name]:
+                if any(t.name == name.text for t in var.terms):
+                    self.error(f"FCL term '{name.text}' of '{var.name}' is defined twice", name.where)
+                var.terms.append(clip(self._term(var, name, definition, var.lo, var.hi), var.lo, var.hi, self.src,
+                                      f"FCL term '{name.text}'"))
+        rules = []
+        for number, body in self.rule_slices:
+            end = Token("eof", "", body[-1].where if body else self.tok.where)
+            rules.append(RuleParser(body + [end], self.src, self.vars, f"FCL RULE {number}").parse())
+        inference = merge_settings(self.src, [v for v in self.vars.values() if v.kind == "output"], self.block)
+        if "and" in inference and "or" not in inference and inference["and"] in DUAL:
+            inference["or"] = DUAL[inference["and"]]
+        if "or" in inference and "and" not in inference and inference["or"] in DUAL:
+            inference["and"] = DUAL[inference["or"]]
+        name = self.name.text if self.name else _stem(self.src.path)
+        return build(self.src, name, None, list(self.vars.values()), rules, inference, self.where)
+
+
+def _stem(path: str) -> str:
+    base = re.split(r"[\\/]", path)[-1]
+    return base.rsplit(".", 1)[0] or "imported"
+
+
+def import_fcl_with_warnings(text: str, path: str = "<input>") -> tuple[str, list[Diagnostic]]:
+    """FCL text -> (.fuzzy text, warnings); CompileError if it cannot be represented."""
+    parser = _Parser(text, path)
+    result = parser.parse()
+    return result, parser.src.warnings
+
+
+def import_fcl(text: str, path: str = "<input>") -> str:
+    """FCL text -> checked .fuzzy source text (CompileError, at the FCL construct's
+    line and column, for anything malformed or not representable)."""
+    return import_fcl_with_warnings(text, path)[0]
+
+
+# ---------------------------------------------------------------- export
+
+_AND_OUT = {"min": "MIN", "product": "PROD"}
+_OR_OUT = {"max": "MAX", "probabilistic_sum": "ASUM"}
+_ACT_OUT = {"min": "MIN", "product": "PROD"}
+_ACCU_OUT = {"max": "MAX", "sum": "SUM"}
+_METHOD_OUT = {"centroid": "COG", "weighted_average": "COGS", "bisector": "COA", "mean_of_maxima": "MM"}
+
+
+def _term_fcl(rb: model.RuleBase, var: model.Variable, t: model.Term) -> str:
+    if t.shape == "singleton":
+        return fmt.number(t.params[0])
+    if t.shape == "triangle":
+        a, b, c = t.params
+        points = [(a, 0), (b, 1), (c, 0)]
+    elif t.shape == "trapezoid":
+        a, b, c, d = t.params
+        points = [(a, 0), (b, 1), (c, 1), (d, 0)]
+    else:
+        export_error(rb, t.line, f"term '{t.name}' of '{var.name}' is a {t.shape}, which FCL export does not "
+                                 "write yet")
+    # a shoulder: the standard keeps the degree constant beyond the first and last points
+    if points[0][0] == points[1][0] == var.lo:
+        points = points[1:]
+    if points[-1][0] == points[-2][0] == var.hi:
+        points = points[:-1]
+    points = [p for i, p in enumerate(points) if i == 0 or p != points[i - 1]]
+    return " ".join(f"({fmt.number(x)}, {m})" for x, m in points)
+
+
+def export_fcl(program_or_rulebase, rulebase: str | None = None) -> str:
+    """A rule base (or the named / only rule base of a program) as FCL text."""
+    rb = resolve_rulebase(program_or_rulebase, rulebase)
+    inf = rb.inference
+
+    def choice(table, value, key):
+        if value not in table:
+            export_error(rb, rb.line, f"{key} = {value} has no FCL equivalent")
+        return table[value]
+
+    and_, or_ = choice(_AND_OUT, inf.and_, "and"), choice(_OR_OUT, inf.or_, "or")
+    act, accu = choice(_ACT_OUT, inf.implication, "implication"), choice(_ACCU_OUT, inf.aggregation, "aggregation")
+    method = choice(_METHOD_OUT, inf.defuzzify, "defuzzify")
+    out = [f"(* {rb.description} *)" if rb.description else f"(* rule base {rb.name} *)",
+           f"(* exported by fuzzyc from {rb.source_path or 'a model'} *)", f"FUNCTION_BLOCK {rb.name}", ""]
+    for kind, variables in (("VAR_INPUT", rb.inputs), ("VAR_OUTPUT", rb.outputs)):
+        out.append(kind)
+        for v in variables:
+            note = ", ".join(x for x in (v.description, v.unit) if x)
+            out.append(f"    {v.name} : REAL;" + (f" (* {note} *)" if note else ""))
+        out += ["END_VAR", ""]
+    for v in rb.variables:
+        block = "FUZZIFY" if v.kind == "input" else "DEFUZZIFY"
+        out.append(f"{block} {v.name}")
+        out.append(f"    RANGE := ({fmt.number(v.lo)} .. {fmt.number(v.hi)});")
+        for t in v.terms:
+            out.append(f"    TERM {t.name} := {_term_fcl(rb, v, t)};")
+        if v.kind == "output":
+            out.append(f"    METHOD : {method};")
+            out.append(f"    DEFAULT := {fmt.number(v.fallback)};")
+        out += [f"END_{block}", ""]
+    out.append("RULEBLOCK rules")
+    out += [f"    AND : {and_};", f"    OR : {or_};", f"    ACT : {act};", f"    ACCU : {accu};"]
+    label = None
+    for i, r in enumerate(rb.rules, 1):
+        if r.description and r.description != label:
+            out.append(f"    (* {r.description} *)")
+        label = r.description
+        then = ", ".join(f"{o} IS {t}" for o, t in r.then)
+        weight = f" WITH {fmt.number(r.weight)}" if r.weight != 1.0 else ""
+        out.append(f"    RULE {i} : IF {expr_words(r.antecedent, 'IS', 'NOT', 'AND', 'OR')} THEN {then}{weight};")
+    out += ["END_RULEBLOCK", "", "END_FUNCTION_BLOCK", ""]
+    return "\n".join(out)

@@ -1,0 +1,410 @@
+"""fuzzylite's FuzzyLite Language (FLL): import to .fuzzy text, export from a model.
+
+Import (`import_fll`) reads the format as fuzzylite 6/7 and pyfuzzylite 8 write
+it: `Engine:`, `InputVariable:`, `OutputVariable:` (`range`, `lock-range`,
+`aggregation`, `defuzzifier`, `default`, `lock-previous`, `term`), `RuleBlock:`
+(`conjunction`, `disjunction`, `implication`, `activation`, `rule`), `enabled`,
+`description`, comments `#`.  Terms: Triangle, Trapezoid, Rectangle
+(= trapezoid(a, a, b, b)), Ramp (a shoulder, where it lies inside the range),
+Discrete point lists that form one of these, and Constant on outputs (a
+singleton, with WeightedAverage or WeightedSum).  A trailing height parameter
+must be 1.
+
+Semantics to know:
+- `Centroid N`, `Bisector N`, `MeanOfMaximum N`: fuzzylite samples the output
+  set at N midpoints; fuzzyc computes these exactly, so an imported engine agrees
+  with fuzzylite only to the discretisation error of N (about 1e-3 of the range
+  at fuzzylite's default N = 100; see bench/conformance.py).
+- `aggregation: none` with a weighted defuzzifier: fuzzylite sums the activations
+  of a term (UnboundedSum), so it imports as `aggregation = sum`.
+- fuzzyc clamps every input to its universe (fuzzylite only with lock-range).
+- `default: nan` and `lock-previous: true` have no equivalent: a warning, and the
+  output's fallback is used when no rule fires.
+
+Export (`export_fll`) writes inputs with `lock-range: true` (fuzzyc clamps),
+singleton outputs as Constant terms with WeightedAverage (or WeightedSum), and
+area outputs with the defuzzifier at `resolution` points: fuzzylite's midpoint
+rule is exact on every cell where the aggregated set is linear, so its error
+comes only from the cells holding a corner and shrinks as 1/resolution^2.
+"""
+
+from __future__ import annotations
+
+import re
+
+from .. import format as fmt
+from .. import model
+from ..diagnostics import Diagnostic
+from ._common import (IRule, ITerm, IVar, Source, Where, build, check_term_shape, clip, finite, merge_settings,
+                      points_shape, ramp, require_choice)
+from ._export import export_error, expr_words, has_not, push_not, resolve_rulebase
+from ._rules import RuleParser, tokenize
+
+CONJUNCTION = {"Minimum": "min", "AlgebraicProduct": "product", "BoundedDifference": "bounded_difference",
+               "DrasticProduct": "drastic_product", "EinsteinProduct": "einstein_product",
+               "HamacherProduct": "hamacher_product", "NilpotentMinimum": "nilpotent_minimum"}
+DISJUNCTION = {"Maximum": "max", "AlgebraicSum": "probabilistic_sum", "BoundedSum": "bounded_sum",
+               "DrasticSum": "drastic_sum", "EinsteinSum": "einstein_sum", "HamacherSum": "hamacher_sum",
+               "NilpotentMaximum": "nilpotent_maximum", "NormalizedSum": "normalized_sum",
+               "UnboundedSum": "sum"}
+# fuzzyc's aggregation 'sum' is fuzzylite's UnboundedSum
+AGGREGATION = dict(DISJUNCTION)
+DEFUZZIFIER = {"Centroid": "centroid", "Bisector": "bisector", "MeanOfMaximum": "mean_of_maxima",
+               "SmallestOfMaximum": "smallest_of_maxima", "LargestOfMaximum": "largest_of_maxima",
+               "WeightedAverage": "weighted_average", "WeightedSum": "weighted_sum"}
+INTEGRAL = {"Centroid", "Bisector", "MeanOfMaximum", "SmallestOfMaximum", "LargestOfMaximum"}
+UNSUPPORTED_TERMS = {"Gaussian", "GaussianProduct", "Bell", "Sigmoid", "SigmoidDifference", "SigmoidProduct",
+                     "PiShape", "SShape", "ZShape", "Cosine", "Spike", "Concave", "Linear", "Function", "Binary",
+                     "Arc", "SemiEllipse", "Activated", "Aggregated"}
+COUNTS = {"Triangle": 3, "Trapezoid": 4, "Rectangle": 2, "Ramp": 2}
+
+
+class _Line:
+    def __init__(self, number: int, key: str, value: str, key_col: int, value_col: int):
+        self.number, self.key, self.value, self.key_col, self.value_col = number, key, value, key_col, value_col
+
+    def at(self, offset: int = 0, length: int | None = None) -> Where:
+        return Where(self.number, self.value_col + offset, length or max(1, len(self.value) - offset))
+
+    @property
+    def key_where(self) -> Where:
+        return Where(self.number, self.key_col, len(self.key))
+
+    def words(self) -> list[tuple[str, Where]]:
+        return [(m.group(), Where(self.number, self.value_col + m.start(), len(m.group())))
+                for m in re.finditer(r"\S+", self.value)]
+
+
+def _lines(text: str, src: Source) -> list[_Line]:
+    found = []
+    for number, raw in enumerate(text.split("\n"), 1):
+        line = raw.split("#", 1)[0].rstrip()
+        if not line.strip():
+            continue
+        m = re.match(r"(\s*)([A-Za-z][A-Za-z0-9_-]*)\s*:\s?(.*)\Z", line)
+        if m is None:
+            src.error(f"FLL: expected 'key: value', found '{line.strip()}'", Where(number, len(line) - len(line.lstrip()) + 1,
+                                                                                 len(line.strip())))
+        value = m.group(3).strip()
+        value_col = m.start(3) + 1 + (len(m.group(3)) - len(m.group(3).lstrip()))
+        found.append(_Line(number, m.group(2), value, m.start(2) + 1, value_col))
+    return found
+
+
+class _Importer:
+    def __init__(self, text: str, path: str):
+        self.src = Source(text, path, "FLL")
+        self.vars: dict[str, IVar] = {}
+        self.raw_terms: dict[str, list[_Line]] = {}
+        self.rule_lines: list[_Line] = []
+        self.block: dict[str, tuple[str, Where]] = {}
+        self.name = None
+        self.description = None
+        self.where = None
+        self.weighted: dict[str, tuple[str, Where]] = {}  # output -> (defuzzifier, where)
+
+    def error(self, message, where, hint=None):
+        self.src.error(message, where, hint)
+
+    def run(self) -> str:
+        section = None
+        var: IVar | None = None
+        for line in _lines(self.src.text, self.src):
+            key = line.key
+            if key in ("Engine", "InputVariable", "OutputVariable", "RuleBlock"):
+                section, var = key, None
+                if key == "Engine":
+                    if self.where is not None:
+                        self.error("FLL: a second Engine; import takes one per file", line.key_where)
+                    self.name, self.where = line.value or None, line.key_where
+                elif key == "RuleBlock":
+                    pass
+                else:
+                    name = line.value
+                    if not name:
+                        self.error(f"FLL {key} needs a name", line.key_where)
+                    if name in self.vars:
+                        self.error(f"FLL variable '{name}' is declared twice", line.at())
+                    kind = "input" if key == "InputVariable" else "output"
+                    var = IVar(name, kind, line.at())
+                    self.vars[name] = var
+                    self.raw_terms[name] = []
+                continue
+            if section is None:
+                self.error(f"FLL: '{key}' before any Engine, InputVariable, OutputVariable or RuleBlock",
+                           line.key_where)
+            if key == "description":
+                if section == "Engine":
+                    self.description = line.value or None
+                elif var is not None:
+                    var.description = line.value or None
+                continue
+            if key == "enabled":
+                if line.value.lower() != "true":
+                    what = f"{section} '{var.name}'" if var else section
+                    self.error(f"FLL {what} is disabled (enabled: {line.value}); fuzzyc imports enabled "
+                               "components only", line.at())
+                continue
+            if section in ("InputVariable", "OutputVariable"):
+                self.variable_property(var, line)
+            elif section == "RuleBlock":
+                self.ruleblock_property(line)
+            else:
+                self.error(f"FLL: '{key}' is not a property of the Engine", line.key_where)
+        return self.finish()
+
+    def variable_property(self, var: IVar, line: _Line) -> None:
+        key = line.key
+        if key == "range":
+            words = line.words()
+            if len(words) != 2:
+                self.error("FLL range takes two numbers: range: lo hi", line.at())
+            var.lo, var.hi = (finite(self._number(w, where, "range"), self.src, where, f"FLL range of '{var.name}'")
+                              for w, where in words)
+        elif key == "lock-range":
+            pass  # fuzzyc clamps inputs always; outputs lie in their range
+        elif key == "term":
+            self.raw_terms[var.name].append(line)
+        elif var.kind == "input":
+            self.error(f"FLL: '{key}' is not a property of an InputVariable", line.key_where)
+        elif key == "default":
+            value = line.value
+            if value.lower() in ("nan", "-nan"):
+                self.src.warn(f"FLL default: nan of '{var.name}' has no equivalent; fuzzyc uses the output's "
+                              "fallback when no rule fires", line.at())
+            else:
+                var.default = finite(self._number(value, line.at(), "default"), self.src, line.at(),
+                                     f"FLL default of '{var.name}'")
+                var.default_where = line.at()
+        elif key == "lock-previous":
+            if line.value.lower() == "true":
+                self.src.warn(f"FLL lock-previous: true of '{var.name}' (keep the last value when no rule fires) is "
+                              "not supported; fuzzyc uses the output's fallback", line.at())
+        elif key == "aggregation":
+            name = line.value.split()[0] if line.value else "none"
+            if name == "none":
+                var.settings.setdefault("_aggregation_none", ("none", line.at()))
+                return
+            value = AGGREGATION.get(name)
+            if value is None:
+                self.error(f"FLL aggregation {name} is unknown", line.at())
+            var.settings["aggregation"] = (require_choice(self.src, "aggregation", value, line.at(),
+                                                          f"aggregation {name}"), line.at())
+        elif key == "defuzzifier":
+            words = line.words()
+            name = words[0][0] if words else "none"
+            if name == "none":
+                self.error(f"FLL output '{var.name}' has no defuzzifier", line.at())
+            value = DEFUZZIFIER.get(name)
+            if value is None:
+                self.error(f"FLL defuzzifier {name} is unknown", line.at())
+            if name == "WeightedAverage" or name == "WeightedSum":
+                kind = words[1][0] if len(words) > 1 else "Automatic"
+                if kind == "Tsukamoto":
+                    self.error(f"FLL {name} Tsukamoto is not supported by fuzzyc yet", words[1][1])
+                self.weighted[var.name] = (name, line.at())
+            require_choice(self.src, "defuzzify", value, line.at(), f"defuzzifier {name}")
+            var.settings["defuzzify"] = (value, line.at())
+        else:
+            self.error(f"FLL: '{key}' is not a property of an OutputVariable", line.key_where)
+
+    def _number(self, text: str, where: Where, what: str) -> float:
+        try:
+            return float(text)
+        except ValueError:
+            self.error(f"FLL {what}: '{text}' is not a number", where)
+
+    def ruleblock_property(self, line: _Line) -> None:
+        key = line.key
+        name = line.value.split()[0] if line.value else "none"
+        if key == "rule":
+            self.rule_lines.append(line)
+            return
+        if key == "activation":
+            if name not in ("none", "General"):
+                self.error(f"FLL activation {name} is not supported by fuzzyc (only General: every rule)",
+                           line.at())
+            return
+        tables = {"conjunction": (CONJUNCTION, "and"), "disjunction": (DISJUNCTION, "or"),
+                  "implication": (CONJUNCTION, "implication")}
+        if key not in tables:
+            self.error(f"FLL: '{key}' is not a property of a RuleBlock", line.key_where)
+        if name == "none":
+            return
+        table, setting = tables[key]
+        value = table.get(name)
+        if value is None:
+            self.error(f"FLL {key} {name} is unknown", line.at())
+        require_choice(self.src, setting, value, line.at(), f"{key} {name}")
+        if setting in self.block and self.block[setting][0] != value:
+            self.error(f"FLL {key} is {self.block[setting][0]} in an earlier RuleBlock (line "
+                       f"{self.block[setting][1].line}) and {value} here; fuzzyc has one per rule base", line.at())
+        self.block[setting] = (value, line.at())
+
+    def term(self, var: IVar, line: _Line) -> ITerm:
+        words = line.words()
+        if len(words) < 2:
+            self.error("FLL term: expected 'term: NAME Class parameters'", line.at())
+        (name, name_at), (cls, cls_at) = words[0], words[1]
+        what = f"FLL term '{name}'"
+        params = words[2:]
+        if cls in UNSUPPORTED_TERMS:
+            check_term_shape(self.src, cls, cls_at, what)
+        if cls == "Discrete":
+            values = [self._number(w, at, what) for w, at in params]
+            if len(values) % 2:
+                self.error(f"{what}: Discrete takes x y pairs", cls_at)
+            points = list(zip(values[0::2], values[1::2]))
+            return ITerm(name, *points_shape(points, var.lo, var.hi, self.src, cls_at, what), name_at)
+        if cls == "Constant":
+            if var.kind == "input":
+                self.error(f"{what} is a Constant on an input, which fuzzyc does not support", cls_at)
+            if var.name not in self.weighted:
+                self.error(f"{what} is a Constant on an output whose defuzzifier is not WeightedAverage or "
+                           "WeightedSum", cls_at)
+            if len(params) != 1:
+                self.error(f"{what}: Constant takes one value", cls_at)
+            value = finite(self._number(params[0][0], params[0][1], what), self.src, params[0][1], what)
+            return ITerm(name, "singleton", (value,), name_at)
+        if cls not in COUNTS:
+            self.error(f"{what} uses the unknown term class '{cls}'", cls_at)
+        n = COUNTS[cls]
+        values = [finite(self._number(w, at, what), self.src, at, f"{what}: a parameter") for w, at in params]
+        if len(values) == n + 1:
+            if values[-1] != 1.0:
+                self.error(f"{what} has height {values[-1]:g}; fuzzyc's terms have height 1", params[-1][1])
+            values = values[:-1]
+        if len(values) != n:
+            self.error(f"{what}: {cls} takes {n} parameters (and an optional height), not {len(values)}", cls_at)
+        if cls == "Triangle":
+            return ITerm(name, "triangle", tuple(values), name_at)
+        if cls == "Trapezoid":
+            return ITerm(name, "trapezoid", tuple(values), name_at)
+        if cls == "Rectangle":
+            a, b = sorted(values)
+            return ITerm(name, "trapezoid", (a, a, b, b), name_at)
+        return ITerm(name, *ramp(values[0], values[1], var.lo, var.hi, self.src, name_at, what), name_at)
+
+    def finish(self) -> str:
+        if self.where is None:
+            self.error("FLL: no 'Engine:' line", None)
+        for var in self.vars.values():
+            if var.lo is None:
+                self.error(f"FLL variable '{var.name}' has no range", var.where)
+            for line in self.raw_terms[var.name]:
+                term = clip(self.term(var, line), var.lo, var.hi, self.src, f"FLL term '{line.words()[0][0]}'")
+                if any(t.name == term.name for t in var.terms):
+                    self.error(f"FLL term '{term.name}' of '{var.name}' is defined twice", term.where)
+                var.terms.append(term)
+            if var.kind == "output":
+                none = var.settings.pop("_aggregation_none", None)
+                if "aggregation" not in var.settings:
+                    if var.name in self.weighted:  # fuzzylite sums a term's activations (UnboundedSum)
+                        var.settings["aggregation"] = ("sum", none[1] if none else var.where)
+                    elif none is not None:
+                        self.error(f"FLL output '{var.name}' has aggregation none with an integral defuzzifier",
+                                   none[1])
+        rules: list[IRule] = []
+        for line in self.rule_lines:
+            tokens = tokenize(line.value, self.src, line.number, line.value_col, loose=True)
+            rules.append(RuleParser(tokens, self.src, self.vars, f"FLL rule on line {line.number}").parse())
+        inference = merge_settings(self.src, [v for v in self.vars.values() if v.kind == "output"], self.block)
+        name = self.name or _stem(self.src.path)
+        return build(self.src, name, self.description, list(self.vars.values()), rules, inference, self.where)
+
+
+def _stem(path: str) -> str:
+    base = re.split(r"[\\/]", path)[-1]
+    return base.rsplit(".", 1)[0] or "imported"
+
+
+def import_fll_with_warnings(text: str, path: str = "<input>") -> tuple[str, list[Diagnostic]]:
+    """FLL text -> (.fuzzy text, warnings); CompileError if it cannot be represented."""
+    importer = _Importer(text, path)
+    return importer.run(), importer.src.warnings
+
+
+def import_fll(text: str, path: str = "<input>") -> str:
+    """FLL text -> checked .fuzzy source text (CompileError, at the FLL construct's
+    line and column, for anything malformed or not representable)."""
+    return import_fll_with_warnings(text, path)[0]
+
+
+# ---------------------------------------------------------------- export
+
+_AND_OUT = {"min": "Minimum", "product": "AlgebraicProduct"}
+_OR_OUT = {"max": "Maximum", "probabilistic_sum": "AlgebraicSum"}
+_AGG_OUT = {"max": "Maximum", "sum": "UnboundedSum"}
+_DEFUZZ_OUT = {"centroid": "Centroid", "bisector": "Bisector", "mean_of_maxima": "MeanOfMaximum"}
+_DUALS = {("min", "max"), ("product", "probabilistic_sum")}
+
+# the default resolution of exported integral defuzzifiers (fuzzylite's own default is 100)
+RESOLUTION = 10_000
+
+
+def _term_fll(rb, var: model.Variable, t: model.Term) -> str:
+    if t.shape == "singleton":
+        return f"Constant {fmt.number(t.params[0])}"
+    if t.shape in ("triangle", "trapezoid"):
+        return ("Triangle " if t.shape == "triangle" else "Trapezoid ") + " ".join(fmt.number(p) for p in t.params)
+    export_error(rb, t.line, f"term '{t.name}' of '{var.name}' is a {t.shape}, which FLL export does not write yet")
+
+
+def export_fll(program_or_rulebase, rulebase: str | None = None, resolution: int = RESOLUTION) -> str:
+    """A rule base (or the named / only rule base of a program) as FLL text.
+    `resolution`: the points fuzzylite's Centroid / Bisector / MeanOfMaximum sample."""
+    rb = resolve_rulebase(program_or_rulebase, rulebase)
+    inf = rb.inference
+    for key, value, table in (("and", inf.and_, _AND_OUT), ("or", inf.or_, _OR_OUT),
+                              ("implication", inf.implication, _AND_OUT), ("aggregation", inf.aggregation, _AGG_OUT)):
+        if value not in table:
+            export_error(rb, rb.line, f"{key} = {value} has no FLL equivalent")
+    out = [f"# exported by fuzzyc from {rb.source_path or 'a model'}", f"Engine: {rb.name}"]
+    if rb.description:
+        out.append(f"  description: {_one_line(rb.description)}")
+    for v in rb.inputs:
+        out += [f"InputVariable: {v.name}"]
+        if v.description:
+            out.append(f"  description: {_one_line(v.description)}")
+        out += ["  enabled: true", f"  range: {fmt.number(v.lo)} {fmt.number(v.hi)}", "  lock-range: true"]
+        out += [f"  term: {t.name} {_term_fll(rb, v, t)}" for t in v.terms]
+    for v in rb.outputs:
+        singletons = all(t.is_singleton for t in v.terms)
+        if singletons:
+            if inf.defuzzify in ("centroid", "weighted_average"):
+                defuzzifier = "WeightedAverage TakagiSugeno"
+            elif inf.defuzzify == "weighted_sum":
+                defuzzifier = "WeightedSum TakagiSugeno"
+            else:
+                export_error(rb, v.line, f"defuzzify = {inf.defuzzify} of singleton output '{v.name}' has no FLL "
+                                         "equivalent")
+        else:
+            if inf.defuzzify not in _DEFUZZ_OUT:
+                export_error(rb, rb.line, f"defuzzify = {inf.defuzzify} has no FLL equivalent for area terms")
+            defuzzifier = f"{_DEFUZZ_OUT[inf.defuzzify]} {int(resolution)}"
+        out += [f"OutputVariable: {v.name}"]
+        if v.description:
+            out.append(f"  description: {_one_line(v.description)}")
+        out += ["  enabled: true", f"  range: {fmt.number(v.lo)} {fmt.number(v.hi)}", "  lock-range: false",
+                f"  aggregation: {_AGG_OUT[inf.aggregation]}", f"  defuzzifier: {defuzzifier}",
+                f"  default: {fmt.number(v.fallback)}", "  lock-previous: false"]
+        out += [f"  term: {t.name} {_term_fll(rb, v, t)}" for t in v.terms]
+    out += ["RuleBlock: rules", "  enabled: true", f"  conjunction: {_AND_OUT[inf.and_]}",
+            f"  disjunction: {_OR_OUT[inf.or_]}", f"  implication: {_AND_OUT[inf.implication]}",
+            "  activation: General"]
+    for r in rb.rules:
+        antecedent = r.antecedent
+        if has_not(antecedent):  # FLL has 'not' only as a hedge on a term
+            if (inf.and_, inf.or_) not in _DUALS:
+                export_error(rb, r.line, f"'not' over an expression needs and/or to be a dual pair (min/max or "
+                                         f"product/probabilistic_sum) to be rewritten for FLL, not "
+                                         f"{inf.and_}/{inf.or_}")
+            antecedent = push_not(antecedent)
+        then = " and ".join(f"{o} is {t}" for o, t in r.then)
+        weight = f" with {fmt.number(r.weight)}" if r.weight != 1.0 else ""
+        out.append(f"  rule: if {expr_words(antecedent, 'is', 'not', 'and', 'or')} then {then}{weight}")
+    return "\n".join(out) + "\n"
+
+
+def _one_line(text: str) -> str:
+    return " ".join(text.split())

@@ -1,0 +1,119 @@
+"""Scenarios: a world, a robot, noise, a controller and a task, read from a TOML file.
+
+    name = "..."             description = "..."        figure = "Fig. 6"
+    [controller]  file = "../rules/navigation.fuzzy"  name = "navigation"   (relative to the TOML)
+    [sim]         control_period = 0.05  substeps = 10
+    [arena]       size = [W, H]                          (mm, origin at the lower left corner)
+    [robot]       start = [x, y]  heading = deg          (counter-clockwise from +x)
+                  cone_half_angle = deg  cone_rays = n   (each IR sensor's cone, see robot.py)
+    [noise]       ir_sigma = counts  slip_sigma = ..  slip_bias = ..
+    [task]        kind = "navigation" | "exploration", and the task's settings (see tasks.py)
+    [[obstacle]]  name, kind = "box" (center, size, angle) | "polygon" (points, convex) | "regular"
+                  (center, sides, side, angle) | "circle" (center, radius); known = true|false; graspable; [obstacle.motion] waypoints, speed, mode,
+                  delay, yield
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+import tomllib
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from .. import load
+from . import robot as kh
+from .controller import Controller, load_controller
+from .engine import Batch, Noise
+from .tasks import Exploration, Navigation
+from .world import World, world_from_spec
+
+REPO = Path(__file__).resolve().parents[2]
+
+
+@dataclass
+class Scenario:
+    name: str
+    path: Path
+    spec: dict
+    world: World
+    start: np.ndarray
+    noise: Noise
+    control_period: float
+    substeps: int
+    task: dict
+    controller_file: Path
+    controller_name: str
+    ray_offsets: np.ndarray
+
+    @property
+    def lca_rulebase(self):
+        if not hasattr(self, "_lca"):
+            self._lca = load(REPO / "rules" / "collision_avoidance.fuzzy").rulebase("collision_avoidance")
+        return self._lca
+
+
+def load_scenario(path: str | Path) -> Scenario:
+    path = Path(path)
+    with open(path, "rb") as f:
+        spec = tomllib.load(f)
+    ctrl = spec.get("controller", {})
+    task = spec["task"]
+    default_name = task["kind"]
+    cfile = (path.parent / ctrl.get("file", f"../rules/{default_name}.fuzzy")).resolve()
+    robot = spec.get("robot", {})
+    start = np.array([*robot.get("start", [100.0, 100.0]), np.radians(robot.get("heading", 0.0))], dtype=float)
+    sim = spec.get("sim", {})
+    return Scenario(
+        name=spec.get("name", path.stem), path=path, spec=spec, world=world_from_spec(spec), start=start,
+        noise=Noise.from_spec(spec.get("noise")), control_period=float(sim.get("control_period", 0.05)),
+        substeps=int(sim.get("substeps", 10)), task=task, controller_file=cfile,
+        controller_name=ctrl.get("name", default_name),
+        ray_offsets=kh.ray_offsets(float(robot.get("cone_half_angle", np.degrees(kh.CONE_HALF_ANGLE))),
+                                   int(robot.get("cone_rays", kh.CONE_RAYS))))
+
+
+class Run:
+    """One scenario for N robots (each in its own copy of the world), stepped together."""
+
+    def __init__(self, scenario: Scenario, n: int = 1, seed=None, noise: bool = True, record: bool = True,
+                 controller=None):
+        self.scenario = scenario
+        self.batch = Batch(scenario.world, scenario.start, n, scenario.noise if noise else Noise(), seed,
+                           scenario.control_period, scenario.substeps, scenario.ray_offsets)
+        module = controller or load_controller(scenario.controller_file, scenario.controller_name)
+        self.controller = Controller(module)
+        kind = scenario.task["kind"]
+        self.task = {"navigation": Navigation, "exploration": Exploration}[kind](scenario, self.batch,
+                                                                                   scenario.task)
+        self.record = record
+        self.trajectory: list[np.ndarray] = []
+        self.obstacles: list[np.ndarray] = []
+        self.steps = 0
+
+    def step(self):
+        b = self.batch
+        logical = kh.logical_inputs(b.sense())
+        out = self.controller(self.task.inputs(logical))
+        left, right = self.task.control(out)
+        b.step(left, right)
+        self.task.update()
+        self.steps += 1
+        if self.record:
+            self.trajectory.append(b.pose.copy())
+            self.obstacles.append(b.T.copy())
+
+    def run(self, progress: bool = False):
+        t0 = time.perf_counter()
+        last = t0
+        while not self.task.finished():
+            self.step()
+            if progress and time.perf_counter() - last > 0.5:
+                last = time.perf_counter()
+                print(f"\r  t = {self.batch.t:6.1f} s of {self.task.time_limit:.0f} s", end="", file=sys.stderr)
+        if progress:
+            print(f"\r  t = {self.batch.t:6.1f} s, {self.steps} control steps in "
+                  f"{time.perf_counter() - t0:.2f} s wall", file=sys.stderr)
+        return [self.task.metrics(i) for i in range(self.batch.n)]

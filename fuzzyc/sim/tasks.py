@@ -1,0 +1,472 @@
+"""The main programs around the controllers: navigation (paper Fig. 12) and exploration (Fig. 14).
+
+Both run for a batch of N robots.  Each control period:  sense -> task inputs -> generated
+controller -> task logic on its outputs -> wheel speeds -> physics.
+
+Navigation (Fig. 12): the planner gives subgoals; for the current segment (previous subgoal ->
+next subgoal) the task computes
+    d = signed shortest distance from the robot's centre to the segment, NEGATIVE when the robot is
+        LEFT of it (looking along the segment);
+    a = angle of divergence, segment direction minus heading in the counter-clockwise world frame,
+        wrapped to -180..180 deg: NEGATIVE when the heading is turned LEFT (counter-clockwise) of
+        the segment, so that "d is Z and a is N -> Steer is P" (steer right) turns back onto it,
+and feeds them with the five sensor inputs to `controller navigation`.  Within ``subgoal_radius``
+of a subgoal it switches to the next segment; within ``goal_radius`` of the goal it stops.  When
+Replan stays above ``replan_threshold`` for ``replan_steps`` periods, it marks a circle of
+``mark_radius`` where the front sensors see the obstacle as blocked and plans again from the
+odometry pose.  The pose it uses is the odometry (``localisation = "odometry"``, the default: what
+the Khepera knows) or the true pose (``"true"``).
+
+A robot that stands still while the controller returns every output's default (K = 1, Speed = 0,
+Steer = 0, Replan = 0: no rule fired) is *stalled in an uncovered situation*; the task records the
+sensor pattern (the dominant term of each input) and keeps going (a moving obstacle may free it),
+until the time limit.
+
+Exploration (Fig. 14): SEARCH with collision avoidance (mode 1) until contour tracking's InContact
+(an output of the exploration controller in either mode) goes high, i.e. an outline is on the
+robot's right -> FOLLOW it with contour tracking (mode 0) while InContact is high (with ``lost_time`` of hysteresis), measuring each side with the
+outer (left) wheel's encoder -> if a side is longer than ``max_side`` the object is too big: LEAVE
+it with collision avoidance (mode 1) for ``leave_time`` and search again; if ``follow_time`` passes
+without a side that is too long (and at least one full side was measured), GRASP: the gripper
+takes the object nearest to the robot's right side (removed from the world and carried) ->
+CARRY with collision avoidance -> at each command time in ``drop_commands`` DROP it in front
+of the robot -> LEAVE -> SEARCH again.
+
+Side measurement: along the outline the robot's encoder heading stays constant on a side and turns
+at each corner.  A corner is complete when the heading has been steady for ``settle`` mm of travel
+after turning by more than 45 deg; its midpoint is where the heading crossed half of the turn.
+Between two corner midpoints the outer wheel travels the side length L plus its arcs round the two
+corners, rho * phi / 2 each, where rho is the outer wheel's distance from the side (the robot's
+radius + the wheel's half base + the right sensor's distance, from the inverse response model)
+and phi the corner's turn.  So L = travel - rho * (phi1 + phi2) / 2.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from . import geometry as g
+from . import robot as kh
+from .planner import Planner
+
+
+def _clearance(value: float):
+    """Minimum body clearance in mm; None when nothing came within the exact range (60 mm)."""
+    return round(float(value), 1) if np.isfinite(value) else None
+
+
+def _term_pattern(rb, values: np.ndarray) -> tuple[str, ...]:
+    out = []
+    for var, x in zip(rb.inputs, values):
+        degrees = [float(t.membership(np.array([x]))[0]) for t in var.terms]
+        out.append(var.terms[int(np.argmax(degrees))].name)
+    return tuple(out)
+
+
+class Navigation:
+    def __init__(self, scenario, batch, spec: dict):
+        self.s = scenario
+        self.b = batch
+        n = batch.n
+        self.goal = np.asarray(spec["goal"], dtype=float)
+        self.subgoal_radius = float(spec.get("subgoal_radius", 30.0))
+        self.goal_radius = float(spec.get("goal_radius", 20.0))
+        self.time_limit = float(spec.get("time_limit", 120.0))
+        self.replan_threshold = float(spec.get("replan_threshold", 0.5))
+        self.replan_steps = int(spec.get("replan_steps", 5))
+        self.mark_radius = float(spec.get("mark_radius", 40.0))
+        self.localisation = spec.get("localisation", "odometry")
+        margin = float(spec.get("planner_margin", 25.0))
+        self.use_planner = bool(spec.get("planner", True))
+        start = batch.pose[0, :2].copy()
+        self.planners = []
+        if self.use_planner:
+            base = Planner(scenario.world.width, scenario.world.height, scenario.world.known_obstacles(),
+                           kh.RADIUS + margin)
+            path = base.plan(start, self.goal)
+            if path is None:
+                raise ValueError(f"{scenario.name}: the planner finds no path from start to goal")
+            self.initial_path = path
+            self.planners = [None] * n   # per-robot copies made on the first replan
+            self._base = base
+        else:
+            path = [start] + [np.asarray(p, float) for p in spec.get("subgoals", [])] + [self.goal]
+            self.initial_path = path
+        self.paths = [list(path) for _ in range(n)]
+        self.index = np.zeros(n, dtype=int)          # current segment: paths[i][index] -> [index + 1]
+        self.done = np.zeros(n, dtype=bool)
+        self.time = np.full(n, np.nan)
+        self.replan_count = np.zeros(n, dtype=int)
+        self.replan_run = np.zeros(n, dtype=int)
+        self.stall_time = np.zeros(n)
+        self.uncovered: list[set] = [set() for _ in range(n)]
+        self.last = {}
+        self._refresh()
+
+    def _refresh(self):
+        self.A = np.array([p[i] for p, i in zip(self.paths, self.index)])
+        self.B = np.array([p[i + 1] for p, i in zip(self.paths, self.index)])
+        self.last_segment = np.array([i + 2 == len(p) for p, i in zip(self.paths, self.index)])
+
+    def pose(self) -> np.ndarray:
+        return self.b.odometry if self.localisation == "odometry" else self.b.pose
+
+    def geometry(self) -> tuple[np.ndarray, np.ndarray]:
+        """d (mm) and a (deg) for the current segments."""
+        p = self.pose()
+        u = self.B - self.A
+        L = np.maximum(np.hypot(u[:, 0], u[:, 1]), 1e-9)
+        u = u / L[:, None]
+        rel = p[:, :2] - self.A
+        side = u[:, 0] * rel[:, 1] - u[:, 1] * rel[:, 0]          # > 0: robot left of the segment
+        dist = g.segment_distance(p[:, None, :2], self.A[:, None], self.B[:, None])[:, 0, 0]
+        d = -np.sign(side) * dist
+        a = np.degrees(g.wrap_angle(np.arctan2(u[:, 1], u[:, 0]) - p[:, 2]))
+        return d, a
+
+    def inputs(self, logical: np.ndarray) -> dict:
+        d, a = self.geometry()
+        ins = {"d": d, "a": a}
+        for k, name in enumerate(kh.LOGICAL):
+            ins[name] = logical[:, k]
+        self.last_inputs = ins
+        return ins
+
+    def control(self, out: dict) -> tuple[np.ndarray, np.ndarray]:
+        left, right = out["left"].copy(), out["right"].copy()
+        left[self.done] = right[self.done] = 0.0
+        # stalls in situations no rule covers: every output at its default
+        default = (out["K"] >= 0.9995) & (out["Speed"] == 0) & (out["Steer"] == 0) & (out["Replan"] == 0)
+        self.stall_time = np.where(default & ~self.done, self.stall_time + self.b.dt, 0.0)
+        for i in np.flatnonzero(self.stall_time >= 1.0):
+            if self.stall_time[i] - self.b.dt < 1.0:
+                values = [self.last_inputs[n][i] for n in kh.LOGICAL]
+                self.uncovered[i].add(_term_pattern(self.s.lca_rulebase, values))
+        # replanning
+        high = out["Replan"] > self.replan_threshold
+        self.replan_run = np.where(high & ~self.done, self.replan_run + 1, 0)
+        for i in np.flatnonzero(self.replan_run >= self.replan_steps):
+            self._replan(i)
+            self.replan_run[i] = 0
+        return left, right
+
+    def _replan(self, i: int):
+        self.replan_count[i] += 1
+        if not self.use_planner:
+            return
+        if self.planners[i] is None:
+            self.planners[i] = Planner(self._base.width, self._base.height, [], self._base.inflation)
+            self.planners[i].polygons = list(self._base.polygons)
+        p = self.pose()[i]
+        front = kh.ir_distance(max(self.b.readings[i, 2], self.b.readings[i, 3]))
+        front = min(float(front), kh.IR_RANGE)
+        ahead = p[:2] + (kh.RADIUS + front + self.mark_radius) * np.array([np.cos(p[2]), np.sin(p[2])])
+        self.planners[i].add_circle(ahead, self.mark_radius)
+        path = self.planners[i].plan(p[:2], self.goal)
+        if path is not None:
+            self.paths[i] = path
+            self.index[i] = 0
+            self._refresh()
+
+    def update(self):
+        p = self.pose()[:, :2]
+        for _ in range(4):   # a subgoal reached switches to the next segment
+            near = np.hypot(*(p - self.B).T)
+            switch = (near < self.subgoal_radius) & ~self.last_segment & ~self.done
+            if not switch.any():
+                break
+            self.index[switch] += 1
+            self._refresh()
+        near = np.hypot(*(p - self.goal).T)
+        arrived = (near < self.goal_radius) & ~self.done
+        self.time[arrived] = self.b.t
+        self.done |= arrived
+        self.b.frozen |= arrived
+
+    def finished(self) -> bool:
+        return bool(self.done.all()) or self.b.t >= self.time_limit
+
+    def metrics(self, i: int) -> dict:
+        b = self.b
+        met = bool(self.done[i] and b.collisions[i] == 0)
+        return {
+            "goal_reached": bool(self.done[i]),
+            "time": float(self.time[i]) if self.done[i] else None,
+            "path_length_mm": round(float(b.path_length[i]), 1),
+            "min_clearance_mm": _clearance(b.min_clearance[i]),
+            "collisions": int(b.collisions[i]),
+            "replans": int(self.replan_count[i]),
+            "final_error_mm": round(float(np.hypot(*(b.pose[i, :2] - self.goal))), 1),
+            "odometry_error_mm": round(float(np.hypot(*(b.pose[i, :2] - b.odometry[i, :2]))), 1),
+            "uncovered_stalls": sorted(" ".join(p) for p in self.uncovered[i]),
+            "task_met": met,
+        }
+
+
+SEARCH, FOLLOW, LEAVE, CARRY = "search", "follow", "leave", "carry"
+
+
+class _Sides:
+    """Side lengths of an outline from the outer wheel's encoder and the encoder heading."""
+
+    def __init__(self, settle: float):
+        self.settle = settle
+        self.s: list[float] = []       # left-wheel travel, mm
+        self.h: list[float] = []       # encoder heading, rad (unwrapped)
+        self.rho: list[float] = []     # outer wheel's distance from the side, mm
+        self.ref = None                # heading of the current side
+        self.corners: list[tuple[float, float]] = []   # (midpoint travel, turn angle)
+        self.sides: list[dict] = []
+        self.turned = 0.0
+
+    def add(self, s, h, rho, t, true_pose):
+        self.s.append(s)
+        self.h.append(h)
+        self.rho.append(rho)
+        if self.ref is None:
+            self.ref = h
+            return
+        # steady for `settle` mm and turned by more than 45 deg from the current side?
+        S = np.asarray(self.s)
+        H = np.asarray(self.h)
+        window = S >= s - self.settle
+        if S[0] > s - self.settle or abs(H[window].max() - H[window].min()) > np.radians(8):
+            return
+        new = float(np.median(H[window]))
+        phi = new - self.ref
+        if abs(phi) < np.radians(30):
+            return
+        half = self.ref + phi / 2
+        cross = np.flatnonzero(np.diff(np.sign(H - half)) != 0)
+        mid = float(S[cross[-1] + 1]) if len(cross) else s
+        self.corners.append((mid, phi))
+        self.turned += phi
+        self.ref = new
+        if len(self.corners) >= 2:
+            m_prev = self.corners[-2][0]
+            inside = (S >= m_prev) & (S <= mid)
+            side_rho = float(np.median(np.asarray(self.rho)[inside])) if inside.any() else 60.0
+        # keep only the history since this corner's midpoint: the next side starts there
+        keep = int(np.searchsorted(S, mid))
+        self.s, self.h, self.rho = self.s[keep:], self.h[keep:], self.rho[keep:]
+        if len(self.corners) >= 2:
+            (m0, p0), (m1, p1) = self.corners[-2], self.corners[-1]
+            r = side_rho
+            length = (m1 - m0) - r * (abs(p0) + abs(p1)) / 2
+            self.sides.append({"measured_mm": round(float(length), 1), "t": t, "rho_mm": round(r, 1),
+                               "turn": float(p1)})
+
+    def last_loop(self) -> list[dict]:
+        """The sides of the last complete trip round the outline (the first ones, measured while
+        the robot was still settling onto its following distance, are left out)."""
+        out, turned = [], 0.0
+        for side in reversed(self.sides):
+            out.append(side)
+            turned += abs(side["turn"])
+            if turned >= 2 * np.pi - 0.3:
+                return out[::-1]
+        return []
+
+    def current(self, s) -> float:
+        """Length of the side in progress so far (for the too-long check)."""
+        if not self.corners:
+            return s - self.s[0] if self.s else 0.0
+        return s - self.corners[-1][0]
+
+
+class Exploration:
+    def __init__(self, scenario, batch, spec: dict):
+        self.s = scenario
+        self.b = batch
+        n = batch.n
+        self.max_side = float(spec.get("max_side", 200.0))
+        self.follow_time = float(spec.get("follow_time", 25.0))
+        self.lost_time = float(spec.get("lost_time", 1.5))
+        self.leave_time = float(spec.get("leave_time", 4.0))
+        self.time_limit = float(spec.get("time_limit", 180.0))
+        self.drop_commands = sorted(float(t) for t in spec.get("drop_commands", []))
+        self.min_grasps = int(spec.get("min_grasps", 1))
+        self.settle = float(spec.get("settle", 25.0))
+        self.state = [SEARCH] * n
+        self.since = np.zeros(n)
+        self.lost = np.zeros(n)
+        self.sides = [None] * n
+        self.found: list[set] = [set() for _ in range(n)]
+        self.grasps = np.zeros(n, dtype=int)
+        self.drops = np.zeros(n, dtype=int)
+        self.rejected = np.zeros(n, dtype=int)
+        self.carrying = np.full(n, -1)
+        self.log: list[list[dict]] = [[] for _ in range(n)]
+        self.commands_done = np.zeros(n, dtype=int)
+        self.mode = np.zeros(n)
+
+    def inputs(self, logical: np.ndarray) -> dict:
+        ins = {name: logical[:, k] for k, name in enumerate(kh.LOGICAL)}
+        self.mode = np.array([0.0 if st == FOLLOW else 1.0 for st in self.state])
+        ins["mode"] = self.mode
+        self.last_inputs = ins
+        return ins
+
+    def _nearest_object(self, i: int, side_angle: float = -np.pi / 2):
+        """Index of the movable object nearest to the robot's right side, and its distance."""
+        w = self.s.world
+        if not w.movable:
+            return None, np.inf
+        p = self.b.pose[i]
+        probe = p[:2] + kh.RADIUS * np.array([np.cos(p[2] + side_angle), np.sin(p[2] + side_angle)])
+        best, dist = None, np.inf
+        for j in range(len(w.movable)):
+            if not self.b.active[i, j]:
+                continue
+            only = np.zeros_like(self.b.active[i:i + 1])
+            only[0, j] = True
+            d = w.clearance(probe[None, None], self.b.T[i:i + 1], only)[0, 0]
+            if d < dist:
+                best, dist = j, d
+        return best, dist
+
+    def control(self, out: dict) -> tuple[np.ndarray, np.ndarray]:
+        b = self.b
+        dt = b.dt
+        for i in range(b.n):
+            st = self.state[i]
+            self.since[i] += dt
+            contact = out["InContact"][i] > 0.5
+            if st == SEARCH and contact:
+                self._enter(i, FOLLOW)
+            elif st == FOLLOW:
+                self.lost[i] = 0.0 if contact else self.lost[i] + dt
+                sl, sr = b.encoders[i] / kh.PULSES_PER_MM
+                heading = (sr - sl) / kh.WHEEL_BASE
+                rho = kh.RADIUS + kh.WHEEL_BASE / 2 + min(float(kh.ir_distance(b.readings[i, 5])), kh.IR_RANGE)
+                sides = self.sides[i]
+                sides.add(sl, heading, rho, b.t, b.pose[i].copy())
+                if sides.sides and sides.sides[-1].get("true_mm") is None:
+                    self._identify(i, sides.sides[-1])
+                too_long = any(x["measured_mm"] > self.max_side for x in sides.sides) or \
+                    sides.current(sl) > self.max_side + 2 * kh.RADIUS + 60
+                if too_long:
+                    self.rejected[i] += 1
+                    self.log[i].append({"t": b.t, "event": "reject", "sides": sides.sides})
+                    self._enter(i, LEAVE)
+                elif self.lost[i] > self.lost_time:
+                    self.log[i].append({"t": b.t, "event": "lost", "sides": sides.sides})
+                    self._enter(i, SEARCH)
+                elif self.since[i] >= self.follow_time and sides.last_loop():
+                    self._grasp(i)
+            elif st == LEAVE and self.since[i] >= self.leave_time:
+                self._enter(i, SEARCH)
+            elif st == CARRY:
+                k = self.commands_done[i]
+                if k < len(self.drop_commands) and b.t >= self.drop_commands[k]:
+                    self._drop(i)
+            if self.state[i] != CARRY and self.carrying[i] < 0:
+                k = self.commands_done[i]
+                while k < len(self.drop_commands) and b.t >= self.drop_commands[k]:
+                    k += 1   # a drop command with nothing to drop is ignored
+                self.commands_done[i] = k
+        return out["left"], out["right"]
+
+    def _identify(self, i, side):
+        """Attach the true length of the object edge the robot was beside (for the metrics)."""
+        j, dist = self._nearest_object(i)
+        side["object"] = None
+        side["true_mm"] = None
+        if j is None or dist > 60:
+            return
+        o = self.s.world.movable[j]
+        if o.kind != "polygon":
+            return
+        a, bb = g.polygon_edges(np.asarray(o.points) - o.reference + self.b.T[i, j])
+        k = self._edge_along_heading(i, a, bb)
+        side["object"] = o.name
+        side["true_mm"] = round(float(np.hypot(*(bb[k] - a[k]))), 1)
+
+    def _edge_along_heading(self, i, a, bb):
+        """The edge whose direction matches the side just followed (clockwise: object on the right)."""
+        sides = self.sides[i]
+        # heading of the side just measured = reference before the last corner
+        h_prev = sides.ref - sides.corners[-1][1]
+        # true heading = encoder heading + (true - encoder) offset now
+        sl, sr = self.b.encoders[i] / kh.PULSES_PER_MM
+        offset = self.b.pose[i, 2] - (sr - sl) / kh.WHEEL_BASE
+        h = h_prev + offset
+        u = np.array([np.cos(h), np.sin(h)])
+        e = bb - a
+        e = e / np.hypot(e[:, 0], e[:, 1])[:, None]
+        # following clockwise with the object on the right the robot runs against the ccw edge order
+        score = -(e @ u)
+        p = self.b.pose[i, :2]
+        near = g.segment_distance(p[None, None], a[None], bb[None])[0, 0]
+        return int(np.argmax(score - 1e-3 * near))
+
+    def _enter(self, i, state):
+        if state == FOLLOW:
+            self.sides[i] = _Sides(self.settle)
+            j, dist = self._nearest_object(i)
+            if j is not None and dist < 60:
+                self.found[i].add(self.s.world.movable[j].name)
+        self.state[i] = state
+        self.since[i] = 0.0
+        self.lost[i] = 0.0
+
+    def _grasp(self, i):
+        j, dist = self._nearest_object(i)
+        sides = self.sides[i]
+        if j is None or dist > 60 or not self.s.world.movable[j].graspable:
+            self.log[i].append({"t": self.b.t, "event": "grasp_failed", "sides": sides.sides})
+            self._enter(i, LEAVE)
+            return
+        self.b.active[i, j] = False
+        self.carrying[i] = j
+        self.grasps[i] += 1
+        self.log[i].append({"t": self.b.t, "event": "grasp", "object": self.s.world.movable[j].name,
+                            "sides": sides.sides, "loop": sides.last_loop()})
+        self._enter(i, CARRY)
+
+    def _drop(self, i):
+        j = self.carrying[i]
+        o = self.s.world.movable[j]
+        p = self.b.pose[i]
+        ahead = p[:2] + (kh.RADIUS + o.extent() + 15.0) * np.array([np.cos(p[2]), np.sin(p[2])])
+        trial = self.b.T[i:i + 1].copy()
+        trial[0, j] = ahead
+        only = np.zeros_like(self.b.active[i:i + 1])
+        only[0, j] = True
+        # free spot: the object must not overlap anything else (check its reference circle)
+        others = self.b.active[i:i + 1].copy()
+        clear = self.s.world.clearance(ahead[None, None], self.b.T[i:i + 1], others)[0, 0]
+        if clear < o.extent() + 2.0:
+            return   # no room in front: keep carrying, try again next period
+        self.b.T[i, j] = ahead
+        self.b.active[i, j] = True
+        self.carrying[i] = -1
+        self.drops[i] += 1
+        self.commands_done[i] += 1
+        self.log[i].append({"t": self.b.t, "event": "drop", "object": o.name})
+        self._enter(i, LEAVE)
+
+    def update(self):
+        pass
+
+    def finished(self) -> bool:
+        return self.b.t >= self.time_limit
+
+    def metrics(self, i: int) -> dict:
+        b = self.b
+        measured = [s for e in self.log[i] if e["event"] == "grasp" for s in e["loop"]]
+        errors = [abs(s["measured_mm"] - s["true_mm"]) / s["true_mm"] for s in measured if s.get("true_mm")]
+        return {
+            "objects_found": sorted(self.found[i]),
+            "grasps": int(self.grasps[i]),
+            "drops": int(self.drops[i]),
+            "rejected_outlines": int(self.rejected[i]),
+            "sides": [{k: s.get(k) for k in ("object", "measured_mm", "true_mm")} for s in measured],
+            "max_side_error": round(max(errors), 4) if errors else None,
+            "collisions": int(b.collisions[i]),
+            "min_clearance_mm": _clearance(b.min_clearance[i]),
+            "path_length_mm": round(float(b.path_length[i]), 1),
+            "events": [{k: v for k, v in e.items() if k not in ("sides", "loop")} for e in self.log[i]],
+            "task_met": bool(self.grasps[i] >= self.min_grasps and b.collisions[i] == 0
+                             and errors and max(errors) <= 0.10),
+        }

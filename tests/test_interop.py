@@ -1,0 +1,543 @@
+"""FCL and FLL import and export (fuzzyc.interop): every construct, every error with
+its position, round trips, agreement with pyfuzzylite, and fuzzylite's examples."""
+
+from __future__ import annotations
+
+import os
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import fuzzyc
+from fuzzyc.cli import _json_model
+from fuzzyc.interop import (export_fcl, export_fll, import_fcl, import_fcl_with_warnings, import_file, import_fll,
+                            import_fll_with_warnings)
+from fuzzyc.reference import ReferenceEngine
+
+ROOT = Path(__file__).resolve().parent.parent
+DATA = Path(__file__).resolve().parent / "data" / "interop"
+PAPER = ["collision_avoidance", "path_tracking", "contour_tracking"]
+
+try:
+    import fuzzylite
+except ImportError:  # a test-only dependency; CI installs it
+    fuzzylite = None
+needs_fuzzylite = pytest.mark.skipif(fuzzylite is None and not os.environ.get("CI"),
+                                     reason="pyfuzzylite is not installed")
+
+
+def semantic(program, keep_text: bool = False) -> dict:
+    """`fuzzyc show --json` data without what interchange formats do not carry:
+    line numbers, and (unless keep_text) descriptions, units and steps; an explicit
+    default equal to the fallback is the same model."""
+    data = _json_model(program)
+
+    def strip(obj):
+        if isinstance(obj, dict):
+            drop = {"line", "default"} | (set() if keep_text else {"description", "unit", "step"})
+            return {k: strip(v) for k, v in obj.items() if k not in drop}
+        if isinstance(obj, list):
+            return [strip(v) for v in obj]
+        return obj
+
+    return strip(data)
+
+
+def fcl(body: str, inputs="x", outputs="y", rules="RULE 1 : IF x IS a THEN y IS b;", extra="") -> str:
+    """A small FCL function block around the parts a test varies."""
+    return f"""FUNCTION_BLOCK t
+VAR_INPUT {inputs} : REAL; END_VAR
+VAR_OUTPUT {outputs} : REAL; END_VAR
+{body}
+RULEBLOCK r
+    AND : MIN;
+{extra}    {rules}
+END_RULEBLOCK
+END_FUNCTION_BLOCK
+"""
+
+
+X_Y = """FUZZIFY x
+    RANGE := (0 .. 10);
+    TERM a := (0, 0) (5, 1) (10, 0);
+END_FUZZIFY
+DEFUZZIFY y
+    RANGE := (0 .. 1);
+    TERM b := (0, 0) (0.5, 1) (1, 0);
+    METHOD : COG;
+    DEFAULT := 0;
+END_DEFUZZIFY
+"""
+
+
+def error_of(call, *args):
+    with pytest.raises(fuzzyc.CompileError) as info:
+        call(*args)
+    d = info.value.diagnostics[0]
+    return d.message, (d.span.line, d.span.column), info.value.render()
+
+
+def rb_of(text: str):
+    return fuzzyc.loads(text).rulebases[0]
+
+
+# ---------------------------------------------------------------- FCL constructs
+
+
+def test_fcl_jfuzzylogic_dialect():
+    text, warnings = import_file(DATA / "tipper_jfuzzylogic.fcl")
+    rb = rb_of(text)
+    assert rb.name == "tipper"
+    service = rb.input("service")
+    assert (service.lo, service.hi) == (0, 10)  # RANGE in the declaration
+    assert [(t.name, t.shape, t.params) for t in service.terms] == [
+        ("poor", "triangle", (0, 0, 4)),  # point list (0, 1) (4, 0): a left shoulder
+        ("good", "trapezoid", (1, 4, 6, 9)),
+        ("excellent", "trapezoid", (6, 9, 10, 10)),  # (6, 0) (9, 1): a right shoulder
+    ]
+    assert [(t.shape, t.params) for t in rb.input("food").terms] == [("trapezoid", (0, 0, 1, 3)),
+                                                                      ("triangle", (7, 9, 10))]
+    assert rb.output("tip").default == 0
+    assert rb.inference.as_dict()["and"] == "min" and rb.inference.or_ == "max"  # OR is AND's dual
+    assert rb.inference.aggregation == "max" and rb.inference.defuzzify == "centroid"
+    assert [r.weight for r in rb.rules] == [1, 1, 0.8, 1]
+    assert fuzzyc.model.expr_text(rb.rules[3].antecedent) == \
+        "service is not poor and not (food is rancid or food is delicious)"
+    assert fuzzyc.model.expr_text(rb.rules[0].antecedent) == "service is poor or food is rancid"
+    assert not warnings
+
+
+def test_fcl_fuzzylite_dialect_accu_in_defuzzify_and_class_names():
+    text, warnings = import_file(DATA / "dimmer_fuzzylite.fcl")
+    rb = rb_of(text)
+    assert [(t.shape, t.params) for t in rb.input("Ambient").terms][2] == ("trapezoid", (0.5, 0.5, 1, 1))  # Rectangle
+    power = rb.output("Power")
+    assert [(t.shape, t.params) for t in power.terms] == [
+        ("triangle", (0, 0, 0.5)), ("triangle", (0.25, 0.5, 0.75)), ("triangle", (0.5, 1, 1))]  # Ramps
+    assert rb.inference.implication == "product" and rb.inference.aggregation == "max"
+    assert power.default is None  # DEFAULT := nan: the fallback
+    assert any("DEFAULT := nan" in w.message and (w.span.line, w.span.column) == (26, 14) for w in warnings)
+    # plain conjunctions are written as a table, as a person would
+    assert "table {" in text and "DARK    -> HIGH" in text
+
+
+def test_fcl_singletons_cogs_sum_nc_and_prod_dual():
+    text, warnings = import_file(DATA / "sugeno.fcl")
+    rb = rb_of(text)
+    assert [(t.shape, t.params) for t in rb.output("y").terms] == [("singleton", (2,)), ("singleton", (8,))]
+    assert rb.inference.defuzzify == "weighted_average"  # COGS
+    assert rb.inference.aggregation == "sum"  # ACCU SUM: the unbounded sum
+    assert rb.inference.and_ == "product" and rb.inference.or_ == "probabilistic_sum"
+    assert any("DEFAULT := NC" in w.message and w.span.line == 14 for w in warnings)
+    assert ReferenceEngine(rb)(x=-0.5)["y"] == pytest.approx(2)
+
+
+@pytest.mark.parametrize("points, shape", [
+    ("(0, 0) (5, 1) (10, 0)", ("triangle", (0, 5, 10))),
+    ("(0, 0) (2, 0) (5, 1) (10, 0) (10, 0)", ("triangle", (2, 5, 10))),  # redundant points
+    ("(1, 0) (2, 1) (3, 1) (4, 0)", ("trapezoid", (1, 2, 3, 4))),
+    ("(1, 0) (2, 1) (2.5, 1) (3, 1) (4, 0)", ("trapezoid", (1, 2, 3, 4))),
+    ("(3, 1) (4, 0)", ("trapezoid", (0, 0, 3, 4))),  # constant beyond the first point
+    ("(0, 1) (3, 1) (4, 0)", ("trapezoid", (0, 0, 3, 4))),
+    ("(3, 0) (4, 1)", ("trapezoid", (3, 4, 10, 10))),  # a ramp
+    ("(3, 0) (10, 1)", ("triangle", (3, 10, 10))),
+    ("(2, 0) (2, 1) (6, 1) (6, 0)", ("trapezoid", (2, 2, 6, 6))),  # vertical edges
+    ("(0, 0) (2.5, 0.5) (5, 1) (10, 0)", ("triangle", (0, 5, 10))),  # a sampled edge
+])
+def test_fcl_point_lists(points, shape):
+    body = X_Y.replace("TERM a := (0, 0) (5, 1) (10, 0);", f"TERM a := {points};")
+    term = rb_of(import_fcl(fcl(body))).input("x").terms[0]
+    assert (term.shape, term.params) == shape
+
+
+@pytest.mark.parametrize("method, fuzzyc_name", [("COG", "centroid"), ("COA", "bisector"), ("MM", "mean_of_maxima")])
+def test_fcl_methods(method, fuzzyc_name):
+    rb = rb_of(import_fcl(fcl(X_Y.replace("METHOD : COG;", f"METHOD : {method};"))))
+    assert rb.inference.defuzzify == fuzzyc_name
+
+
+def test_fcl_without_range_takes_the_span_of_its_terms():
+    body = X_Y.replace("    RANGE := (0 .. 10);\n", "")
+    text, warnings = import_fcl_with_warnings(fcl(body), "t.fcl")
+    assert (rb_of(text).input("x").lo, rb_of(text).input("x").hi) == (0, 10)
+    assert any("has no RANGE" in w.message for w in warnings)
+
+
+def test_fcl_comments_keywords_case_and_consequent_forms():
+    text = fcl(X_Y.replace("DEFAULT := 0;", "DEFAULT := 0; (* a (* comment *)"),
+               outputs="y : REAL; z",
+               rules="rule 1 : if (x is a) then y is b, z is c; // the end\n    RULE 2 : IF x IS a THEN (y IS b) AND z IS c;")
+    text = text.replace("END_DEFUZZIFY\n", "END_DEFUZZIFY\nDEFUZZIFY z RANGE := (0 .. 1); TERM c := 0.5; "
+                                           "METHOD : COG; DEFAULT := 0; END_DEFUZZIFY\n", 1)
+    rb = rb_of(import_fcl(text))
+    assert [r.then for r in rb.rules] == [(("y", "b"), ("z", "c"))] * 2
+
+
+# ---------------------------------------------------------------- FLL constructs
+
+
+def test_fll_names_renamed_and_shapes():
+    text, warnings = import_file(DATA / "names.fll")
+    assert "variable 'in.put' -> 'in_put'" in text and "term 'not' of 'in.put' -> 'not_'" in text
+    assert "term '2high' of 'in.put' -> '_2high'" in text
+    rb = rb_of(text)
+    assert rb.name == "name_with_dashes" and rb.description == "renaming and shapes"
+    assert [(t.name, t.shape, t.params) for t in rb.input("in_put").terms] == [
+        ("not_", "triangle", (0, 0, 5)), ("mid", "trapezoid", (2, 2, 8, 8)),
+        ("_2high", "triangle", (5, 10, 10))]
+    cold, warm = rb.input("other").terms
+    assert cold.params == (-1, -1, -0.5, 0)  # cut at the range bound, where it is 1
+    assert (warm.shape, warm.params) == ("trapezoid", (0, 0.5, 1, 1))  # a Discrete ramp
+    assert rb.output("out").terms[1].params == (0.5, 0.75, 1)  # height 1 given explicitly
+    assert rb.inference.as_dict() == {**rb.inference.as_dict(), "and": "product", "or": "probabilistic_sum",
+                                      "implication": "product", "aggregation": "sum", "defuzzify": "centroid"}
+    assert rb.output("out").default == 0.5
+    assert fuzzyc.model.expr_text(rb.rules[0].antecedent) == "in_put is not not_ and other is cold"
+    assert rb.rules[1].weight == 0.5
+    assert any("reaches beyond the range" in w.message and w.span.line == 15 for w in warnings)
+
+
+def test_fll_takagi_sugeno_constants():
+    text = """Engine: ts
+InputVariable: x
+  range: 0 1
+  term: lo Ramp 1 0
+  term: hi Ramp 0 1
+OutputVariable: y
+  range: 0 1
+  aggregation: none
+  defuzzifier: WeightedAverage TakagiSugeno
+  default: nan
+  term: a Constant 0.25
+  term: b Constant 0.75
+RuleBlock:
+  conjunction: none
+  disjunction: none
+  implication: none
+  activation: General
+  rule: if x is lo then y is a
+  rule: if x is hi then y is b
+"""
+    rb = rb_of(import_fll(text))
+    assert rb.inference.defuzzify == "weighted_average" and rb.inference.aggregation == "sum"
+    assert ReferenceEngine(rb)(x=0.25)["y"] == pytest.approx(0.75 * 0.25 + 0.25 * 0.75)
+
+
+# ---------------------------------------------------------------- errors, with their positions
+
+
+@pytest.mark.parametrize("body, message, where", [
+    (X_Y.replace("TERM a := (0, 0) (5, 1) (10, 0);", "TERM a := gauss 5 2;"),
+     "FCL term 'a' uses gauss, which fuzzyc does not support yet", (6, 15)),
+    (X_Y.replace("TERM a := (0, 0) (5, 1) (10, 0);", "TERM a := gbell 1 2 3;"),
+     "FCL term 'a' uses gbell, which fuzzyc does not support yet", (6, 15)),
+    (X_Y.replace("TERM a := (0, 0) (5, 1) (10, 0);", "TERM a := sigm 1 2;"),
+     "FCL term 'a' uses sigm, which fuzzyc does not support yet", (6, 15)),
+    (X_Y.replace("METHOD : COG;", "METHOD : LM;"),
+     "FCL METHOD LM is not supported by fuzzyc yet", (11, 14)),
+    (X_Y.replace("METHOD : COG;", "METHOD : RM;"), "FCL METHOD RM is not supported by fuzzyc yet", (11, 14)),
+    (X_Y.replace("METHOD : COG;", "ACCU : BSUM;"),
+     "FCL ACCU BSUM (bounded sum) is not supported by fuzzyc yet", (11, 12)),
+    (X_Y.replace("METHOD : COG;", "ACCU : NSUM;"),
+     "FCL ACCU NSUM (normalized sum) is not supported by fuzzyc yet", (11, 12)),
+    (X_Y.replace("TERM a := (0, 0) (5, 1) (10, 0);", "TERM a := (0, 0) (5, 0.5) (6, 1) (10, 0);"),
+     "FCL term 'a': a point list with intermediate degrees", (6, 10)),
+    (X_Y.replace("TERM a := (0, 0) (5, 1) (10, 0);", "TERM a := Ramp -5 5;"),
+     "FCL term 'a' is a ramp from -5 to 5 that leaves the range", (6, 10)),
+    (X_Y.replace("TERM a := (0, 0) (5, 1) (10, 0);", "TERM a := Triangle 0 5 10 0.5;"),
+     "FCL term 'a' has height 0.5", (6, 31)),
+    (X_Y.replace("TERM a := (0, 0) (5, 1) (10, 0);", "TERM a := Triangle -5 5 10;"),
+     "FCL term 'a' rises across the range bound 0", (6, 10)),
+    (X_Y.replace("(* ", "") + "(* never closed", "FCL comment '(*' is never closed", (14, 1)),
+])
+def test_fcl_errors(body, message, where):
+    got, at, rendered = error_of(import_fcl, fcl(body), "t.fcl")
+    assert got.startswith(message), got
+    assert at == where, rendered
+    assert rendered.startswith(f"t.fcl:{where[0]}:{where[1]}: error: ")
+
+
+@pytest.mark.parametrize("rules, message, where", [
+    ("RULE 1 : IF w IS a THEN y IS b;", "FCL RULE 1: unknown variable 'w'", (17, 17)),
+    ("RULE 1 : IF x IS c THEN y IS b;", "FCL RULE 1: 'x' has no term 'c'", (17, 22)),
+    ("RULE 1 : IF y IS b THEN y IS b;", "FCL RULE 1: 'y' is an output and cannot appear in a condition", (17, 17)),
+    ("RULE 1 : IF x IS a THEN x IS a;", "FCL RULE 1: 'x' is an input and cannot appear in a conclusion", (17, 29)),
+    ("RULE 1 : IF x a THEN y IS b;", "FCL RULE 1: expected 'IS' after 'x'", (17, 19)),
+    ("RULE 1 : IF x IS a y IS b;", "FCL RULE 1: expected 'THEN' after the condition", (17, 24)),
+    ("RULE 1 : IF (x IS a THEN y IS b;", "FCL RULE 1: expected ')'", (17, 25)),
+    ("RULE 1 : IF x IS very a THEN y IS b;", "FCL RULE 1: the hedge 'very' is not supported", (17, 22)),
+    ("RULE 1 : IF x IS a THEN y IS b WITH 2;", "a rule weight lies in 0 .. 1, not 2 (in the imported model)",
+     (17, 14)),
+])
+def test_fcl_rule_errors(rules, message, where):
+    got, at, rendered = error_of(import_fcl, fcl(X_Y, rules=rules), "t.fcl")
+    assert got.startswith(message), got
+    assert at == where, rendered
+
+
+def test_fcl_structure_errors():
+    got, at, _ = error_of(import_fcl, "FUNCTION_BLOCK t\nVAR_INPUT x : REAL; END_VAR\n", "t.fcl")
+    assert got == "FCL: FUNCTION_BLOCK is not closed with END_FUNCTION_BLOCK" and at == (1, 1)
+    got, at, _ = error_of(import_fcl, fcl(X_Y.replace("FUZZIFY x", "FUZZIFY q", 1)), "t.fcl")
+    assert got == "FCL FUZZIFY 'q' names no VAR_INPUT variable" and at == (4, 9)
+    got, at, _ = error_of(import_fcl, fcl(X_Y, extra="    AND : HPROD;\n"), "t.fcl")
+    assert got.startswith("FCL AND HPROD is not supported by fuzzyc yet") and at == (17, 11)
+    got, at, _ = error_of(import_fcl, fcl(X_Y, extra="    OR : MAX;\n    OR : ASUM;\n"), "t.fcl")
+    assert "fuzzyc has one per rule base" in got and at == (18, 10)
+    got, at, _ = error_of(import_fcl, "garbage", "t.fcl")
+    assert got == "FCL: expected FUNCTION_BLOCK, found 'garbage'" and at == (1, 1)
+    got, at, _ = error_of(import_fcl, fcl(X_Y) + "FUNCTION_BLOCK u END_FUNCTION_BLOCK", "t.fcl")
+    assert got == "FCL: a second FUNCTION_BLOCK; import takes one per file"
+
+
+def test_fcl_outputs_must_share_the_inference():
+    two = X_Y + X_Y.split("END_FUZZIFY\n")[1].replace("DEFUZZIFY y", "DEFUZZIFY z").replace("COG", "COA")
+    got, at, _ = error_of(import_fcl, fcl(two, outputs="y : REAL; z"), "t.fcl")
+    assert got.startswith("output 'z' uses defuzzify = bisector, but centroid is used on line 11") and at == (17, 14)
+
+
+FLL = """Engine: e
+InputVariable: x
+  enabled: true
+  range: 0 10
+  term: a Triangle 0 5 10
+OutputVariable: y
+  enabled: true
+  range: 0 1
+  aggregation: Maximum
+  defuzzifier: Centroid 100
+  default: 0
+  term: b Triangle 0 0.5 1
+RuleBlock:
+  enabled: true
+  conjunction: Minimum
+  disjunction: Maximum
+  implication: Minimum
+  activation: General
+  rule: if x is a then y is b
+"""
+
+
+@pytest.mark.parametrize("old, new, message, where", [
+    ("a Triangle 0 5 10", "a Gaussian 5 1", "FLL term 'a' uses Gaussian, which fuzzyc does not support yet", (5, 11)),
+    ("a Triangle 0 5 10", "a Bell 5 1 2", "FLL term 'a' uses Bell, which fuzzyc does not support yet", (5, 11)),
+    ("b Triangle 0 0.5 1", "b Linear 1 0", "FLL term 'b' uses Linear, which fuzzyc does not support yet", (12, 11)),
+    ("a Triangle 0 5 10", "a Ramp -1 5", "FLL term 'a' is a ramp from -1 to 5 that leaves the range", (5, 9)),
+    ("b Triangle 0 0.5 1", "b Constant 0.5", "FLL term 'b' is a Constant on an output whose defuzzifier is not",
+     (12, 11)),
+    ("aggregation: Maximum", "aggregation: AlgebraicSum",
+     "FLL aggregation AlgebraicSum is not supported by fuzzyc yet", (9, 16)),
+    ("aggregation: Maximum", "aggregation: BoundedSum", "FLL aggregation BoundedSum is not supported", (9, 16)),
+    ("Centroid 100", "LargestOfMaximum 100", "FLL defuzzifier LargestOfMaximum is not supported", (10, 16)),
+    ("conjunction: Minimum", "conjunction: EinsteinProduct", "FLL conjunction EinsteinProduct is not supported",
+     (15, 16)),
+    ("activation: General", "activation: Highest 2", "FLL activation Highest is not supported", (18, 15)),
+    ("if x is a then", "if x is very a then", "FLL rule on line 19: the hedge 'very' is not supported", (19, 17)),
+    ("if x is a then", "if x is any then", "FLL rule on line 19: the hedge 'any' is not supported", (19, 17)),
+    ("if x is a then", "if x is q then", "FLL rule on line 19: 'x' has no term 'q'", (19, 17)),
+    ("then y is b", "then z is b", "FLL rule on line 19: unknown variable 'z'", (19, 24)),
+    ("range: 0 10", "range: 0 ten", "FLL range: 'ten' is not a number", (4, 12)),
+    ("  enabled: true\n  range: 0 10", "  enabled: false\n  range: 0 10",
+     "FLL InputVariable 'x' is disabled", (3, 12)),
+    ("default: 0", "default: 2", "default 2 of 'y' is outside the universe 0 .. 1 (in the imported model)", (11, 12)),
+    ("a Triangle 0 5 10", "a Triangle 0 5 10 0.5", "FLL term 'a' has height 0.5", (5, 27)),
+    ("  term: a Triangle 0 5 10", "  term: a Triangle 0 5 10\n  what is this",
+     "FLL: expected 'key: value', found 'what is this'", (6, 3)),
+])
+def test_fll_errors(old, new, message, where):
+    assert old in FLL
+    got, at, rendered = error_of(import_fll, FLL.replace(old, new, 1), "e.fll")
+    assert got.startswith(message), got
+    assert at == where, rendered
+
+
+def test_fll_default_nan_and_lock_previous_warn():
+    text = FLL.replace("default: 0", "default: nan\n  lock-previous: true")
+    fuzzy, warnings = import_fll_with_warnings(text, "e.fll")
+    assert rb_of(fuzzy).output("y").default is None
+    assert [(w.span.line, w.message.split(" of")[0]) for w in warnings][:2] == [
+        (11, "FLL default: nan"), (12, "FLL lock-previous: true")]
+
+
+# ---------------------------------------------------------------- round trips
+
+
+def _same_outputs(a, b, n=400):
+    ra, rb = a.rulebases[0], b.rulebases[0]
+    x = np.random.default_rng(3).uniform([v.lo for v in ra.inputs], [v.hi for v in ra.inputs], (n, len(ra.inputs)))
+    return np.allclose(ReferenceEngine(ra).evaluate(x), ReferenceEngine(rb).evaluate(x), rtol=0, atol=1e-12)
+
+
+@pytest.mark.parametrize("name", sorted(p.name for p in DATA.iterdir()))
+def test_import_export_import(name):
+    first = fuzzyc.loads(import_file(DATA / name)[0])
+    again = fuzzyc.loads(import_fcl(export_fcl(first), "again.fcl"))
+    assert semantic(again) == semantic(first)
+    # FLL has 'not' only on terms, so 'not (a or b)' comes back as 'a is not .. and ..' (De Morgan, exact):
+    # the same outputs, and from then on the same model
+    second = fuzzyc.loads(import_fll(export_fll(first), "again.fll"))
+    third = fuzzyc.loads(import_fll(export_fll(second), "again.fll"))
+    assert semantic(third, keep_text=True) == semantic(second, keep_text=True)
+    if "not (" not in fuzzyc.format.program(first):
+        assert semantic(second, keep_text=True) == semantic(first, keep_text=True)
+    assert _same_outputs(first, second)
+
+
+@pytest.mark.parametrize("name", PAPER)
+@pytest.mark.parametrize("fmt", ["fcl", "fll"])
+def test_paper_rule_bases_export_import(name, fmt):
+    program = fuzzyc.load(ROOT / "rules" / f"{name}.fuzzy")
+    export, load = (export_fcl, import_fcl) if fmt == "fcl" else (export_fll, import_fll)
+    text = load(export(program), f"{name}.{fmt}")
+    assert semantic(fuzzyc.loads(text)) == semantic(program)
+    assert "table {" in text  # the paper's tables stay tables
+    # and the same outputs on random points
+    rb, back = program.rulebases[0], fuzzyc.loads(text).rulebases[0]
+    x = np.random.default_rng(0).uniform([v.lo for v in rb.inputs], [v.hi for v in rb.inputs], (500, len(rb.inputs)))
+    assert np.array_equal(ReferenceEngine(rb).evaluate(x), ReferenceEngine(back).evaluate(x))
+
+
+def test_export_not_and_weights_to_fll_by_de_morgan():
+    program = fuzzyc.loads("""rulebase r {
+    input x 0 .. 1 { partition A@0 B@1 }
+    input z 0 .. 1 { partition C@0 D@1 }
+    output y 0 .. 1 { partition L@0 H@1  default 0 }
+    if not (x is A or z is C) then y is H weight 0.5
+    if x is A then y is L
+}""")
+    fll = export_fll(program)
+    assert "rule: if x is not A and z is not C then y is H with 0.5" in fll
+    back = fuzzyc.loads(import_fll(fll))
+    x = np.random.default_rng(1).uniform(0, 1, (200, 2))
+    assert np.allclose(ReferenceEngine(back.rulebases[0]).evaluate(x),
+                       ReferenceEngine(program.rulebases[0]).evaluate(x), atol=1e-12)
+    assert "RULE 1 : IF NOT (x IS A OR z IS C) THEN y IS H WITH 0.5;" in export_fcl(program)
+
+
+def test_export_errors():
+    program = fuzzyc.load(ROOT / "rules" / "navigation.fuzzy")
+    with pytest.raises(fuzzyc.CompileError, match="rule bases; name one|has no rule base"):
+        export_fll(fuzzyc.loads("rulebase a { input x 0 .. 1 { partition A@0 B@1 } output y 0 .. 1 "
+                                "{ partition L@0 H@1 default 0 } if x is A then y is L }\n"
+                                "rulebase b { input x 0 .. 1 { partition A@0 B@1 } output y 0 .. 1 "
+                                "{ partition L@0 H@1 default 0 } if x is A then y is L }"))
+    del program
+
+
+# ---------------------------------------------------------------- pyfuzzylite agrees
+
+
+def _fuzzylite_outputs(fll: str, rb, x: np.ndarray) -> np.ndarray:
+    engine = fuzzylite.FllImporter().from_string(fll)
+    out = np.empty((len(x), len(rb.outputs)))
+    for start in range(0, len(x), 100):
+        for i, v in enumerate(rb.inputs):
+            engine.input_variable(v.name).value = x[start:start + 100, i]
+        engine.process()
+        for j, v in enumerate(rb.outputs):
+            out[start:start + 100, j] = engine.output_variable(v.name).value
+    return out
+
+
+@needs_fuzzylite
+def test_pyfuzzylite_matches_the_reference_engine_on_collision_avoidance():
+    """fuzzylite integrates the centroid with the midpoint rule at the exported
+    resolution; the rule is exact on cells where the aggregated set is linear, so the
+    difference comes only from the few cells holding a corner and falls like
+    1/resolution^2 (measured: 2.6e-4 of the range at 1000 points, 8.7e-6 at 10^4 on
+    these inputs).  Tolerance at 10^4 points: 5e-5 of each output's range, and the
+    error must shrink at least tenfold from 1000 to 10^4 points (it is the
+    discretisation, not a difference of semantics)."""
+    program = fuzzyc.load(ROOT / "rules" / "collision_avoidance.fuzzy")
+    rb = program.rulebases[0]
+    rng = np.random.default_rng(6)
+    # uniform points, and points near the terms' peaks where several rules fire
+    peaks = np.array([[t.peak for t in v.terms] for v in rb.inputs])
+    near = peaks[np.arange(5), rng.integers(0, 4, (1000, 5))] + rng.normal(0, 40, (1000, 5))
+    x = np.clip(np.vstack([rng.uniform(0, 1023, (1000, 5)), near]), 0, 1023)
+    reference = ReferenceEngine(rb).evaluate(x)
+    span = np.array([v.hi - v.lo for v in rb.outputs])
+    fine = np.abs(_fuzzylite_outputs(export_fll(program, resolution=10_000), rb, x) - reference) / span
+    coarse = np.abs(_fuzzylite_outputs(export_fll(program, resolution=1000), rb, x[:500]) - reference[:500]) / span
+    assert fine.max() <= 5e-5, fine.max(axis=0)
+    assert coarse.max() >= 10 * fine[:500].max()
+
+
+@needs_fuzzylite
+@pytest.mark.parametrize("name", ["path_tracking", "contour_tracking"])
+def test_pyfuzzylite_matches_the_other_paper_rule_bases(name):
+    program = fuzzyc.load(ROOT / "rules" / f"{name}.fuzzy")
+    rb = program.rulebases[0]
+    x = np.random.default_rng(2).uniform([v.lo for v in rb.inputs], [v.hi for v in rb.inputs], (500, len(rb.inputs)))
+    span = np.array([v.hi - v.lo for v in rb.outputs])
+    error = np.abs(_fuzzylite_outputs(export_fll(program, resolution=10_000), rb, x) - ReferenceEngine(rb).evaluate(x))
+    assert (error / span).max() <= 5e-5
+
+
+# ---------------------------------------------------------------- fuzzylite's examples
+
+
+def _examples():
+    if fuzzylite is None:
+        return []
+    base = Path(fuzzylite.__file__).parent / "examples"
+    return sorted(base.rglob("*.fll"))
+
+
+@needs_fuzzylite
+def test_every_fll_example_imports_or_fails_with_a_compile_error():
+    examples = _examples()
+    assert len(examples) >= 50
+    imported = []
+    for path in examples:
+        try:
+            text = import_fll(path.read_text(), str(path))
+        except fuzzyc.CompileError as error:
+            d = error.diagnostics[0]
+            assert d.span is not None and d.span.path == str(path) and d.message
+            continue
+        fuzzyc.loads(text)
+        imported.append(path.name)
+    assert {"simple_dimmer.fll", "obstacle_avoidance.fll", "shower.fll"} <= set(imported)
+
+
+@needs_fuzzylite
+def test_conformance_bench_matches_what_it_imports():
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("conformance", ROOT / "bench" / "conformance.py")
+    conformance = importlib.util.module_from_spec(spec)
+    sys.modules["conformance"] = conformance  # dataclasses look their module up
+    spec.loader.exec_module(conformance)
+    rows = conformance.run(max_rows=300)
+    assert not [r for r in rows if r.crash]
+    imported = [r for r in rows if r.imported]
+    assert imported and all(r.matched for r in imported), conformance.table(imported)
+    assert {r.example for r in imported} >= {"mamdani/simple_dimmer.fll", "takagi_sugeno/simple_dimmer.fll",
+                                             "mamdani/obstacle_avoidance.fll", "takagi_sugeno/obstacle_avoidance.fll"}
+
+
+@pytest.mark.parametrize("name", sorted(p.name for p in DATA.iterdir()))
+def test_mutated_files_fail_only_with_compile_errors(name):
+    import random
+
+    text = (DATA / name).read_text()
+    load = import_fcl if name.endswith(".fcl") else import_fll
+    rng = random.Random(name)
+    for _ in range(150):
+        chars = list(text)
+        for _ in range(rng.randint(1, 4)):
+            k = rng.randrange(len(chars))
+            op = rng.random()
+            if op < 0.4:
+                del chars[k]
+            elif op < 0.7:
+                chars.insert(k, rng.choice("();:,.- \n0123456789aZ_*/#"))
+            else:
+                chars[k] = rng.choice("();:,.- \n0123456789aZ")
+        try:
+            load("".join(chars), "mutated")
+        except fuzzyc.CompileError:
+            pass
