@@ -222,12 +222,26 @@ def overlap_probes(controller, limit: int) -> tuple[np.ndarray, int]:
     for inp in controller.inputs:
         ch = inp.chain
         g = np.arange(inp.raw_hi - inp.raw_lo + 1)
+        if ch is None:  # a degree table (e.g. a B-spline): where two neighbours are most alike
+            from fuzzyc.lower import _table_degrees
+
+            degrees = _table_degrees(inp.table, g, len(inp.terms))
+            values, terms = [], []
+            for t in range(len(inp.terms) - 1):
+                both = np.nonzero((degrees[t] > 0) & (degrees[t + 1] > 0))[0]
+                if len(both):
+                    best = both[np.argmin(np.abs(degrees[t, both] - degrees[t + 1, both]))]
+                    values.append(int(best) + inp.raw_lo)
+                    terms.append(t)
+            choices.append(values)
+            actives.append(terms)
+            continue
         cells, starts = np.array(ch.cells), np.array(ch.starts)
         bases, slopes = np.array(ch.bases), np.array(ch.slopes, dtype=np.int64)
         seg = cells[g >> ch.shift]
         later = np.minimum(seg + 1, len(starts) - 1)
         seg = np.where((seg + 1 < len(starts)) & (g >= starts[later]), seg + 1, seg)
-        position = np.minimum(bases[seg] + (((g - starts[seg]) * slopes[seg]) >> 16),
+        position = np.minimum(bases[seg] + (((g - starts[seg]) * slopes[seg] + 32768) >> 16),
                               (len(inp.terms) - 1) << ch.frac_bits)
         k, frac = position >> ch.frac_bits, position & ((1 << ch.frac_bits) - 1)
         values, terms = [], []
@@ -280,12 +294,10 @@ def load_and_steal() -> tuple[float, int]:
 
 
 class Bench:
-    def __init__(self, path: Path, args, plugin: Path, work: Path):
+    def __init__(self, path: Path, name: str, args, plugin: Path, work: Path):
         self.path, self.args, self.plugin = path, args, plugin
         program = fuzzyc.load(str(path))
-        if len(program.rulebases) != 1:
-            raise Broken(f"{path}: expected one rule base, found {len(program.rulebases)}")
-        [(self.rb, self.controller)] = build.controllers(program, None, "rules")
+        [(self.rb, self.controller)] = build.controllers(program, [name], "rules")
         self.name = self.controller.name
         self.files = build.render(self.controller, "all")
         self.python = verify.load_python_module(self.files[f"{self.name}.py"], self.name)
@@ -475,8 +487,10 @@ def main(argv=None) -> int:
             plugin = work / "libinsncount.so"
             run(["gcc", "-O2", "-shared", "-fPIC", "-fvisibility=hidden", "-o", str(plugin), str(PLUGIN_SOURCE)])
             benches = []
-            for path in paths:
-                b = Bench(path, args, plugin, work)
+            # every rule base (a controller's are benchmarked in their own files)
+            names = [(path, rb.name) for path in paths for rb in fuzzyc.load(str(path)).rulebases]
+            for path, name in names:
+                b = Bench(path, name, args, plugin, work)
                 print(f"bench: {b.name}: accuracy and equivalence ...", file=sys.stderr, flush=True)
                 b.correctness()
                 b.cpu32_object()
