@@ -411,6 +411,26 @@ def cmd_simulate(args) -> int:
                     progress=not args.quiet)
 
 
+def cmd_tune(args) -> int:
+    from . import tune
+    from .build import write_atomically
+
+    if not Path(args.scenario).is_file():
+        raise UsageError(f"no scenario file {args.scenario}")
+    start, best, before, after = tune.tune(args.scenario, iterations=args.iterations, robots=args.robots,
+                                           progress=lambda text: print(text, file=sys.stderr))
+    print(f"Steer peaks of path_tracking (P, PM, PB; mirrored): {start} -> {best}")
+    for label, p in (("before", before), ("after", after)):
+        print(f"  {label:<6} held-out seeds: cost {p.cost:.2f}, time to goal {p.time:.2f} s, "
+              f"rms distance from the path {p.rms_distance:.1f} mm, arrived {p.arrived}/{p.runs}, "
+              f"collisions {p.collisions}")
+    if args.output:
+        source = (tune.RULES / "path_tracking.fuzzy").read_text(encoding="utf-8")
+        write_atomically({Path(args.output).name: tune.with_steer_peaks(source, best)}, Path(args.output).parent)
+        print(f"wrote {args.output}")
+    return EXIT_OK
+
+
 def cmd_plot(args) -> int:
     from .sim.commands import plot_surface
 
@@ -514,6 +534,14 @@ def _parser() -> argparse.ArgumentParser:
     sim.add_argument("--json", action="store_true", help="print the metrics as JSON")
     sim.add_argument("--quiet", action="store_true", help="no progress on standard error")
     sim.set_defaults(run=cmd_simulate)
+
+    tun = sub.add_parser("tune", help="improve path tracking's Steer terms by simulated runs (paper 4.3)",
+                         epilog=EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
+    tun.add_argument("scenario", metavar="SCENARIO.toml", help="a navigation scenario, e.g. scenarios/path_tracking.toml")
+    tun.add_argument("--iterations", type=int, default=4)
+    tun.add_argument("--robots", type=int, default=8, help="noisy runs per evaluation (default 8)")
+    tun.add_argument("-o", "--output", metavar="FILE.fuzzy", help="write the tuned path_tracking.fuzzy")
+    tun.set_defaults(run=cmd_tune)
 
     plot = sub.add_parser("plot", help="draw a control surface of a rule base or controller (paper, Fig. 2)",
                           epilog=EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
