@@ -367,35 +367,35 @@ def cmd_fit(args) -> int:
 # ---------------------------------------------------------------- interchange
 
 
-def cmd_import(args) -> int:
+def _emit(text: str, output: str | None) -> None:
+    """Write text to the output file (atomically), or to standard output."""
     from .build import write_atomically
+
+    if output:
+        write_atomically({Path(output).name: text}, Path(output).parent)
+        print(f"wrote {output}")
+    else:
+        sys.stdout.write(text)
+
+
+def cmd_import(args) -> int:
     from .interop import import_text
 
     text = _read(args.file)
     fuzzy, warnings = import_text(text, args.file, args.format)
     for w in warnings:
         print(w.render({args.file: text}), file=sys.stderr)
-    if args.output:
-        write_atomically({Path(args.output).name: fuzzy}, Path(args.output).parent)
-        print(f"wrote {args.output}")
-    else:
-        sys.stdout.write(fuzzy)
+    _emit(fuzzy, args.output)
     return EXIT_OK
 
 
 def cmd_export(args) -> int:
-    from .build import write_atomically
     from .interop import export
 
     program = _load_reporting(args.file)
     if args.rulebase:
         _rulebase(program, args.rulebase)
-    text = export(program, args.format, args.rulebase)
-    if args.output:
-        write_atomically({Path(args.output).name: text}, Path(args.output).parent)
-        print(f"wrote {args.output}")
-    else:
-        sys.stdout.write(text)
+    _emit(export(program, args.format, args.rulebase), args.output)
     return EXIT_OK
 
 
@@ -413,7 +413,6 @@ def cmd_simulate(args) -> int:
 
 def cmd_tune(args) -> int:
     from . import tune
-    from .build import write_atomically
 
     if not Path(args.scenario).is_file():
         raise UsageError(f"no scenario file {args.scenario}")
@@ -426,8 +425,7 @@ def cmd_tune(args) -> int:
               f"collisions {p.collisions}")
     if args.output:
         source = (tune.RULES / "path_tracking.fuzzy").read_text(encoding="utf-8")
-        write_atomically({Path(args.output).name: tune.with_steer_peaks(source, best)}, Path(args.output).parent)
-        print(f"wrote {args.output}")
+        _emit(tune.with_steer_peaks(source, best), args.output)
     return EXIT_OK
 
 

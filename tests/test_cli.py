@@ -210,3 +210,32 @@ def test_eval_a_controller_blends_its_rule_bases(run_cli):
     assert {f["rulebase"] for f in data["fired"]} == {"path_tracking", "collision_avoidance"}
     engine = ControllerEngine(fuzzyc.load(path).controllers[0])
     assert data["outputs"]["left"] == pytest.approx(engine.evaluate([list(values.values())])[0][4])
+
+
+@pytest.mark.parametrize("fmt", ["fcl", "fll"])
+def test_export_then_import_round_trips_through_the_cli(run_cli, tmp_path, fmt):
+    exported = tmp_path / f"pt.{fmt}"
+    result = run_cli("export", ROOT / "rules" / "path_tracking.fuzzy", "--format", fmt, "-o", exported)
+    assert result.returncode == 0, result.stderr
+    back = tmp_path / "pt.fuzzy"
+    result = run_cli("import", exported, "-o", back)
+    assert result.returncode == 0, result.stderr
+    original = fuzzyc.load(ROOT / "rules" / "path_tracking.fuzzy").rulebase()
+    imported = fuzzyc.load(back).rulebase()
+    assert [r.consequents for r in imported.rules] == [r.consequents for r in original.rules]
+    assert run_cli("import", tmp_path / "missing.fcl").returncode == 1
+
+
+def test_simulate_and_plot_commands(run_cli, tmp_path):
+    picture = tmp_path / "run.png"
+    result = run_cli("simulate", ROOT / "scenarios" / "path_tracking.toml", "--seed", "3", "--json",
+                     "--plot", picture, "--quiet")
+    assert result.returncode == 0, result.stderr
+    metrics = json.loads(result.stdout)
+    assert metrics["goal_reached"] and metrics["collisions"] == 0
+    assert picture.stat().st_size > 10_000
+    surface = tmp_path / "surface.png"
+    result = run_cli("plot", ROOT / "rules" / "path_tracking.fuzzy", "--x", "d", "--y", "a", "--output", "Steer",
+                     "-o", surface)
+    assert result.returncode == 0 and surface.stat().st_size > 10_000, result.stderr
+    assert run_cli("simulate", tmp_path / "none.toml").returncode == 2
