@@ -1,10 +1,11 @@
 """Simulator speed: control steps per second (one step = 50 ms of robot time, 10 physics steps).
 
-    python bench/sim.py [--seconds S]
+    python bench/sim.py [--seconds S] [--repeat R] [--robots 1,100,1000]
 
 Only stepping is timed (a scenario that finishes is set up again, untimed).  Targets: one robot
 >= 2000 steps/s (100x real time); a batch of robots stepped together
->= 20,000 robot-steps/s.
+>= 20,000 robot-steps/s.  With --repeat R each figure is measured R times and the median is shown
+with the spread (min .. max): the machine may be shared.
 """
 
 from __future__ import annotations
@@ -36,12 +37,16 @@ def measure(name: str, n: int, seconds: float) -> float:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--seconds", type=float, default=3.0)
+    ap.add_argument("--repeat", type=int, default=1)
+    ap.add_argument("--robots", default="1,100,1000")
     args = ap.parse_args()
-    print(f"{'scenario':16s} {'robots':>7s} {'steps/s':>10s} {'x real time':>12s}")
+    print(f"{'scenario':16s} {'robots':>7s} {'steps/s':>10s} {'x real time':>12s}  {'spread':>17s}")
     for name in ("path_tracking", "avoid_obstacle", "integrated", "exploration"):
-        for n in (1, 100, 1000):
-            rate = measure(name, n, args.seconds)
-            print(f"{name:16s} {n:7d} {rate:10.0f} {rate * 0.05 / n if n == 1 else rate * 0.05:12.0f}"
+        for n in (int(v) for v in args.robots.split(",")):
+            rates = sorted(measure(name, n, args.seconds) for _ in range(args.repeat))
+            rate = rates[len(rates) // 2]
+            spread = f"{rates[0]:8.0f} .. {rates[-1]:.0f}" if len(rates) > 1 else ""
+            print(f"{name:16s} {n:7d} {rate:10.0f} {rate * 0.05 / n if n == 1 else rate * 0.05:12.0f}  {spread:>17s}"
                   + ("" if n == 1 else "  (robot-seconds per second)"))
 
 

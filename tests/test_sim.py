@@ -220,11 +220,27 @@ def test_exploration_grasps_without_collision_until_the_drop(exploration_runs):
         assert [e["event"] for e in m["events"]][:1] == ["grasp"]
 
 
-@pytest.mark.xfail(reason="while carrying and after the drop the robot wanders with LCA; at VL speed "
-                          "(8 mm/s) with a hard steer it sometimes touches a wall (1-2 of 10 seeds)",
-                   strict=False)
 def test_exploration_meets_its_task_for_every_seed(exploration_runs):
-    assert all(m["task_met"] for m in exploration_runs.values())
+    failures = {seed: (m["collisions"], m["max_side_error"]) for seed, m in exploration_runs.items() if not m["task_met"]}
+    assert not failures
+
+
+def test_a_dropped_object_is_seen_at_once():
+    """The world changes outside the physics when an object is put down: the robot's clearance is
+    recomputed, so the sensors read the object in the very next period (they used to skip the ray
+    cast on the stale clearance, and the robot drove blind into what it had just dropped)."""
+    sc = load_scenario(SCENARIOS / "exploration.toml")
+    run = Run(sc, 1, seed=0, noise=False)
+    task, b = run.task, run.batch
+    b.active[0, 0] = False                  # as if grasped
+    task.carrying[0] = 0
+    task.state[0] = "carry"
+    b.pose[0] = [300.0, 600.0, 0.0]
+    b.refresh_clearance()
+    assert b.clearance_now[0] > 100
+    assert task._drop(0)
+    assert b.clearance_now[0] < 30
+    assert kh.logical_inputs(b.sense())[0, 2] > 200
 
 
 # ---------------------------------------------------------------------- commands

@@ -61,9 +61,20 @@ class Controller:
         self.in_hi = np.array([v["raw_hi"] for v in module.INPUTS], dtype=np.int64)
         self.out_step = np.array([v["step"] for v in module.OUTPUTS], dtype=float)
         self.column = {n: i for i, n in enumerate(self.outputs)}
+        self._one = [(n, float(st), int(lo), int(hi))
+                     for n, st, lo, hi in zip(self.inputs, self.in_step, self.in_lo, self.in_hi)]
 
     def __call__(self, inputs: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
-        """Physical input arrays (N,) by name -> physical output arrays (N,) by name."""
+        """Physical input arrays (N,) by name -> physical output arrays (N,) by name.
+
+        One robot goes through the module's one-row path (eval_raw of shape (n_in,)), a batch
+        through one batch call."""
+        first = inputs[self.inputs[0]]
+        if np.ndim(first) == 1 and len(first) == 1:
+            raw = np.array([min(max(int(round(float(inputs[n][0]) / st)), lo), hi)
+                            for n, st, lo, hi in self._one], dtype=np.int64)
+            out = self.module.eval_raw(raw) * self.out_step
+            return {n: out[i:i + 1] for i, n in enumerate(self.outputs)}
         X = np.stack([np.asarray(inputs[n], dtype=float) for n in self.inputs], axis=1)
         raw = np.clip(np.rint(X / self.in_step), self.in_lo, self.in_hi).astype(np.int64)
         out = self.module.eval_raw(raw[0] if len(raw) == 1 else raw)

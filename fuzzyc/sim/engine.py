@@ -80,6 +80,14 @@ class Batch:
             self._place_scripted()
         self.clearance_now = world.clearance(self.pose[:, None, :2], self.T, self.active)[:, 0] - kh.RADIUS
 
+    def refresh_clearance(self, robots=None) -> None:
+        """Recompute the body clearance of ``robots`` (all by default) at their current poses.  Call
+        it whenever the world changes outside the physics (an object dropped into it): the sensors and
+        the collision check trust ``clearance_now`` to skip robots far from everything."""
+        idx = np.arange(self.n) if robots is None else np.atleast_1d(np.asarray(robots))
+        self.clearance_now[idx] = self.world.clearance(self.pose[idx, None, :2], self.T[idx],
+                                                       self.active[idx])[:, 0] - kh.RADIUS
+
     # ------------------------------------------------------------------ sensors
     def sense(self) -> np.ndarray:
         """Integer readings (N, 8) of the eight IR sensors at the current true poses."""
@@ -107,6 +115,16 @@ class Batch:
             self._tables[j] = table
         return table[ticks]
 
+    def _scripted_positions(self, J: np.ndarray, ticks: np.ndarray) -> np.ndarray:
+        """Positions (N, S, 2) of the scripted obstacles J at script clocks ticks (N, S), from one
+        stacked table (S, L, 2), extended a thousand periods at a time."""
+        table = getattr(self, "_stacked", None)
+        if table is None or table.shape[1] <= int(ticks.max()):
+            size = (int(ticks.max()) // 1000 + 1) * 1000
+            table = np.stack([self.world.movable[j].motion.position(np.arange(size) * self.dt) for j in J])
+            self._stacked = table
+        return table[np.arange(len(J))[None], ticks]
+
     def _place_scripted(self):
         for j in self.world.scripted:
             self.T[:, j] = self._scripted_position(j, self.ticks[:, j])
@@ -120,16 +138,23 @@ class Batch:
         w = self.world
         if not w.scripted:
             return T1
-        J = np.array(w.scripted)
-        nxt = np.stack([self._scripted_position(j, self.ticks[:, j] + 1) for j in J], axis=1)  # (N, S, 2)
+        if not hasattr(self, "_J"):
+            J = np.array(w.scripted)
+            self._J = J
+            self._polite = np.array([w.movable[j].motion.yield_ for j in J])
+            self._yield_at = kh.RADIUS + np.array([w.movable[j].motion.yield_margin for j in J]) + w.extent[J]
+        J = self._J
+        ticks = self.ticks[:, J]
+        nxt = self._scripted_positions(J, ticks + 1)                               # (N, S, 2)
         P = self.pose[:, None, :2]
-        now = np.hypot(*(self.T[:, J] - P).transpose(2, 0, 1)) - w.extent[J]
-        then = np.hypot(*(nxt - P).transpose(2, 0, 1)) - w.extent[J]
-        polite = np.array([w.movable[j].motion.yield_ for j in J])
-        margin = np.array([w.movable[j].motion.yield_margin for j in J])
-        wait = polite & (then < kh.RADIUS + margin) & (then < now) & self.active[:, J]
+        now = self.T[:, J] - P
+        now = (now * now).sum(-1)
+        then = nxt - P
+        then = (then * then).sum(-1)
+        # (squared centre distances: the same comparisons as body distance - extent)
+        wait = self._polite & (then < self._yield_at ** 2) & (then < now) & self.active[:, J]
         go = ~wait
-        self.ticks[:, J] += go
+        self.ticks[:, J] = ticks + go
         T1[:, J] = np.where(go[..., None], nxt, self.T[:, J])
         return T1
 
@@ -203,6 +228,13 @@ class Batch:
         n, K = self.n, self.substeps
         self.clearance_now = np.where(np.isfinite(clear[:, -1]), clear[:, -1], bound)
         hit = clear < 0.0
+        if not hit.any():           # the common case: nobody touches anything this period
+            self.path_length += np.abs(chord).sum(1)
+            np.minimum(self.min_clearance, clear.min(1), out=self.min_clearance)
+            self.in_contact[:] = False
+            self.pose[:, :2] = xy[:, -1]
+            self.pose[:, 2] = th_end[:, -1]
+            return cmd * self.dt
         colliding = hit.any(1)
         first = np.where(colliding, hit.argmax(1), K)                 # substeps completed
         ok = np.arange(K)[None] < first[:, None]

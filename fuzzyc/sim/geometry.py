@@ -20,17 +20,23 @@ def cross(u: np.ndarray, v: np.ndarray) -> np.ndarray:
     return u[..., 0] * v[..., 1] - u[..., 1] * v[..., 0]
 
 
-def segment_distance(P: np.ndarray, A: np.ndarray, B: np.ndarray) -> np.ndarray:
-    """Distance from every point to every segment: (N, Q, S)."""
+def segment_distance(P: np.ndarray, A: np.ndarray, B: np.ndarray, AB=None, inv_len2=None) -> np.ndarray:
+    """Distance from every point to every segment: (N, Q, S).  ``AB = B - A`` and ``inv_len2 =
+    1 / |AB|^2`` may be given precomputed (fixed segments)."""
     if A.shape[-2] == 0:
         return np.full(P.shape[:-1] + (0,), INF)
-    AB = (B - A)[:, None]                      # (N|1, 1, S, 2)
-    AP = P[:, :, None, :] - A[:, None]         # (N, Q, S, 2)
-    denom = np.maximum((AB * AB).sum(-1), 1e-12)
-    t = np.clip((AP * AB).sum(-1) / denom, 0.0, 1.0)
-    dx = AP[..., 0] - t * AB[..., 0]
-    dy = AP[..., 1] - t * AB[..., 1]
-    return np.sqrt(dx * dx + dy * dy)
+    if AB is None:
+        AB = B - A
+        inv_len2 = 1.0 / np.maximum((AB * AB).sum(-1), 1e-12)
+    ax, ay = A[..., 0][:, None], A[..., 1][:, None]              # (N|1, 1, S)
+    ux, uy = AB[..., 0][:, None], AB[..., 1][:, None]
+    px = P[..., 0][:, :, None] - ax                              # (N, Q, S)
+    py = P[..., 1][:, :, None] - ay
+    t = (px * ux + py * uy) * inv_len2[:, None]
+    np.clip(t, 0.0, 1.0, out=t)
+    px -= t * ux
+    py -= t * uy
+    return np.sqrt(px * px + py * py)
 
 
 def circle_distance(P: np.ndarray, C: np.ndarray, r: np.ndarray) -> np.ndarray:

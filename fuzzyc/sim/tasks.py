@@ -32,6 +32,20 @@ takes the object nearest to the robot's right side (removed from the world and c
 CARRY with collision avoidance -> at each command time in ``drop_commands`` DROP it in front
 of the robot -> LEAVE -> SEARCH again.
 
+The main program's reflexes (the rule bases are used as the paper prints them; these sit around
+them, like the flow chart's own decisions):
+  - under collision avoidance (SEARCH, LEAVE, CARRY) a front sensor (SL45, SLR0, SR45) above
+    ``guard_level`` (900 counts, about 9.5 mm) stops the robot and turns it on the spot toward the
+    side that reads less, until the three read below ``guard_release`` (300): appendix C answers
+    such readings with VL speed and a hard steer, and the front of the body can touch;
+  - a drop needs room: the object's bounding circle must keep ``drop_room`` (a body diameter + 15
+    mm) from every other obstacle and wall, so it never makes a gap too narrow for the robot (a
+    pocket CT then drives into); without room the robot carries on and tries again next period;
+  - after a drop the robot stands still for that period, then backs off (BACK) for ``backoff_time``
+    at ``backoff_speed`` (stopping if a rear sensor reads HIGH) before LEAVE;
+  - with ``skip_dropped`` (mm, 0 = off) an outline met within that distance of a drop spot (as the
+    odometry knows it) is not followed again.
+
 Side measurement: along the outline the robot's encoder heading stays constant on a side and turns
 at each corner.  A corner is complete when the heading has been steady for ``settle`` mm of travel
 after turning by more than 45 deg; its midpoint is where the heading crossed half of the turn.
@@ -114,14 +128,17 @@ class Navigation:
     def geometry(self) -> tuple[np.ndarray, np.ndarray]:
         """d (mm) and a (deg) for the current segments."""
         p = self.pose()
-        u = self.B - self.A
-        L = np.maximum(np.hypot(u[:, 0], u[:, 1]), 1e-9)
-        u = u / L[:, None]
-        rel = p[:, :2] - self.A
-        side = u[:, 0] * rel[:, 1] - u[:, 1] * rel[:, 0]          # > 0: robot left of the segment
-        dist = g.segment_distance(p[:, None, :2], self.A[:, None], self.B[:, None])[:, 0, 0]
+        A = self.A
+        ux = self.B[:, 0] - A[:, 0]
+        uy = self.B[:, 1] - A[:, 1]
+        rx = p[:, 0] - A[:, 0]
+        ry = p[:, 1] - A[:, 1]
+        L2 = np.maximum(ux * ux + uy * uy, 1e-12)
+        t = np.clip((rx * ux + ry * uy) / L2, 0.0, 1.0)
+        dist = np.hypot(rx - t * ux, ry - t * uy)                  # distance to the segment
+        side = ux * ry - uy * rx                                   # > 0: robot left of the segment
         d = -np.sign(side) * dist
-        a = np.degrees(g.wrap_angle(np.arctan2(u[:, 1], u[:, 0]) - p[:, 2]))
+        a = np.degrees(g.wrap_angle(np.arctan2(uy, ux) - p[:, 2]))
         return d, a
 
     def inputs(self, logical: np.ndarray) -> dict:
@@ -203,7 +220,7 @@ class Navigation:
         }
 
 
-SEARCH, FOLLOW, LEAVE, CARRY = "search", "follow", "leave", "carry"
+SEARCH, FOLLOW, LEAVE, CARRY, BACK = "search", "follow", "leave", "carry", "back off"
 
 
 class _Sides:
@@ -284,10 +301,18 @@ class Exploration:
         self.lost_time = float(spec.get("lost_time", 1.5))
         self.leave_time = float(spec.get("leave_time", 4.0))
         self.time_limit = float(spec.get("time_limit", 180.0))
-        self.drop_commands = sorted(float(t) for t in spec.get("drop_commands", []))
+        self.drop_commands = np.array(sorted(float(t) for t in spec.get("drop_commands", [])))
         self.min_grasps = int(spec.get("min_grasps", 1))
         self.settle = float(spec.get("settle", 25.0))
-        self.state = [SEARCH] * n
+        # the main program's reflexes (see the module docstring)
+        self.guard_level = float(spec.get("guard_level", 900.0))
+        self.guard_release = float(spec.get("guard_release", 300.0))
+        self.guard_speed = float(spec.get("guard_speed", 3.0))
+        self.backoff_time = float(spec.get("backoff_time", 1.0))
+        self.backoff_speed = float(spec.get("backoff_speed", 3.0))
+        self.drop_room = float(spec.get("drop_room", kh.DIAMETER + 15.0))
+        self.skip_dropped = float(spec.get("skip_dropped", 0.0))
+        self.state = np.full(n, SEARCH, dtype=object)
         self.since = np.zeros(n)
         self.lost = np.zeros(n)
         self.sides = [None] * n
@@ -295,16 +320,20 @@ class Exploration:
         self.grasps = np.zeros(n, dtype=int)
         self.drops = np.zeros(n, dtype=int)
         self.rejected = np.zeros(n, dtype=int)
+        self.guarded = np.zeros(n, dtype=int)           # reflex episodes (turns in place)
+        self.turning = np.zeros(n)                       # reflex: -1 turn left, +1 right, 0 off
         self.carrying = np.full(n, -1)
+        self.dropped: list[list[np.ndarray]] = [[] for _ in range(n)]   # drop spots (odometry)
         self.log: list[list[dict]] = [[] for _ in range(n)]
         self.commands_done = np.zeros(n, dtype=int)
         self.mode = np.zeros(n)
 
     def inputs(self, logical: np.ndarray) -> dict:
         ins = {name: logical[:, k] for k, name in enumerate(kh.LOGICAL)}
-        self.mode = np.array([0.0 if st == FOLLOW else 1.0 for st in self.state])
+        self.mode = (self.state != FOLLOW).astype(float)
         ins["mode"] = self.mode
         self.last_inputs = ins
+        self.logical = logical
         return ins
 
     def _nearest_object(self, i: int, side_angle: float = -np.pi / 2):
@@ -325,47 +354,102 @@ class Exploration:
                 best, dist = j, d
         return best, dist
 
+    def _near_drop_spot(self, i: int) -> bool:
+        if not self.skip_dropped or not self.dropped[i]:
+            return False
+        p = self.b.odometry[i, :2]
+        return min(float(np.hypot(*(p - q))) for q in self.dropped[i]) < self.skip_dropped
+
     def control(self, out: dict) -> tuple[np.ndarray, np.ndarray]:
         b = self.b
         dt = b.dt
-        for i in range(b.n):
-            st = self.state[i]
-            self.since[i] += dt
-            contact = out["InContact"][i] > 0.5
-            if st == SEARCH and contact:
+        left, right = out["left"].copy(), out["right"].copy()
+        self.since += dt
+        contact = out["InContact"] > 0.5
+        state = self.state
+        stop = np.zeros(b.n, dtype=bool)
+        # SEARCH -> FOLLOW when an outline is on the right (not one the robot has just put down)
+        for i in np.flatnonzero((state == SEARCH) & contact):
+            if not self._near_drop_spot(i):
                 self._enter(i, FOLLOW)
-            elif st == FOLLOW:
-                self.lost[i] = 0.0 if contact else self.lost[i] + dt
-                sl, sr = b.encoders[i] / kh.PULSES_PER_MM
-                heading = (sr - sl) / kh.WHEEL_BASE
-                rho = kh.RADIUS + kh.WHEEL_BASE / 2 + min(float(kh.ir_distance(b.readings[i, 5])), kh.IR_RANGE)
-                sides = self.sides[i]
-                sides.add(sl, heading, rho, b.t, b.pose[i].copy())
-                if sides.sides and sides.sides[-1].get("true_mm") is None:
-                    self._identify(i, sides.sides[-1])
-                too_long = any(x["measured_mm"] > self.max_side for x in sides.sides) or \
-                    sides.current(sl) > self.max_side + 2 * kh.RADIUS + 60
-                if too_long:
-                    self.rejected[i] += 1
-                    self.log[i].append({"t": b.t, "event": "reject", "sides": sides.sides})
-                    self._enter(i, LEAVE)
-                elif self.lost[i] > self.lost_time:
-                    self.log[i].append({"t": b.t, "event": "lost", "sides": sides.sides})
-                    self._enter(i, SEARCH)
-                elif self.since[i] >= self.follow_time and sides.last_loop():
-                    self._grasp(i)
-            elif st == LEAVE and self.since[i] >= self.leave_time:
-                self._enter(i, SEARCH)
-            elif st == CARRY:
-                k = self.commands_done[i]
-                if k < len(self.drop_commands) and b.t >= self.drop_commands[k]:
-                    self._drop(i)
-            if self.state[i] != CARRY and self.carrying[i] < 0:
-                k = self.commands_done[i]
-                while k < len(self.drop_commands) and b.t >= self.drop_commands[k]:
-                    k += 1   # a drop command with nothing to drop is ignored
-                self.commands_done[i] = k
-        return out["left"], out["right"]
+        # FOLLOW: measure the sides, decide (per robot: each has its own outline history)
+        following = np.flatnonzero(state == FOLLOW)
+        if len(following):
+            self.lost[following] = np.where(contact[following], 0.0, self.lost[following] + dt)
+            sl_all = b.encoders[following, 0] / kh.PULSES_PER_MM
+            heading_all = (b.encoders[following, 1] - b.encoders[following, 0]) / kh.PULSES_PER_MM / kh.WHEEL_BASE
+            rho_all = kh.RADIUS + kh.WHEEL_BASE / 2 + np.minimum(kh.ir_distance(b.readings[following, 5]),
+                                                                 kh.IR_RANGE)
+            for i, sl, heading, rho in zip(following, sl_all, heading_all, rho_all):
+                self._follow(i, float(sl), float(heading), float(rho))
+        # LEAVE -> SEARCH, BACK -> LEAVE after their times
+        state[(state == LEAVE) & (self.since >= self.leave_time)] = SEARCH
+        back_done = (state == BACK) & (self.since >= self.backoff_time)
+        self.since[back_done] = 0.0
+        state[back_done] = LEAVE
+        # CARRY: drop on command (when there is room)
+        k = self.commands_done
+        due = (state == CARRY) & (k < len(self.drop_commands))
+        if due.any():
+            due &= b.t >= self.drop_commands[np.minimum(k, len(self.drop_commands) - 1)]
+            for i in np.flatnonzero(due):
+                if self._drop(i):
+                    stop[i] = True          # the robot stands still while it puts the object down
+        # a drop command with nothing to drop is ignored
+        idle = (state != CARRY) & (self.carrying < 0)
+        if idle.any() and len(self.drop_commands):
+            passed = np.searchsorted(self.drop_commands, b.t, side="right")
+            self.commands_done = np.where(idle, np.maximum(self.commands_done, passed), self.commands_done)
+        # the main program's reflexes on top of the active rule base
+        back = state == BACK
+        if back.any():
+            # after a drop: reverse out of the gripper's reach, unless something is close behind
+            rear = b.readings[:, 6:8].max(1) >= 380
+            speed = np.where(rear, 0.0, -self.backoff_speed)
+            left = np.where(back, speed, left)
+            right = np.where(back, speed, right)
+        self._guard(left, right, (state != FOLLOW) & ~back)
+        left[stop] = right[stop] = 0.0
+        return left, right
+
+    def _guard(self, left, right, lca: np.ndarray) -> None:
+        """Under collision avoidance (searching, leaving, carrying), a front sensor reading above
+        ``guard_level`` (about 9.5 mm) stops the robot and turns it on the spot toward the freer side
+        until the three front sensors read below ``guard_release``: the paper's LCA creeps forward
+        at VL speed with a hard steer there, and the Khepera's corner of the body can touch.  A turn
+        on the spot cannot collide (the body is round and turns about its centre)."""
+        x = self.logical
+        front = x[:, 1:4].max(1)
+        start = lca & (self.turning == 0) & (front >= self.guard_level)
+        if start.any():
+            # turn away from the side that reads more (+1: turn right, i.e. clockwise)
+            lhs = x[:, 0] + x[:, 1]
+            rhs = x[:, 3] + x[:, 4]
+            self.turning[start] = np.where(lhs >= rhs, 1.0, -1.0)[start]
+            self.guarded += start
+        self.turning[~lca | (front < self.guard_release)] = 0.0
+        on = self.turning != 0
+        if on.any():
+            left[on] = self.guard_speed * self.turning[on]
+            right[on] = -self.guard_speed * self.turning[on]
+
+    def _follow(self, i, sl, heading, rho):
+        b = self.b
+        sides = self.sides[i]
+        sides.add(sl, heading, rho, b.t, None)
+        if sides.sides and sides.sides[-1].get("true_mm") is None:
+            self._identify(i, sides.sides[-1])
+        too_long = any(x["measured_mm"] > self.max_side for x in sides.sides) or \
+            sides.current(sl) > self.max_side + 2 * kh.RADIUS + 60
+        if too_long:
+            self.rejected[i] += 1
+            self.log[i].append({"t": b.t, "event": "reject", "sides": sides.sides})
+            self._enter(i, LEAVE)
+        elif self.lost[i] > self.lost_time:
+            self.log[i].append({"t": b.t, "event": "lost", "sides": sides.sides})
+            self._enter(i, SEARCH)
+        elif self.since[i] >= self.follow_time and sides.last_loop():
+            self._grasp(i)
 
     def _identify(self, i, side):
         """Attach the true length of the object edge the robot was beside (for the metrics)."""
@@ -424,27 +508,31 @@ class Exploration:
                             "sides": sides.sides, "loop": sides.last_loop()})
         self._enter(i, CARRY)
 
-    def _drop(self, i):
+    def _drop(self, i) -> bool:
+        """Put the carried object down in front of the robot, if there is room: its bounding circle
+        must keep ``drop_room`` (default a body diameter + 15 mm) from every other obstacle and wall,
+        so that no gap too narrow for the robot (a pocket no rule base covers) is made.  Then back off
+        for ``backoff_time`` and leave.  False (keep carrying, try again next period) without room."""
+        b = self.b
         j = self.carrying[i]
         o = self.s.world.movable[j]
-        p = self.b.pose[i]
+        p = b.pose[i]
         ahead = p[:2] + (kh.RADIUS + o.extent() + 15.0) * np.array([np.cos(p[2]), np.sin(p[2])])
-        trial = self.b.T[i:i + 1].copy()
-        trial[0, j] = ahead
-        only = np.zeros_like(self.b.active[i:i + 1])
-        only[0, j] = True
-        # free spot: the object must not overlap anything else (check its reference circle)
-        others = self.b.active[i:i + 1].copy()
-        clear = self.s.world.clearance(ahead[None, None], self.b.T[i:i + 1], others)[0, 0]
-        if clear < o.extent() + 2.0:
-            return   # no room in front: keep carrying, try again next period
-        self.b.T[i, j] = ahead
-        self.b.active[i, j] = True
+        clear = self.s.world.clearance(ahead[None, None], b.T[i:i + 1], b.active[i:i + 1])[0, 0]
+        if clear < o.extent() + self.drop_room:
+            return False
+        b.T[i, j] = ahead
+        b.active[i, j] = True
+        b.refresh_clearance(i)          # the world changed: the sensors must see the object now
         self.carrying[i] = -1
         self.drops[i] += 1
         self.commands_done[i] += 1
-        self.log[i].append({"t": self.b.t, "event": "drop", "object": o.name})
-        self._enter(i, LEAVE)
+        # where the robot put it, as the robot knows it (odometry): the object's reference point
+        q = b.odometry[i]
+        self.dropped[i].append(q[:2] + (kh.RADIUS + o.extent() + 15.0) * np.array([np.cos(q[2]), np.sin(q[2])]))
+        self.log[i].append({"t": b.t, "event": "drop", "object": o.name})
+        self._enter(i, BACK)
+        return True
 
     def update(self):
         pass
@@ -461,6 +549,7 @@ class Exploration:
             "grasps": int(self.grasps[i]),
             "drops": int(self.drops[i]),
             "rejected_outlines": int(self.rejected[i]),
+            "guard_turns": int(self.guarded[i]),
             "sides": [{k: s.get(k) for k in ("object", "measured_mm", "true_mm")} for s in measured],
             "max_side_error": round(max(errors), 4) if errors else None,
             "collisions": int(b.collisions[i]),

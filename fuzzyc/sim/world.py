@@ -159,6 +159,8 @@ class World:
                 B.append(b)
         self.static_A = np.concatenate(A)[None]
         self.static_B = np.concatenate(B)[None]
+        self.static_AB = self.static_B - self.static_A
+        self.static_inv = 1.0 / np.maximum((self.static_AB ** 2).sum(-1), 1e-12)
         circles = [o for o in static if o.kind == "circle"]
         self.static_C = np.array([o.center for o in circles], dtype=float).reshape(1, -1, 2)
         self.static_r = np.array([o.radius for o in circles], dtype=float)
@@ -210,20 +212,37 @@ class World:
         return A, B, C, r
 
     def clearance(self, P: np.ndarray, T: np.ndarray, active: np.ndarray) -> np.ndarray:
-        """Distance from points P (N, Q, 2) to the nearest obstacle or wall: (N, Q)."""
-        A, B, C, r = self.merged(T, active)
-        d = g.segment_distance(P, A, B).min(-1, initial=np.inf)
-        if len(r):
-            d = np.minimum(d, g.circle_distance(P, C, r).min(-1, initial=np.inf))
+        """Distance from points P (N, Q, 2) to the nearest obstacle or wall: (N, Q).
+
+        The static part (shared by the batch, shape (1, S, 2)) and the movable part (per robot) are
+        measured separately, so the static geometry is never copied per robot."""
+        d = g.segment_distance(P, self.static_A, self.static_B, self.static_AB, self.static_inv).min(-1)
+        if len(self.static_r):
+            d = np.minimum(d, g.circle_distance(P, self.static_C, self.static_r).min(-1))
+        if self.movable:
+            A, B, C, r = self.movable_geometry(T, active)
+            if len(self.mov_A):
+                d = np.minimum(d, g.segment_distance(P, A, B).min(-1))
+            if len(r):
+                d = np.minimum(d, g.circle_distance(P, C, r).min(-1))
         # a point strictly outside the arena is a collision too
-        outside = (P[..., 0] < 0) | (P[..., 0] > self.width) | (P[..., 1] < 0) | (P[..., 1] > self.height)
+        lo, hi = P.min(), P.max()
+        if lo >= 0 and hi <= min(self.width, self.height):
+            return d
+        x, y = P[..., 0], P[..., 1]
+        outside = (x < 0) | (x > self.width) | (y < 0) | (y > self.height)
         return np.where(outside, -d, d)
 
     def raycast(self, O: np.ndarray, D: np.ndarray, T: np.ndarray, active: np.ndarray) -> np.ndarray:
-        A, B, C, r = self.merged(T, active)
-        t = g.ray_segments(O, D, A, B)
-        if len(r):
-            t = np.minimum(t, g.ray_circles(O, D, C, r))
+        t = g.ray_segments(O, D, self.static_A, self.static_B)
+        if len(self.static_r):
+            t = np.minimum(t, g.ray_circles(O, D, self.static_C, self.static_r))
+        if self.movable:
+            A, B, C, r = self.movable_geometry(T, active)
+            if len(self.mov_A):
+                t = np.minimum(t, g.ray_segments(O, D, A, B))
+            if len(r):
+                t = np.minimum(t, g.ray_circles(O, D, C, r))
         return t
 
     def known_obstacles(self) -> list[Obstacle]:
