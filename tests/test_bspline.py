@@ -198,3 +198,41 @@ def test_fit_cli_writes_a_file_that_checks(run_cli, write, tmp_path):
     assert "held out" in result.stdout and run_cli("check", out).returncode == 0
     bad = write("bad.csv", "x,q\n1,2\n")
     assert run_cli("fit", source, "--data", bad, "-o", out).returncode == 1
+
+
+def _compiled(name):
+    program = fuzzyc.load(ROOT / "rules" / "contour_tracking_bspline.fuzzy")
+    rb = program.rulebase(name)
+    ((_, controller),) = build.controllers(program, [name])
+    return rb, verify.load_python_module(build.render(controller, "python")[f"{name}.py"], name)
+
+
+def _compiled_slope_jumps(rb, module, axis, at, others, h):
+    steps = np.array([v.resolution for v in rb.outputs])
+    jumps = []
+    for point in at:
+        for other in others:
+            rows = np.full((3, 2), other)
+            rows[:, axis] = [point - h, point, point + h]
+            y = module.eval_raw(rows) * steps
+            jumps.append(np.abs((y[2] - y[1]) - (y[1] - y[0])) / h)
+    return np.max(jumps, axis=0)
+
+
+def test_the_compiled_bspline_output_is_c1_across_its_knots_and_the_compiled_maxmin_is_not():
+    h = 8  # raw counts on each side
+    rb, module = _compiled("contour_tracking_bspline")
+    steps = np.array([v.resolution for v in rb.outputs])
+    # the bound from the fixed-point resolution: each of the three outputs is rounded to
+    # half a step, so a slope differs by up to one step over h from the exact one, and a
+    # jump by two; plus the curvature of the exact surface over h (vertices at most 60
+    # apart over knot spans of 250 counts: |f''| <= 60 * 2 / 250^2)
+    bound = 2 * steps / h + 60 * 2 / 250 ** 2 * h
+    for axis in (0, 1):
+        knots = sorted({k for t in rb.inputs[axis].terms for k in t.params[2:]} - {0.0, 1023.0})
+        jumps = _compiled_slope_jumps(rb, module, axis, [int(k) for k in knots], (50, 300, 700), h)
+        assert (jumps <= bound).all(), (jumps, bound)
+    maxmin, module = _compiled("contour_tracking_maxmin")
+    peaks = [int(t.peak) for t in maxmin.inputs[0].terms[1:-1]]
+    jumps = _compiled_slope_jumps(maxmin, module, 0, peaks, (50, 300, 700), h)
+    assert (jumps > 10 * bound).any(), (jumps, bound)  # kinks: the slope jumps at the peaks
