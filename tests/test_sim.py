@@ -234,7 +234,8 @@ def test_a_dropped_object_is_seen_at_once():
     task, b = run.task, run.batch
     b.active[0, 0] = False                  # as if grasped
     task.carrying[0] = 0
-    task.state[0] = "carry"
+    from fuzzyc.sim.tasks import CARRY
+    task.state[0] = CARRY
     b.pose[0] = [300.0, 600.0, 0.0]
     b.refresh_clearance()
     assert b.clearance_now[0] > 100

@@ -23,8 +23,11 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import math
+
 import numpy as np
 
+from . import geometry as g
 from . import robot as kh
 from .world import World
 
@@ -76,6 +79,8 @@ class Batch:
         self.readings = np.zeros((n, 8), dtype=np.int64)
         self.clearance_now = np.zeros(n)               # body clearance at the current pose
         self.obstacle_speed = max([world.movable[j].motion.speed for j in world.scripted], default=0.0)
+        if n == 1:
+            self._setup_one()
         if J:
             self._place_scripted()
         self.clearance_now = world.clearance(self.pose[:, None, :2], self.T, self.active)[:, 0] - kh.RADIUS
@@ -85,23 +90,52 @@ class Batch:
         it whenever the world changes outside the physics (an object dropped into it): the sensors and
         the collision check trust ``clearance_now`` to skip robots far from everything."""
         idx = np.arange(self.n) if robots is None else np.atleast_1d(np.asarray(robots))
+        self._static_bound = -np.inf
         self.clearance_now[idx] = self.world.clearance(self.pose[idx, None, :2], self.T[idx],
                                                        self.active[idx])[:, 0] - kh.RADIUS
 
     # ------------------------------------------------------------------ sensors
     def sense(self) -> np.ndarray:
         """Integer readings (N, 8) of the eight IR sensors at the current true poses."""
+        if self.n == 1:
+            return self._sense_one()
         # only robots whose body is within sensing range of something need the ray cast
         near = np.flatnonzero(self.clearance_now <= kh.IR_RANGE + 1.0)
         r = np.zeros((self.n, 8))
         if len(near):
             O, D = kh.sensor_rays(self.pose[near], self.ray_offsets)
-            dist = self.world.raycast(O, D, self.T[near], self.active[near]).reshape(len(near), 8, -1).min(-1)
-            r[near] = kh.ir_response(dist)
+            r[near] = kh.ir_response(self._raycast(near, O, D).reshape(len(near), 8, -1).min(-1))
         if self.noise.ir_sigma:
             r = r + self.rng.normal(0.0, self.noise.ir_sigma, r.shape)
         self.readings = np.clip(np.rint(r), 0, kh.IR_MAX).astype(np.int64)
         return self.readings
+
+    def _raycast(self, near: np.ndarray, O: np.ndarray, D: np.ndarray) -> np.ndarray:
+        """Ray distances for robots ``near``: the static geometry for all of them, each movable
+        obstacle only for the robots whose sensors can reach its bounding circle (a farther hit
+        reads 0 anyway, so the readings are those of a cast against everything)."""
+        w = self.world
+        t = g.ray_segments(O, D, w.static_A, w.static_B)
+        if len(w.static_r):
+            t = np.minimum(t, g.ray_circles(O, D, w.static_C, w.static_r))
+        if not w.movable:
+            return t
+        reach = kh.RADIUS + kh.IR_RANGE + 1.0
+        T = self.T[near]
+        gap = np.sqrt(((T - self.pose[near, None, :2]) ** 2).sum(-1)) - w.extent      # (m, J)
+        within = self.active[near] & (gap <= reach)
+        for j in np.flatnonzero(within.any(0)):
+            sel = np.flatnonzero(within[:, j])
+            o = w.movable[j]
+            if o.kind == "circle":
+                tj = g.ray_circles(O[sel], D[sel], T[sel, j][:, None], np.array([o.radius]))
+            else:
+                mask = w.mov_owner == j
+                A = w.mov_A[mask][None] + T[sel, j][:, None]
+                B = w.mov_B[mask][None] + T[sel, j][:, None]
+                tj = g.ray_segments(O[sel], D[sel], A, B)
+            t[sel] = np.minimum(t[sel], tj)
+        return t
 
     # ------------------------------------------------------------------ moving obstacles
     def _scripted_position(self, j: int, ticks: np.ndarray) -> np.ndarray:
@@ -161,6 +195,8 @@ class Batch:
     # ------------------------------------------------------------------ physics
     def step(self, left: np.ndarray, right: np.ndarray) -> None:
         """Apply wheel speeds (Khepera units, (N,)) for one control period."""
+        if self.n == 1:
+            return self._step_one(float(left[0]), float(right[0]))
         n, K = self.n, self.substeps
         h = self.dt / K
         cmd = np.empty((n, 2))
@@ -266,3 +302,293 @@ class Batch:
         self.odometry[:, 0] += ds * np.cos(th + 0.5 * dth)
         self.odometry[:, 1] += ds * np.sin(th + 0.5 * dth)
         self.odometry[:, 2] = th + dth
+
+    # ------------------------------------------------------------------ one robot: few numpy calls
+    # With N = 1 numpy's per-call overhead dominates arrays of a handful of elements, so the same
+    # model is computed with Python floats (kinematics, odometry, script clocks, collision
+    # bookkeeping) and numpy only where arrays are large enough to pay: the ray cast (40 rays x
+    # every segment and circle at once) and the substeps' distances to the static geometry.  The
+    # random draws are the batch path's, in the same order.  Movable obstacles are checked exactly
+    # (at every substep, at their interpolated positions) only when their bounding circle could
+    # come within EXACT_RANGE during the period; otherwise that bound stands for them.
+
+    def _setup_one(self) -> None:
+        w = self.world
+        A, AB = w.static_A[0], w.static_AB[0]
+        self._s_ax, self._s_ay = A[:, 0].copy(), A[:, 1].copy()
+        self._s_ex, self._s_ey = AB[:, 0].copy(), AB[:, 1].copy()
+        self._s_inv = w.static_inv[0].copy()
+        self._s_cx, self._s_cy = w.static_C[0, :, 0].copy(), w.static_C[0, :, 1].copy()
+        self._s_r = w.static_r.copy()
+        J = len(w.movable)
+        # local edges of each movable polygon, components; circle radii
+        self._m_edges = []
+        for j in range(J):
+            sel = w.mov_owner == j
+            a, b = w.mov_A[sel], w.mov_B[sel]
+            e = b - a
+            self._m_edges.append((a[:, 0].copy(), a[:, 1].copy(), e[:, 0].copy(), e[:, 1].copy(),
+                                  1.0 / np.maximum((e * e).sum(-1), 1e-12)))
+        self._m_radius = [w.movable[j].radius if w.movable[j].kind == "circle" else None for j in range(J)]
+        self._m_extent = [float(v) for v in w.extent]
+        # sensor mounts and ray directions in the robot frame (rotated by the heading each period)
+        mount = kh.SENSOR_ANGLES
+        ray = (mount[:, None] + self.ray_offsets[None]).ravel()
+        reps = len(self.ray_offsets)
+        self._o_ux = np.repeat(kh.RADIUS * np.cos(mount), reps)
+        self._o_uy = np.repeat(kh.RADIUS * np.sin(mount), reps)
+        self._d_ux, self._d_uy = np.cos(ray), np.sin(ray)
+        self._reps = reps
+        self._py_tables: dict[int, list] = {}
+        self._ray_key, self._ray_geometry = None, None
+        self._static_bound = -np.inf     # lower bound of the body clearance to the static geometry
+        if w.scripted:
+            J_ = np.array(w.scripted)
+            self._J = J_
+            self._polite = np.array([w.movable[j].motion.yield_ for j in J_])
+            self._yield_at = kh.RADIUS + np.array([w.movable[j].motion.yield_margin for j in J_]) + w.extent[J_]
+
+    def _one_table(self, j: int, tick: int) -> list:
+        table = self._py_tables.get(j)
+        if table is None or len(table) <= tick:
+            self._scripted_position(j, np.array([tick]))       # extends the numpy table
+            table = self._tables[j].tolist()
+            self._py_tables[j] = table
+        return table
+
+    def _ray_merge(self, key: tuple) -> tuple:
+        """Static segments and circles merged with the movable ones in ``key`` ((j, x, y), ...)."""
+        seg = [(self._s_ax, self._s_ay, self._s_ex, self._s_ey)]
+        circ = [(self._s_cx, self._s_cy, self._s_r)]
+        for j, tx, ty in key:
+            rad = self._m_radius[j]
+            if rad is None:
+                a0, a1, e0, e1, _ = self._m_edges[j]
+                seg.append((a0 + tx, a1 + ty, e0, e1))
+            else:
+                circ.append((np.array([tx]), np.array([ty]), np.array([rad])))
+        return (*(np.concatenate(v) for v in zip(*seg)), *(np.concatenate(v) for v in zip(*circ)))
+
+    def _sense_one(self) -> np.ndarray:
+        r = np.zeros((1, 8))
+        if self.clearance_now[0] <= kh.IR_RANGE + 1.0:
+            x, y, th = self.pose[0].tolist()
+            c, s = math.cos(th), math.sin(th)
+            ox = x + (c * self._o_ux - s * self._o_uy)
+            oy = y + (s * self._o_ux + c * self._o_uy)
+            dx = c * self._d_ux - s * self._d_uy
+            dy = s * self._d_ux + c * self._d_uy
+            ax, ay, ex, ey = self._s_ax, self._s_ay, self._s_ex, self._s_ey
+            cx, cy, cr = self._s_cx, self._s_cy, self._s_r
+            if self.world.movable:
+                # the movable obstacles whose bounding circle is within the sensors' reach
+                reach = kh.RADIUS + kh.IR_RANGE + 1.0
+                key = tuple((j, tx, ty) for j, ((tx, ty), on) in enumerate(zip(self.T[0].tolist(), self.active[0].tolist()))
+                            if on and math.hypot(tx - x, ty - y) - self._m_extent[j] <= reach)
+                if key != self._ray_key:
+                    self._ray_key, self._ray_geometry = key, self._ray_merge(key)
+                ax, ay, ex, ey, cx, cy, cr = self._ray_geometry
+            # segments: O + t D = A + u E
+            DX, DY = dx[:, None], dy[:, None]
+            wx = ax - ox[:, None]
+            wy = ay - oy[:, None]
+            denom = DX * ey - DY * ex
+            small = np.abs(denom) < 1e-12
+            denom[small] = 1e-12
+            t = (wx * ey - wy * ex) / denom
+            u = (wx * DY - wy * DX) / denom
+            t[small | (t < 0.0) | (u < 0.0) | (u > 1.0)] = np.inf
+            dist = t.min(1)
+            if len(cr):
+                wx = ox[:, None] - cx
+                wy = oy[:, None] - cy
+                b = wx * DX + wy * DY
+                cc = wx * wx + wy * wy - cr * cr
+                disc = b * b - cc
+                tc = -b - np.sqrt(np.maximum(disc, 0.0))
+                tc[cc <= 0.0] = 0.0
+                tc[(disc < 0.0) | (tc < 0.0)] = np.inf
+                np.minimum(dist, tc.min(1), out=dist)
+            r[0] = kh.ir_response(dist.reshape(8, self._reps).min(1))
+        if self.noise.ir_sigma:
+            r = r + self.rng.normal(0.0, self.noise.ir_sigma, r.shape)
+        self.readings = np.clip(np.rint(r), 0, kh.IR_MAX).astype(np.int64)
+        return self.readings
+
+    def _advance_one(self, px: float, py: float) -> list | None:
+        """The scripted obstacles' next positions for one robot (Python floats), yielding to it;
+        None without scripted obstacles.  Returns [(j, x0, y0, x1, y1)] for every movable obstacle."""
+        w = self.world
+        T = self.T[0].tolist()
+        moves = [(j, T[j][0], T[j][1], T[j][0], T[j][1]) for j in range(len(T))]
+        if not w.scripted:
+            return moves
+        ticks, active = self.ticks[0], self.active[0]
+        for s, j in enumerate(w.scripted):
+            tick = int(ticks[j])
+            nx, ny = self._one_table(j, tick + 1)[tick + 1]
+            x0, y0 = T[j]
+            now = (x0 - px) ** 2 + (y0 - py) ** 2
+            then = (nx - px) ** 2 + (ny - py) ** 2
+            if self._polite[s] and then < self._yield_at[s] ** 2 and then < now and active[j]:
+                continue
+            ticks[j] = tick + 1
+            moves[j] = (j, x0, y0, nx, ny)
+        return moves
+
+    def _step_one(self, left: float, right: float) -> None:
+        K = self.substeps
+        h = self.dt / K
+        if self.frozen[0]:
+            left = right = 0.0
+        cl, cr = left * kh.SPEED_UNIT, right * kh.SPEED_UNIT
+        bl, br = self.bias[0].tolist()
+        bl, br = cl * (1.0 + bl), cr * (1.0 + br)
+        if self.noise.slip_sigma:
+            e = self.rng.normal(0.0, self.noise.slip_sigma, (1, K, 2))[0].tolist()
+            ground = [(bl * (1.0 + a), br * (1.0 + b)) for a, b in e]
+        else:
+            ground = [(bl, br)] * K
+        x0, y0, th0 = self.pose[0].tolist()
+        xs, ys, ths, chords = [], [], [], []
+        k_turn = h / kh.WHEEL_BASE
+        cth = sx = sy = 0.0           # cumulative sums, then offset, as in the batch path
+        for gl, gr in ground:
+            dth = (gr - gl) * k_turn
+            cth += dth
+            th = cth + th0
+            half = 0.5 * dth
+            mid = th - half
+            chord = (0.5 * h) * (gl + gr) * (1.0 if abs(half) < 1e-9 else math.sin(half) / half)
+            sx += chord * math.cos(mid)
+            sy += chord * math.sin(mid)
+            xs.append(sx + x0)
+            ys.append(sy + y0)
+            ths.append(th)
+            chords.append(chord)
+        x, y = xs[-1], ys[-1]
+        moves = self._advance_one(x0, y0) if self.world.movable else []
+        travel = (max(abs(cl), abs(cr)) * (1.0 + 6.0 * self.noise.slip_sigma + 6.0 * self.noise.slip_bias)
+                  + self.obstacle_speed) * self.dt
+        bound = float(self.clearance_now[0]) - travel
+        turned_steps = K
+        if bound >= EXACT_RANGE:   # far from everything: no collision possible, keep a lower bound
+            self.path_length[0] += sum(abs(c) for c in chords)
+            self.in_contact[0] = False
+            self.clearance_now[0] = bound
+            self.pose[0] = (x, y, th)
+            self._static_bound -= travel
+        else:
+            clear, static = self._clear_one(xs, ys, moves, travel)
+            hit = next((k for k, c in enumerate(clear) if c < 0.0), None)
+            if hit is None:
+                self.path_length[0] += sum(abs(c) for c in chords)
+                m = min(clear)
+                if m < self.min_clearance[0]:
+                    self.min_clearance[0] = m
+                self.in_contact[0] = False
+                self.pose[0] = (x, y, th)
+                self.clearance_now[0] = clear[-1]
+                self._static_bound = static[-1]
+            else:
+                self.path_length[0] += sum(abs(c) for c in chords[:hit])
+                seen = min(min(clear[:hit], default=np.inf), 0.0)
+                if seen < self.min_clearance[0]:
+                    self.min_clearance[0] = seen
+                if not self.in_contact[0]:
+                    self.collisions[0] += 1
+                self.in_contact[0] = True
+                if hit > 0:
+                    self.pose[0] = (xs[hit - 1], ys[hit - 1], ths[hit - 1])
+                    self.clearance_now[0] = max(clear[hit - 1], 0.0)
+                    self._static_bound = static[hit - 1]
+                else:
+                    self.clearance_now[0] = max(clear[0], 0.0)
+                turned_steps = hit
+        # encoders count the wheel rotation for the substeps the motors actually turned
+        wt = self.wheel_travel[0]
+        run = h * turned_steps if turned_steps < K else self.dt
+        tl, tr = wt[0] + cl * run, wt[1] + cr * run
+        wt[0], wt[1] = tl, tr
+        nl, nr = math.floor(tl * kh.PULSES_PER_MM), math.floor(tr * kh.PULSES_PER_MM)
+        enc = self.encoders[0]
+        dl, dr = (nl - int(enc[0])) / kh.PULSES_PER_MM, (nr - int(enc[1])) / kh.PULSES_PER_MM
+        enc[0], enc[1] = nl, nr
+        ox, oy, oth = self.odometry[0].tolist()
+        ds = 0.5 * (dl + dr)
+        dth = (dr - dl) / kh.WHEEL_BASE
+        self.odometry[0] = (ox + ds * math.cos(oth + 0.5 * dth), oy + ds * math.sin(oth + 0.5 * dth), oth + dth)
+        for j, x0_, y0_, x1, y1 in moves:
+            if x1 != x0_ or y1 != y0_:
+                self.T[0, j] = (x1, y1)
+        self.t += self.dt
+
+    def _clear_one(self, xs: list, ys: list, moves: list, travel: float) -> tuple[list, list]:
+        """Body clearance at every substep pose, and its static part: exact against the static
+        geometry and the movable obstacles that could come within EXACT_RANGE, a lower bound from
+        the others (kept above EXACT_RANGE, so the collisions and the sensors' range test are
+        those of an exact check)."""
+        K = len(xs)
+        X, Y = np.array(xs), np.array(ys)
+        if self._static_bound - travel >= EXACT_RANGE:
+            clear = [self._static_bound - travel] * K
+        else:
+            clear = self._static_clear(X, Y)
+        static = clear
+        clear = self._movable_clear(xs, ys, X, Y, moves, clear)
+        # a point strictly outside the arena is a collision too
+        W, H = self.world.width, self.world.height
+        if min(xs) < 0 or min(ys) < 0 or max(xs) > W or max(ys) > H:
+            clear = [-(c + kh.RADIUS) - kh.RADIUS if (xk < 0 or xk > W or yk < 0 or yk > H) else c
+                     for c, xk, yk in zip(clear, xs, ys)]
+        return clear, static
+
+    def _static_clear(self, X: np.ndarray, Y: np.ndarray) -> list:
+        px = X[:, None] - self._s_ax
+        py = Y[:, None] - self._s_ay
+        ux, uy = self._s_ex, self._s_ey
+        t = (px * ux + py * uy) * self._s_inv
+        np.clip(t, 0.0, 1.0, out=t)
+        px -= t * ux
+        py -= t * uy
+        d2 = (px * px + py * py).min(1)
+        if len(self._s_r):
+            qx = X[:, None] - self._s_cx
+            qy = Y[:, None] - self._s_cy
+            dc = np.sqrt(qx * qx + qy * qy) - self._s_r
+            d = np.minimum(np.sqrt(d2), dc.min(1))
+        else:
+            d = np.sqrt(d2)
+        return (d - kh.RADIUS).tolist()
+
+    def _movable_clear(self, xs, ys, X, Y, moves, clear) -> list:
+        K = len(xs)
+        active = self.active[0]
+        for j, x0, y0, x1, y1 in moves:
+            if not active[j]:
+                continue
+            ext = self._m_extent[j]
+            shift = math.hypot(x1 - x0, y1 - y0)
+            lb = min(math.hypot(xs[k] - x0, ys[k] - y0) for k in range(K)) - ext - shift - kh.RADIUS
+            if lb >= EXACT_RANGE:
+                if lb < clear[0] or lb < clear[-1]:
+                    clear = [min(c, lb) for c in clear]
+                continue
+            # exact, at the obstacle's position interpolated to each substep
+            fx = [(k + 1) / K for k in range(K)]
+            cxs = [x0 + (x1 - x0) * f for f in fx]
+            cys = [y0 + (y1 - y0) * f for f in fx]
+            rad = self._m_radius[j]
+            if rad is not None:
+                dj = [math.hypot(xs[k] - cxs[k], ys[k] - cys[k]) - rad - kh.RADIUS for k in range(K)]
+            else:
+                a0, a1, e0, e1, inv = self._m_edges[j]
+                qx = (X - cxs)[:, None] - a0
+                qy = (Y - cys)[:, None] - a1
+                tt = (qx * e0 + qy * e1) * inv
+                np.clip(tt, 0.0, 1.0, out=tt)
+                qx -= tt * e0
+                qy -= tt * e1
+                dj = (np.sqrt((qx * qx + qy * qy).min(1)) - kh.RADIUS).tolist()
+            clear = [min(a, b) for a, b in zip(clear, dj)]
+        return clear

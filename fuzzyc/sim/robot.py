@@ -65,14 +65,14 @@ def ir_response(x: np.ndarray) -> np.ndarray:
 def ir_distance(reading: np.ndarray) -> np.ndarray:
     """Inverse of the response model: distance (mm) for a reading (inf for 0)."""
     r = np.asarray(reading, dtype=float)
-    with np.errstate(divide="ignore"):
-        return np.where(r <= 0, np.inf, IR_SATURATION + IR_DECAY * np.log(IR_MAX / np.maximum(r, 1e-9)))
+    return np.where(r <= 0, np.inf, IR_SATURATION + IR_DECAY * np.log(IR_MAX / np.maximum(r, 1e-9)))
 
 
 def logical_inputs(readings: np.ndarray) -> np.ndarray:
     """(N, 8) sensor readings -> (N, 5) SL85 SL45 SLR0 SR45 SR85."""
-    r = readings
-    return np.stack([r[:, 0], r[:, 1], np.maximum(r[:, 2], r[:, 3]), r[:, 4], r[:, 5]], axis=1)
+    out = readings[:, [0, 1, 2, 4, 5]]
+    np.maximum(out[:, 2], readings[:, 3], out=out[:, 2])
+    return out
 
 
 def ray_offsets(half_angle_deg: float = np.degrees(CONE_HALF_ANGLE), rays: int = CONE_RAYS) -> np.ndarray:

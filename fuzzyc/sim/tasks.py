@@ -57,6 +57,8 @@ and phi the corner's turn.  So L = travel - rho * (phi1 + phi2) / 2.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from . import geometry as g
@@ -121,6 +123,8 @@ class Navigation:
         self.A = np.array([p[i] for p, i in zip(self.paths, self.index)])
         self.B = np.array([p[i + 1] for p, i in zip(self.paths, self.index)])
         self.last_segment = np.array([i + 2 == len(p) for p, i in zip(self.paths, self.index)])
+        if self.b.n == 1:
+            self._A1, self._B1 = self.A[0].tolist(), self.B[0].tolist()
 
     def pose(self) -> np.ndarray:
         return self.b.odometry if self.localisation == "odometry" else self.b.pose
@@ -128,6 +132,8 @@ class Navigation:
     def geometry(self) -> tuple[np.ndarray, np.ndarray]:
         """d (mm) and a (deg) for the current segments."""
         p = self.pose()
+        if self.b.n == 1:       # one robot: Python floats (numpy's per-call cost dominates)
+            return self._geometry_one(p[0].tolist())
         A = self.A
         ux = self.B[:, 0] - A[:, 0]
         uy = self.B[:, 1] - A[:, 1]
@@ -141,6 +147,18 @@ class Navigation:
         a = np.degrees(g.wrap_angle(np.arctan2(uy, ux) - p[:, 2]))
         return d, a
 
+    def _geometry_one(self, p) -> tuple[np.ndarray, np.ndarray]:
+        (ax, ay), (bx, by) = self._A1, self._B1
+        ux, uy = bx - ax, by - ay
+        rx, ry = p[0] - ax, p[1] - ay
+        L2 = max(ux * ux + uy * uy, 1e-12)
+        t = min(max((rx * ux + ry * uy) / L2, 0.0), 1.0)
+        dist = math.hypot(rx - t * ux, ry - t * uy)
+        side = ux * ry - uy * rx
+        d = -dist if side > 0 else (dist if side < 0 else 0.0)
+        a = math.degrees((math.atan2(uy, ux) - p[2] + math.pi) % (2.0 * math.pi) - math.pi)
+        return np.array([d]), np.array([a])
+
     def inputs(self, logical: np.ndarray) -> dict:
         d, a = self.geometry()
         ins = {"d": d, "a": a}
@@ -149,7 +167,28 @@ class Navigation:
         self.last_inputs = ins
         return ins
 
+    def _control_one(self, out: dict) -> tuple[np.ndarray, np.ndarray]:
+        dt = self.b.dt
+        done = bool(self.done[0])
+        left = 0.0 if done else float(out["left"][0])
+        right = 0.0 if done else float(out["right"][0])
+        replan = float(out["Replan"][0])
+        default = (out["K"][0] >= 0.9995 and out["Speed"][0] == 0 and out["Steer"][0] == 0 and replan == 0)
+        stall = float(self.stall_time[0]) + dt if default and not done else 0.0
+        self.stall_time[0] = stall
+        if stall >= 1.0 and stall - dt < 1.0:
+            values = [self.last_inputs[n][0] for n in kh.LOGICAL]
+            self.uncovered[0].add(_term_pattern(self.s.lca_rulebase, values))
+        run = int(self.replan_run[0]) + 1 if replan > self.replan_threshold and not done else 0
+        if run >= self.replan_steps:
+            self._replan(0)
+            run = 0
+        self.replan_run[0] = run
+        return np.array([left]), np.array([right])
+
     def control(self, out: dict) -> tuple[np.ndarray, np.ndarray]:
+        if self.b.n == 1:
+            return self._control_one(out)
         left, right = out["left"].copy(), out["right"].copy()
         left[self.done] = right[self.done] = 0.0
         # stalls in situations no rule covers: every output at its default
@@ -185,7 +224,24 @@ class Navigation:
             self.index[i] = 0
             self._refresh()
 
+    def _update_one(self):
+        x, y = self.pose()[0, :2].tolist()
+        if self.done[0]:
+            return
+        for _ in range(4):   # a subgoal reached switches to the next segment
+            bx, by = self._B1
+            if self.last_segment[0] or math.hypot(x - bx, y - by) >= self.subgoal_radius:
+                break
+            self.index[0] += 1
+            self._refresh()
+        if math.hypot(x - self.goal[0], y - self.goal[1]) < self.goal_radius:
+            self.time[0] = self.b.t
+            self.done[0] = True
+            self.b.frozen[0] = True
+
     def update(self):
+        if self.b.n == 1:
+            return self._update_one()
         p = self.pose()[:, :2]
         for _ in range(4):   # a subgoal reached switches to the next segment
             near = np.hypot(*(p - self.B).T)
@@ -220,75 +276,158 @@ class Navigation:
         }
 
 
-SEARCH, FOLLOW, LEAVE, CARRY, BACK = "search", "follow", "leave", "carry", "back off"
+SEARCH, FOLLOW, LEAVE, CARRY, BACK = range(5)            # state codes (int8)
+STATE_NAMES = ("search", "follow", "leave", "carry", "back off")
+
+_STEADY = np.radians(8.0)      # a side's heading varies less than this over `settle` mm
+_TURN = np.radians(30.0)       # a corner turns by more than this
 
 
 class _Sides:
-    """Side lengths of an outline from the outer wheel's encoder and the encoder heading."""
+    """Side lengths of the outlines N robots follow, from the outer wheel's encoder and the encoder
+    heading.  The history since the last corner (left-wheel travel s, heading h, outer wheel's
+    distance rho) is held in preallocated (N, capacity) arrays, appended to for every following
+    robot in one vectorised call per period; the corners and sides (rare events) are Python lists
+    per robot."""
 
-    def __init__(self, settle: float):
+    def __init__(self, n: int, settle: float, capacity: int = 512):
         self.settle = settle
-        self.s: list[float] = []       # left-wheel travel, mm
-        self.h: list[float] = []       # encoder heading, rad (unwrapped)
-        self.rho: list[float] = []     # outer wheel's distance from the side, mm
-        self.ref = None                # heading of the current side
-        self.corners: list[tuple[float, float]] = []   # (midpoint travel, turn angle)
-        self.sides: list[dict] = []
-        self.turned = 0.0
+        self.S = np.zeros((n, capacity))      # left-wheel travel, mm
+        self.H = np.zeros((n, capacity))      # encoder heading, rad (unwrapped)
+        self.R = np.zeros((n, capacity))      # outer wheel's distance from the side, mm
+        self.count = np.zeros(n, dtype=np.int64)
+        self.ref = np.full(n, np.nan)         # heading of the current side (nan: none yet)
+        self.last_mid = np.full(n, np.nan)    # travel at the last corner's midpoint (nan: none)
+        self.long_side = np.zeros(n, dtype=bool)   # some measured side > max_side
+        self.has_loop = np.zeros(n, dtype=bool)    # last_loop() is not empty
+        self.pending = np.zeros(n, dtype=bool)     # the last side's true length is still unknown
+        self.corners: list[list[tuple[float, float]]] = [[] for _ in range(n)]  # (midpoint, turn)
+        self.sides: list[list[dict]] = [[] for _ in range(n)]
+        self.turned = np.zeros(n)
+        self.max_side = np.inf
 
-    def add(self, s, h, rho, t, true_pose):
-        self.s.append(s)
-        self.h.append(h)
-        self.rho.append(rho)
-        if self.ref is None:
-            self.ref = h
+    def reset(self, i: int) -> None:
+        self.count[i] = 0
+        self.ref[i] = self.last_mid[i] = np.nan
+        self.long_side[i] = self.has_loop[i] = self.pending[i] = False
+        self.corners[i] = []
+        self.sides[i] = []            # new lists: the logs keep the old ones
+        self.turned[i] = 0.0
+
+    def add(self, idx: np.ndarray, s: np.ndarray, h: np.ndarray, rho: np.ndarray, t: float) -> None:
+        """Append one sample for robots idx and find completed corners."""
+        if len(idx) == 1:
+            return self._add_one(int(idx[0]), float(s[0]), float(h[0]), float(rho[0]), t)
+        c = self.count[idx]
+        if int(c.max()) >= self.S.shape[1]:
+            grow = self.S.shape[1]
+            self.S, self.H, self.R = (np.concatenate([a, np.zeros_like(a[:, :grow])], 1)
+                                      for a in (self.S, self.H, self.R))
+        self.S[idx, c] = s
+        self.H[idx, c] = h
+        self.R[idx, c] = rho
+        self.count[idx] = c + 1
+        fresh = np.isnan(self.ref[idx])
+        if fresh.any():
+            self.ref[idx[fresh]] = h[fresh]
+            keep = ~fresh
+            idx, s, c = idx[keep], s[keep], c[keep]
+            if not len(idx):
+                return
+        # steady for `settle` mm (and the history reaches that far back)?
+        W = int(c.max()) + 1
+        Sw, Hw = self.S[idx, :W], self.H[idx, :W]
+        lo = s - self.settle
+        window = (Sw >= lo[:, None]) & (np.arange(W)[None] <= c[:, None])
+        hmax = np.where(window, Hw, -np.inf).max(1)
+        hmin = np.where(window, Hw, np.inf).min(1)
+        ref = self.ref[idx]
+        # the median lies in [hmin, hmax]: only where that interval reaches a 30-deg turn is it needed
+        maybe = ((Sw[:, 0] <= lo) & (hmax - hmin <= _STEADY)
+                 & ~((hmin - ref > -_TURN) & (hmax - ref < _TURN)))
+        for k in np.flatnonzero(maybe):
+            self._corner(int(idx[k]), float(s[k]), t)
+
+    def _add_one(self, i: int, s: float, h: float, rho: float, t) -> None:
+        """``add`` for one robot (basic indexing, few numpy calls)."""
+        c = int(self.count[i])
+        if c >= self.S.shape[1]:
+            return self._grow_and_add(i, s, h, rho, t)
+        self.S[i, c], self.H[i, c], self.R[i, c] = s, h, rho
+        self.count[i] = c + 1
+        ref = self.ref[i]
+        if ref != ref:          # nan: the first sample
+            self.ref[i] = h
             return
-        # steady for `settle` mm and turned by more than 45 deg from the current side?
-        S = np.asarray(self.s)
-        H = np.asarray(self.h)
+        S = self.S[i, :c + 1]
+        lo = s - self.settle
+        if S[0] > lo:
+            return
+        Hw = self.H[i, :c + 1][S >= lo]
+        hmax, hmin = Hw.max(), Hw.min()
+        if hmax - hmin > _STEADY or (hmin - ref > -_TURN and hmax - ref < _TURN):
+            return
+        self._corner(i, s, t)
+
+    def _grow_and_add(self, i, s, h, rho, t) -> None:
+        grow = self.S.shape[1]
+        self.S, self.H, self.R = (np.concatenate([a, np.zeros_like(a[:, :grow])], 1)
+                                  for a in (self.S, self.H, self.R))
+        self._add_one(i, s, h, rho, t)
+
+    def _corner(self, i: int, s: float, t) -> None:
+        n = int(self.count[i])
+        S, H = self.S[i, :n], self.H[i, :n]
         window = S >= s - self.settle
-        if S[0] > s - self.settle or abs(H[window].max() - H[window].min()) > np.radians(8):
-            return
         new = float(np.median(H[window]))
-        phi = new - self.ref
-        if abs(phi) < np.radians(30):
+        ref = float(self.ref[i])
+        phi = new - ref
+        if abs(phi) < _TURN:
             return
-        half = self.ref + phi / 2
+        half = ref + phi / 2
         cross = np.flatnonzero(np.diff(np.sign(H - half)) != 0)
         mid = float(S[cross[-1] + 1]) if len(cross) else s
-        self.corners.append((mid, phi))
-        self.turned += phi
-        self.ref = new
-        if len(self.corners) >= 2:
-            m_prev = self.corners[-2][0]
+        corners = self.corners[i]
+        corners.append((mid, phi))
+        self.turned[i] += phi
+        self.ref[i] = new
+        self.last_mid[i] = mid
+        if len(corners) >= 2:
+            m_prev = corners[-2][0]
             inside = (S >= m_prev) & (S <= mid)
-            side_rho = float(np.median(np.asarray(self.rho)[inside])) if inside.any() else 60.0
+            side_rho = float(np.median(self.R[i, :n][inside])) if inside.any() else 60.0
         # keep only the history since this corner's midpoint: the next side starts there
         keep = int(np.searchsorted(S, mid))
-        self.s, self.h, self.rho = self.s[keep:], self.h[keep:], self.rho[keep:]
-        if len(self.corners) >= 2:
-            (m0, p0), (m1, p1) = self.corners[-2], self.corners[-1]
+        rest = n - keep
+        for a in (self.S, self.H, self.R):
+            a[i, :rest] = a[i, keep:n].copy()
+        self.count[i] = rest
+        if len(corners) >= 2:
+            (m0, p0), (m1, p1) = corners[-2], corners[-1]
             r = side_rho
             length = (m1 - m0) - r * (abs(p0) + abs(p1)) / 2
-            self.sides.append({"measured_mm": round(float(length), 1), "t": t, "rho_mm": round(r, 1),
-                               "turn": float(p1)})
+            side = {"measured_mm": round(float(length), 1), "t": t, "rho_mm": round(r, 1), "turn": float(p1)}
+            self.sides[i].append(side)
+            self.pending[i] = True
+            self.long_side[i] |= side["measured_mm"] > self.max_side
+            self.has_loop[i] = bool(self.last_loop(i))
 
-    def last_loop(self) -> list[dict]:
+    def last_loop(self, i: int) -> list[dict]:
         """The sides of the last complete trip round the outline (the first ones, measured while
         the robot was still settling onto its following distance, are left out)."""
         out, turned = [], 0.0
-        for side in reversed(self.sides):
+        for side in reversed(self.sides[i]):
             out.append(side)
             turned += abs(side["turn"])
             if turned >= 2 * np.pi - 0.3:
                 return out[::-1]
         return []
 
-    def current(self, s) -> float:
-        """Length of the side in progress so far (for the too-long check)."""
-        if not self.corners:
-            return s - self.s[0] if self.s else 0.0
-        return s - self.corners[-1][0]
+    def current(self, idx: np.ndarray, s: np.ndarray) -> np.ndarray:
+        """Length of the side in progress so far (for the too-long check), robots idx."""
+        mid = self.last_mid[idx]
+        first = np.where(self.count[idx] > 0, self.S[idx, 0], s)
+        return np.where(np.isnan(mid), s - first, s - mid)
 
 
 class Exploration:
@@ -312,10 +451,11 @@ class Exploration:
         self.backoff_speed = float(spec.get("backoff_speed", 3.0))
         self.drop_room = float(spec.get("drop_room", kh.DIAMETER + 15.0))
         self.skip_dropped = float(spec.get("skip_dropped", 0.0))
-        self.state = np.full(n, SEARCH, dtype=object)
+        self.state = np.full(n, SEARCH, dtype=np.int8)      # SEARCH .. BACK (STATE_NAMES)
         self.since = np.zeros(n)
         self.lost = np.zeros(n)
-        self.sides = [None] * n
+        self.sides = _Sides(n, self.settle)
+        self.sides.max_side = self.max_side
         self.found: list[set] = [set() for _ in range(n)]
         self.grasps = np.zeros(n, dtype=int)
         self.drops = np.zeros(n, dtype=int)
@@ -360,7 +500,55 @@ class Exploration:
         p = self.b.odometry[i, :2]
         return min(float(np.hypot(*(p - q))) for q in self.dropped[i]) < self.skip_dropped
 
+    def _control_one(self, out: dict) -> tuple[np.ndarray, np.ndarray]:
+        """``control`` for one robot, step for step, in Python scalars."""
+        b = self.b
+        dt = b.dt
+        left, right = float(out["left"][0]), float(out["right"][0])
+        self.since[0] += dt
+        contact = out["InContact"][0] > 0.5
+        stop = False
+        state = self.state
+        if state[0] == SEARCH and contact and not self._near_drop_spot(0):
+            self._enter(0, FOLLOW)
+        if state[0] == FOLLOW:
+            self.lost[0] = 0.0 if contact else self.lost[0] + dt
+            self._follow(np.zeros(1, dtype=np.int64))
+        if state[0] == LEAVE and self.since[0] >= self.leave_time:
+            state[0] = SEARCH
+        elif state[0] == BACK and self.since[0] >= self.backoff_time:
+            self.since[0] = 0.0
+            state[0] = LEAVE
+        k = int(self.commands_done[0])
+        if state[0] == CARRY and k < len(self.drop_commands) and b.t >= self.drop_commands[k]:
+            stop = self._drop(0)         # the robot stands still while it puts the object down
+        if state[0] != CARRY and self.carrying[0] < 0 and len(self.drop_commands):
+            passed = int(np.searchsorted(self.drop_commands, b.t, side="right"))
+            self.commands_done[0] = max(int(self.commands_done[0]), passed)
+        back = state[0] == BACK
+        if back:
+            speed = 0.0 if b.readings[0, 6:8].max() >= 380 else -self.backoff_speed
+            left = right = speed
+        # the reflex (see _guard)
+        lca = state[0] != FOLLOW and not back
+        x = self.logical[0].tolist()
+        front = max(x[1], x[2], x[3])
+        turning = float(self.turning[0])
+        if lca and turning == 0 and front >= self.guard_level:
+            turning = 1.0 if x[0] + x[1] >= x[3] + x[4] else -1.0
+            self.guarded[0] += 1
+        if not lca or front < self.guard_release:
+            turning = 0.0
+        self.turning[0] = turning
+        if turning != 0:
+            left, right = self.guard_speed * turning, -self.guard_speed * turning
+        if stop:
+            left = right = 0.0
+        return np.array([left]), np.array([right])
+
     def control(self, out: dict) -> tuple[np.ndarray, np.ndarray]:
+        if self.b.n == 1:
+            return self._control_one(out)
         b = self.b
         dt = b.dt
         left, right = out["left"].copy(), out["right"].copy()
@@ -376,12 +564,7 @@ class Exploration:
         following = np.flatnonzero(state == FOLLOW)
         if len(following):
             self.lost[following] = np.where(contact[following], 0.0, self.lost[following] + dt)
-            sl_all = b.encoders[following, 0] / kh.PULSES_PER_MM
-            heading_all = (b.encoders[following, 1] - b.encoders[following, 0]) / kh.PULSES_PER_MM / kh.WHEEL_BASE
-            rho_all = kh.RADIUS + kh.WHEEL_BASE / 2 + np.minimum(kh.ir_distance(b.readings[following, 5]),
-                                                                 kh.IR_RANGE)
-            for i, sl, heading, rho in zip(following, sl_all, heading_all, rho_all):
-                self._follow(i, float(sl), float(heading), float(rho))
+            self._follow(following)
         # LEAVE -> SEARCH, BACK -> LEAVE after their times
         state[(state == LEAVE) & (self.since >= self.leave_time)] = SEARCH
         back_done = (state == BACK) & (self.since >= self.backoff_time)
@@ -433,23 +616,31 @@ class Exploration:
             left[on] = self.guard_speed * self.turning[on]
             right[on] = -self.guard_speed * self.turning[on]
 
-    def _follow(self, i, sl, heading, rho):
+    def _follow(self, idx: np.ndarray) -> None:
+        """The following robots idx: measure the sides (one vectorised call), then decide."""
         b = self.b
-        sides = self.sides[i]
-        sides.add(sl, heading, rho, b.t, None)
-        if sides.sides and sides.sides[-1].get("true_mm") is None:
-            self._identify(i, sides.sides[-1])
-        too_long = any(x["measured_mm"] > self.max_side for x in sides.sides) or \
-            sides.current(sl) > self.max_side + 2 * kh.RADIUS + 60
-        if too_long:
-            self.rejected[i] += 1
-            self.log[i].append({"t": b.t, "event": "reject", "sides": sides.sides})
-            self._enter(i, LEAVE)
-        elif self.lost[i] > self.lost_time:
-            self.log[i].append({"t": b.t, "event": "lost", "sides": sides.sides})
-            self._enter(i, SEARCH)
-        elif self.since[i] >= self.follow_time and sides.last_loop():
-            self._grasp(i)
+        sides = self.sides
+        enc = b.encoders[idx]
+        sl = enc[:, 0] / kh.PULSES_PER_MM
+        heading = (enc[:, 1] - enc[:, 0]) / kh.PULSES_PER_MM / kh.WHEEL_BASE
+        rho = kh.RADIUS + kh.WHEEL_BASE / 2 + np.minimum(kh.ir_distance(b.readings[idx, 5]), kh.IR_RANGE)
+        sides.add(idx, sl, heading, rho, b.t)
+        for i in idx[sides.pending[idx]]:
+            side = sides.sides[i][-1]
+            self._identify(i, side)
+            sides.pending[i] = side["true_mm"] is None
+        too_long = sides.long_side[idx] | (sides.current(idx, sl) > self.max_side + 2 * kh.RADIUS + 60)
+        lost = ~too_long & (self.lost[idx] > self.lost_time)
+        grasp = ~too_long & ~lost & (self.since[idx] >= self.follow_time) & sides.has_loop[idx]
+        for k in np.flatnonzero(too_long | lost | grasp):
+            i = int(idx[k])
+            if grasp[k]:
+                self._grasp(i)
+                continue
+            event = "reject" if too_long[k] else "lost"
+            self.rejected[i] += event == "reject"
+            self.log[i].append({"t": b.t, "event": event, "sides": sides.sides[i]})
+            self._enter(i, LEAVE if event == "reject" else SEARCH)
 
     def _identify(self, i, side):
         """Attach the true length of the object edge the robot was beside (for the metrics)."""
@@ -468,9 +659,9 @@ class Exploration:
 
     def _edge_along_heading(self, i, a, bb):
         """The edge whose direction matches the side just followed (clockwise: object on the right)."""
-        sides = self.sides[i]
+        sides = self.sides
         # heading of the side just measured = reference before the last corner
-        h_prev = sides.ref - sides.corners[-1][1]
+        h_prev = float(sides.ref[i]) - sides.corners[i][-1][1]
         # true heading = encoder heading + (true - encoder) offset now
         sl, sr = self.b.encoders[i] / kh.PULSES_PER_MM
         offset = self.b.pose[i, 2] - (sr - sl) / kh.WHEEL_BASE
@@ -486,7 +677,7 @@ class Exploration:
 
     def _enter(self, i, state):
         if state == FOLLOW:
-            self.sides[i] = _Sides(self.settle)
+            self.sides.reset(i)
             j, dist = self._nearest_object(i)
             if j is not None and dist < 60:
                 self.found[i].add(self.s.world.movable[j].name)
@@ -496,16 +687,16 @@ class Exploration:
 
     def _grasp(self, i):
         j, dist = self._nearest_object(i)
-        sides = self.sides[i]
+        sides = self.sides
         if j is None or dist > 60 or not self.s.world.movable[j].graspable:
-            self.log[i].append({"t": self.b.t, "event": "grasp_failed", "sides": sides.sides})
+            self.log[i].append({"t": self.b.t, "event": "grasp_failed", "sides": sides.sides[i]})
             self._enter(i, LEAVE)
             return
         self.b.active[i, j] = False
         self.carrying[i] = j
         self.grasps[i] += 1
         self.log[i].append({"t": self.b.t, "event": "grasp", "object": self.s.world.movable[j].name,
-                            "sides": sides.sides, "loop": sides.last_loop()})
+                            "sides": sides.sides[i], "loop": sides.last_loop(i)})
         self._enter(i, CARRY)
 
     def _drop(self, i) -> bool:
@@ -517,9 +708,10 @@ class Exploration:
         j = self.carrying[i]
         o = self.s.world.movable[j]
         p = b.pose[i]
-        ahead = p[:2] + (kh.RADIUS + o.extent() + 15.0) * np.array([np.cos(p[2]), np.sin(p[2])])
+        extent = float(self.s.world.extent[j])
+        ahead = p[:2] + (kh.RADIUS + extent + 15.0) * np.array([np.cos(p[2]), np.sin(p[2])])
         clear = self.s.world.clearance(ahead[None, None], b.T[i:i + 1], b.active[i:i + 1])[0, 0]
-        if clear < o.extent() + self.drop_room:
+        if clear < extent + self.drop_room:
             return False
         b.T[i, j] = ahead
         b.active[i, j] = True
