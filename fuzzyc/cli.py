@@ -443,7 +443,8 @@ def cmd_plot(args) -> int:
             raise UsageError(f"'{item}' is not VAR=VALUE") from None
         if not sep:
             raise UsageError(f"'{item}' is not VAR=VALUE")
-    code = plot_surface(args.file, name, args.x, args.y, args.output_var, fixed, args.out)
+    compare = _rulebase(program, args.compare).name if args.compare else None
+    code = plot_surface(args.file, name, args.x, args.y, args.output_var, fixed, args.out, compare=compare)
     return EXIT_OK if code == 0 else EXIT_USAGE
 
 
@@ -546,6 +547,7 @@ def _parser() -> argparse.ArgumentParser:
     plot.add_argument("file", metavar="FILE")
     plot.add_argument("values", nargs="*", metavar="VAR=VALUE", help="the other inputs (default: mid-range)")
     plot.add_argument("--rulebase", metavar="NAME")
+    plot.add_argument("--compare", metavar="NAME", help="draw this rule base's surface beside it")
     plot.add_argument("--x", required=True, metavar="INPUT")
     plot.add_argument("--y", required=True, metavar="INPUT")
     plot.add_argument("--output", dest="output_var", required=True, metavar="OUTPUT")

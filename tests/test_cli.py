@@ -239,3 +239,9 @@ def test_simulate_and_plot_commands(run_cli, tmp_path):
                      "-o", surface)
     assert result.returncode == 0 and surface.stat().st_size > 10_000, result.stderr
     assert run_cli("simulate", tmp_path / "none.toml").returncode == 2
+    both = tmp_path / "both.png"
+    result = run_cli("plot", ROOT / "rules" / "contour_tracking_bspline.fuzzy", "--rulebase",
+                     "contour_tracking_maxmin", "--compare", "contour_tracking_bspline", "--x", "Sensor_Left",
+                     "--y", "Sensor_Right", "--output", "Steer", "-o", both)
+    assert result.returncode == 0, result.stderr
+    assert "contour_tracking_maxmin and contour_tracking_bspline" in result.stdout

@@ -37,11 +37,30 @@ def simulate(scenario_path, seed=None, plot=None, as_json=False, progress=True) 
     return 0 if metrics["task_met"] else 1
 
 
-def plot_surface(fuzzy_path, rulebase, x, y, output, fixed: dict, out_png, points: int = 61) -> int:
+def plot_surface(fuzzy_path, rulebase, x, y, output, fixed: dict, out_png, points: int = 61,
+                 compare: str | None = None) -> int:
     """Control surface output(x, y) of rule base (or controller) ``rulebase`` from its generated
-    module, the other inputs held at ``fixed`` (default: the middle of their range); paper Fig. 2."""
+    module, the other inputs held at ``fixed`` (default: the middle of their range); paper Fig. 2.
+    With ``compare``, that rule base's surface is drawn beside it (Figs. 2 and 15 together)."""
+    from .plot import surfaces_figure
+
+    panels, labels = [], None
+    for name in [rulebase] + ([compare] if compare else []):
+        panel = _surface(fuzzy_path, name, x, y, output, fixed, points)
+        if panel is None:
+            return 1
+        *surface, labels, held = panel
+        panels.append(surface)
+    surfaces_figure(panels, *labels, str(out_png))
+    names = " and ".join([rulebase] + ([compare] if compare else []))
+    print(f"{out_png}: {output}({x}, {y}) of {names}, {points}x{points} points from the generated module"
+          + (f", {held}" if held else ""))
+    return 0
+
+
+def _surface(fuzzy_path, rulebase, x, y, output, fixed, points):
+    """(X, Y, Z, title, axis labels, held inputs) of one surface, or None after an error message."""
     from .controller import load_controller
-    from .plot import surface_figure
 
     module = load_controller(fuzzy_path, rulebase)
     ins = {v["name"]: v for v in module.INPUTS}
@@ -49,14 +68,14 @@ def plot_surface(fuzzy_path, rulebase, x, y, output, fixed: dict, out_png, point
     for name in (x, y):
         if name not in ins:
             print(f"error: {rulebase} has no input {name!r} (inputs: {' '.join(ins)})", file=sys.stderr)
-            return 1
+            return None
     if output not in outs:
         print(f"error: {rulebase} has no output {output!r} (outputs: {' '.join(outs)})", file=sys.stderr)
-        return 1
+        return None
     for name in fixed:
         if name not in ins:
             print(f"error: {rulebase} has no input {name!r}", file=sys.stderr)
-            return 1
+            return None
     vx, vy = ins[x], ins[y]
     gx = np.linspace(vx["raw_lo"], vx["raw_hi"], points).round().astype(np.int64)
     gy = np.linspace(vy["raw_lo"], vy["raw_hi"], points).round().astype(np.int64)
@@ -72,8 +91,6 @@ def plot_surface(fuzzy_path, rulebase, x, y, output, fixed: dict, out_png, point
     held = ", ".join(f"{v['name']}={fixed.get(v['name'], ((v['raw_lo'] + v['raw_hi']) // 2) * v['step']):g}"
                      for v in module.INPUTS if v["name"] not in (x, y))
     unit = lambda v: f" ({v['unit']})" if v.get("unit") else ""  # noqa: E731
-    surface_figure(GX * vx["step"], GY * vy["step"], Z, x + unit(vx), y + unit(vy), output + unit(outs[output]),
-                   f"{rulebase}: {output}({x}, {y})" + (f", {held}" if held else ""), str(out_png))
-    print(f"{out_png}: {output}({x}, {y}) of {rulebase}, {points}x{points} points from the generated module"
-          + (f", {held}" if held else ""))
-    return 0
+    title = f"{rulebase}: {output}({x}, {y})" + (f", {held}" if held else "")
+    labels = (x + unit(vx), y + unit(vy), output + unit(outs[output]))
+    return GX * vx["step"], GY * vy["step"], Z, title, labels, held

@@ -92,14 +92,20 @@ def world_figure(run, out_png: str, robot: int = 0, title: str | None = None) ->
 
 
 def surface_figure(X, Y, Z, xlabel, ylabel, zlabel, title, out_png) -> None:
+    surfaces_figure([(X, Y, Z, title)], xlabel, ylabel, zlabel, out_png)
+
+
+def surfaces_figure(panels, xlabel, ylabel, zlabel, out_png) -> None:
+    """One or more control surfaces side by side: panels of (X, Y, Z, title)."""
     plt = _pyplot()
-    fig = plt.figure(figsize=(7, 5.5))
-    ax = fig.add_subplot(111, projection="3d")
-    ax.plot_surface(X, Y, Z, cmap="viridis", linewidth=0, antialiased=True)
-    ax.set_xlabel(xlabel)
-    ax.set_ylabel(ylabel)
-    ax.set_zlabel(zlabel)
-    ax.set_title(title, fontsize=9)
+    fig = plt.figure(figsize=(7 * len(panels), 5.5))
+    for k, (X, Y, Z, title) in enumerate(panels):
+        ax = fig.add_subplot(1, len(panels), k + 1, projection="3d")
+        ax.plot_surface(X, Y, Z, cmap="viridis", linewidth=0, antialiased=True)
+        ax.set_xlabel(xlabel)
+        ax.set_ylabel(ylabel)
+        ax.set_zlabel(zlabel)
+        ax.set_title(title, fontsize=9)
     fig.tight_layout()
     fig.savefig(out_png, dpi=120)
     plt.close(fig)
