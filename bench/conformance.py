@@ -17,12 +17,13 @@ nan, which fuzzyc cannot represent: it uses the output's fallback) are left out
 and counted.  Tolerance: 1e-4 of the output range ("within 1e-4").
 
 fuzzylite's Centroid, Bisector and MeanOfMaximum sample the output set at N
-midpoints (N = 100 unless the .fll says otherwise); fuzzyc's are exact.  So an
-imported Mamdani example may miss 1e-4 only because of N.  To tell that from a
-real disagreement, the table also gives the error against pyfuzzylite itself
-run on the same inputs with the resolution raised to 10^4 ("vs fl@1e4"): if
-that is small the difference is fuzzylite's discretisation, not a semantic one.
-Nothing is tuned to make a row match.
+midpoints (N = 1000, pyfuzzylite 8's default, unless the .fll says otherwise;
+the .fld files were computed so).  The importer keeps N as `resolution = N`, and
+fuzzyc's reference engine then applies the same midpoint rule, so an imported
+Mamdani example agrees to the precision the .fld prints (about 1e-9).  The
+table also gives the error against pyfuzzylite itself run on the same inputs
+with the resolution raised to 10^4 ("vs fl@1e4"): the size of fuzzylite's own
+discretisation error at N.  Nothing is tuned to make a row match.
 """
 
 from __future__ import annotations
@@ -119,7 +120,8 @@ def check(path: Path, base: Path, max_rows: int | None = None) -> Row:
     try:
         source = import_fll(text, str(path))
     except fuzzyc.CompileError as error:
-        return Row(name, False, reason=error.diagnostics[0].message)
+        errors = [d for d in error.diagnostics if d.severity == "error"] or error.diagnostics
+        return Row(name, False, reason=errors[0].message)
     except Exception as error:  # a bug in the importer: report it, never hide it
         return Row(name, False, reason=f"importer crashed: {error!r}", crash=repr(error))
     rb = fuzzyc.loads(source, f"{path}.fuzzy").rulebases[0]
@@ -127,7 +129,7 @@ def check(path: Path, base: Path, max_rows: int | None = None) -> Row:
     row = Row(name, True)
     resolutions = sorted(set(re.findall(r"defuzzifier:\s*(?:Centroid|Bisector|MeanOfMaximum|SmallestOfMaximum|"
                                         r"LargestOfMaximum)\s*(\d*)", text)))
-    row.resolution = ",".join(r or "100" for r in resolutions) or "-"
+    row.resolution = ",".join(r or "1000" for r in resolutions) or "-"
     if not fld.exists():
         row.reason = "no .fld data"
         return row
@@ -196,7 +198,9 @@ def summary(rows: list[Row]) -> str:
     return "\n".join(out)
 
 
-SUPPORTED_TERMS = {"Triangle", "Trapezoid", "Rectangle", "Ramp", "Constant", "Discrete"}
+SUPPORTED_TERMS = {"Triangle", "Trapezoid", "Rectangle", "Ramp", "Constant", "Discrete", "Gaussian",
+                   "GaussianProduct", "Bell", "Sigmoid", "SigmoidDifference", "SigmoidProduct", "SShape", "ZShape",
+                   "PiShape", "Cosine", "Spike", "Concave"}
 SUPPORTED_NORMS = {"Minimum", "Maximum", "AlgebraicProduct", "AlgebraicSum", "none"}
 SUPPORTED_AGGREGATION = {"Maximum", "UnboundedSum", "none"}
 

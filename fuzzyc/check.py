@@ -96,6 +96,16 @@ class _RuleBaseChecker:
                 choices = model.INFERENCE_CHOICES[key]
                 if key in chosen:
                     self.diag.error(f"inference setting '{key}' is given twice", setting.key.span)
+                elif key in model.NUMERIC_SETTINGS and value not in choices:
+                    number = _positive_integer(value)
+                    if number is None:
+                        self.diag.error(
+                            f"'{value}' is not a choice for '{key}'", setting.value.span,
+                            f"give a whole number of points from 2 to {MAX_RESOLUTION}, or "
+                            f"{', '.join(choices)}",
+                        )
+                    else:
+                        chosen[key] = number
                 elif value not in choices:
                     self.diag.error(
                         f"'{value}' is not a choice for '{key}'", setting.value.span,
@@ -103,6 +113,8 @@ class _RuleBaseChecker:
                     )
                 else:
                     chosen[key] = value
+        if chosen.get("resolution") == "exact":
+            del chosen["resolution"]
         return model.Inference(**{
             {"and": "and_", "or": "or_"}.get(k, k): v for k, v in chosen.items()
         })
@@ -204,10 +216,11 @@ class _RuleBaseChecker:
     def _term(self, decl: ast.TermDecl, var: ast.VariableDecl, lo: float, hi: float) -> model.Term | None:
         shape = decl.shape.text
         if shape not in terms.SHAPES:
-            self.diag.error(
-                f"unknown shape '{shape}'", decl.shape.span,
-                did_you_mean(shape, terms.SHAPES) or f"the shapes are {', '.join(terms.SHAPES)}",
-            )
+            shapes = f"the shapes are {', '.join(terms.SHAPES)}"
+            guess = did_you_mean(shape, terms.SHAPES)
+            if guess and len(shape) < 6:  # likely another tool's short name (gauss, gbell, sigm): list them too
+                guess = f"{guess} ({shapes})"
+            self.diag.error(f"unknown shape '{shape}'", decl.shape.span, guess or shapes)
             return None
         if shape == "singleton" and var.kind == "input":
             self.diag.error(
@@ -455,6 +468,20 @@ class _RuleBaseChecker:
                 self.diag.warning(f"input '{name}' is never used by a rule", decl.name.span)
             if decl.kind == "output" and name not in set_ and rules:
                 self.diag.warning(f"output '{name}' is never set by a rule", decl.name.span)
+
+
+MAX_RESOLUTION = 1_000_000  # points of a discrete integration (`resolution = N`)
+
+
+def _positive_integer(text: str) -> int | None:
+    """`text` as a resolution: a whole number from 2 to MAX_RESOLUTION, else None."""
+    try:
+        value = float(text)
+    except ValueError:
+        return None
+    if not value.is_integer() or not 2 <= value <= MAX_RESOLUTION:
+        return None
+    return int(value)
 
 
 def check_step(decl: ast.VariableDecl, lo: float, hi: float, diag: Diagnostics) -> float | None:

@@ -221,6 +221,9 @@ def _table_degrees(table: ir.Table, g: np.ndarray, n_terms: int) -> np.ndarray:
 
 def _chain(var: model.Variable) -> ir.Chain:
     """The segment table of a strong partition, or Unsupported."""
+    curved = [t.name for t in var.terms if not terms.is_piecewise_linear(t.shape)]
+    if curved:
+        raise Unsupported(f"the terms {', '.join(curved)} of input '{var.name}' are not piecewise linear")
     raw = _clamped_raw(var)
     x = _physical(var, raw)
     mu = np.stack([t.membership(x) for t in var.terms])
@@ -346,6 +349,14 @@ def _output(rb: model.RuleBase, var: model.Variable, index: int) -> ir.Output:
         positions = tuple(round(_coordinate(var, t.params[0]) * (1 << ir.COORD_BITS)) for t in var.terms)
         return ir.Output(**common, method="singletons", positions=positions, weight_shift=k,
                          ratio_shift=2 + k)
+    curved = [t.name for t in var.terms if t.shape not in ("triangle", "trapezoid", "rectangle")]
+    if curved:
+        raise Unsupported(f"output '{var.name}' has terms that are not triangles, trapezoids or rectangles "
+                          f"({', '.join(curved)}), whose clipped areas are not the polynomials the rules "
+                          "strategy tabulates")
+    if inf.resolution is not None:
+        raise Unsupported(f"output '{var.name}' is defuzzified by the discrete rule (resolution = "
+                          f"{inf.resolution}), not exactly")
     if (inf.implication, inf.aggregation, inf.defuzzify) != ("min", "max", "centroid"):
         raise Unsupported(f"output '{var.name}' needs min implication, max aggregation and centroid "
                           f"(it has {inf.implication}, {inf.aggregation}, {inf.defuzzify})")
@@ -357,8 +368,9 @@ def _output(rb: model.RuleBase, var: model.Variable, index: int) -> ir.Output:
 
 
 def _trapezoid(var: model.Variable, term: model.Term) -> tuple[float, float, float, float]:
-    params = term.params if term.shape == "trapezoid" else (term.params[0], term.params[1], term.params[1],
-                                                             term.params[2])
+    p = term.params
+    params = p if term.shape == "trapezoid" else (p[0], p[0], p[1], p[1]) if term.shape == "rectangle" else (
+        p[0], p[1], p[1], p[2])
     return tuple(_coordinate(var, p) for p in params)
 
 

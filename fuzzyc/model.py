@@ -177,7 +177,14 @@ INFERENCE_CHOICES: dict[str, tuple[str, ...]] = {
     # declares the control surface C1 (or smoother): the checker then rejects
     # every choice that would break it
     "smooth": ("false", "true"),
+    # how centroid, bisector and mean_of_maxima integrate area outputs: exactly
+    # (the default), or `resolution = N`: fuzzylite's midpoint rule at N points
+    # (what an imported `Centroid N` means).  A positive integer besides the name.
+    "resolution": ("exact",),
 }
+
+# settings that take a number instead of a name (besides their named choices)
+NUMERIC_SETTINGS = ("resolution",)
 
 
 @dataclass(frozen=True)
@@ -188,9 +195,11 @@ class Inference:
     aggregation: str = "max"
     defuzzify: str = "centroid"
     smooth: str = "false"
+    resolution: int | None = None  # None: exact (see INFERENCE_CHOICES)
 
     def as_dict(self) -> dict[str, str]:
-        return {
+        """The settings as written in .fuzzy; `resolution` only when it is a number."""
+        settings = {
             "and": self.and_,
             "or": self.or_,
             "implication": self.implication,
@@ -198,6 +207,9 @@ class Inference:
             "defuzzify": self.defuzzify,
             "smooth": self.smooth,
         }
+        if self.resolution is not None:
+            settings["resolution"] = str(self.resolution)
+        return settings
 
 
 @dataclass(frozen=True)

@@ -9,12 +9,20 @@ and integrates exactly between consecutive kinks, where the set is linear.
 Centroid, bisector and mean of maxima are therefore exact up to float rounding
 (about 1e-12 of the output range).
 
+Two cases are integrated by fuzzylite's discrete rule instead
+(`_discrete`, the midpoint rule of its Centroid, Bisector and MeanOfMaximum,
+copied from pyfuzzylite 8's fuzzylite/defuzzifier.py): a rule base with
+`resolution = N` (an imported `Centroid N`, so that it agrees with fuzzylite to
+the last digit), and outputs with curved terms (gaussian, bell, ...), which have
+no kinks to integrate between: they take DEFAULT_RESOLUTION points.
+
 Inputs outside a universe are clamped to it, as the compiled controllers do.
 Everything is vectorised over a batch of input rows.
 """
 
 from __future__ import annotations
 
+import warnings
 from itertools import combinations
 
 import numpy as np
@@ -22,6 +30,9 @@ import numpy as np
 from . import model, terms
 
 _CHUNK = 4096  # rows evaluated at once: bounds the memory of the kink arrays
+# points of the discrete rule for curved output terms without a `resolution`
+DEFAULT_RESOLUTION = 10_000
+_SAMPLES = 1 << 22  # rows x points of one discrete integration at once
 _TOL = 1e-12
 
 
@@ -123,11 +134,75 @@ class ReferenceEngine:
         inference = self.rulebase.inference
         if var.terms[0].is_singleton:
             result = _singletons(pieces, inference.aggregation, method)
+        elif discrete_resolution(var, inference) is not None:
+            result = _discrete(pieces, var, inference, method, discrete_resolution(var, inference))
         elif not self.general and _pairwise_applies(var, inference):
             result = _pairwise_centroid(var, pieces)
         else:
             result = _areas(pieces, var.lo, var.hi, inference, method)
         return np.where(np.isnan(result), var.fallback, result)
+
+
+def discrete_resolution(var: model.Variable, inference: model.Inference) -> int | None:
+    """The points of the discrete rule for an area output, or None when it is
+    integrated exactly: the declared resolution, else DEFAULT_RESOLUTION if a
+    term is curved."""
+    if var.terms and var.terms[0].is_singleton:
+        return None
+    if inference.resolution is not None:
+        return inference.resolution
+    if any(not terms.is_piecewise_linear(t.shape) for t in var.terms):
+        return DEFAULT_RESOLUTION
+    return None
+
+
+# ---------------------------------------------------------------- discrete rule
+
+
+def midpoints(lo: float, hi: float, resolution: int) -> np.ndarray:
+    """fuzzylite's Op.midpoints: lo + (i + 0.5) (hi - lo) / resolution."""
+    return lo + (np.array(range(resolution)) + 0.5) * ((hi - lo) / resolution)
+
+
+def _discrete(pieces, var: model.Variable, inference, method: str, resolution: int) -> np.ndarray:
+    """fuzzylite's Centroid / Bisector / MeanOfMaximum at `resolution` midpoints
+    (pyfuzzylite 8, fuzzylite/defuzzifier.py), the aggregated set sampled as its
+    Aggregated term does: implication of each level and term, then aggregation."""
+    x = midpoints(var.lo, var.hi, resolution)
+    mu = {}
+    for term, _ in pieces:
+        if term.name not in mu:
+            mu[term.name] = term.membership(x)
+    n = len(pieces[0][1])
+    out = np.empty(n)
+    step = max(1, _SAMPLES // resolution)
+    for start in range(0, n, step):
+        rows = slice(start, start + step)
+        y = None
+        for term, level in pieces:
+            lv = level[rows, None]
+            implied = np.minimum(lv, mu[term.name]) if inference.implication == "min" else lv * mu[term.name]
+            y = implied if y is None else (np.maximum(y, implied) if inference.aggregation == "max"
+                                           else y + implied)
+        out[rows] = _discrete_rule(x[None, :], y, method)
+    return out
+
+
+def _discrete_rule(x: np.ndarray, y: np.ndarray, method: str) -> np.ndarray:
+    with np.errstate(invalid="ignore", divide="ignore"):
+        if method == "centroid":
+            return (x * y).sum(axis=1) / y.sum(axis=1)
+        if method == "bisector":
+            area = np.nancumsum(y, axis=1)
+            area = np.abs((area / area[:, [-1]]) - 0.5)
+            index = area == area.min(axis=1, keepdims=True)
+            chosen = np.where(index, x, np.nan)
+        else:  # mean_of_maxima
+            top = (y > 0) & (y == y.max(axis=1, keepdims=True))
+            chosen = np.where(top, x, np.nan)
+        with warnings.catch_warnings():  # a row without any: nan, "mean of empty slice"
+            warnings.simplefilter("ignore")
+            return np.nanmean(chosen, axis=1)
 
 
 # ---------------------------------------------------------------- singletons
@@ -158,6 +233,8 @@ def _singletons(pieces, aggregation: str, method: str) -> np.ndarray:
 
 def _corners(term: model.Term) -> tuple[float, float, float, float]:
     p = term.params
+    if term.shape == "rectangle":
+        return (p[0], p[0], p[1], p[1])
     return p if term.shape == "trapezoid" else (p[0], p[1], p[1], p[2])
 
 
@@ -165,6 +242,8 @@ def _pairwise_applies(var: model.Variable, inference) -> bool:
     """Max-min centroid over terms of which at most two overlap anywhere, each
     pair ordered (left term's corners all left of the right one's)."""
     if (inference.implication, inference.aggregation, inference.defuzzify) != ("min", "max", "centroid"):
+        return False
+    if any(t.shape not in ("triangle", "trapezoid", "rectangle") for t in var.terms):
         return False
     return _overlap_pairs(var) is not None
 

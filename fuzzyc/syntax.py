@@ -188,6 +188,9 @@ class _ToAst(Transformer):
         return ast.InferenceDecl(tuple(settings), _span(self.path, meta))
 
     def setting(self, key, value):
+        if isinstance(value, ast.Number):  # a numeric setting: its text, checked by the checker
+            text = str(int(value.value)) if float(value.value).is_integer() else repr(value.value)
+            return ast.Setting(self._name(key), ast.Name(text, value.span))
         return ast.Setting(self._name(key), self._name(value))
 
     # rules

@@ -7,6 +7,14 @@ polyline jumps (a vertical edge), the membership of that point is the larger
 of the two one-sided limits; integrals use the limits themselves, which is what
 makes the reference engine's centroid exact.  A singleton has no polyline: it
 is a point of height one.
+
+The other shapes are fuzzylite's, with its formulas and parameter order (read
+from pyfuzzylite 8, ``fuzzylite/term.py``: Gaussian, GaussianProduct, Bell,
+Sigmoid, SigmoidDifference, SigmoidProduct, SShape, ZShape, PiShape, Cosine,
+Spike, Concave, Ramp, Rectangle), at height one.  Rectangle and ramp are
+piecewise linear and have polylines too; the rest are smooth curves, which the
+reference engine integrates by fuzzylite's midpoint rule (see
+``reference._discrete``).
 """
 
 from __future__ import annotations
@@ -18,7 +26,32 @@ SHAPES: dict[str, tuple[str, ...]] = {
     "triangle": ("a", "b", "c"),
     "trapezoid": ("a", "b", "c", "d"),
     "singleton": ("x",),
+    "rectangle": ("start", "end"),
+    "ramp": ("start", "end"),
+    "gaussian": ("mean", "sigma"),
+    "gaussian_product": ("mean_a", "sigma_a", "mean_b", "sigma_b"),
+    "bell": ("center", "width", "slope"),
+    "sigmoid": ("inflection", "slope"),
+    "sigmoid_difference": ("left", "rising", "falling", "right"),
+    "sigmoid_product": ("left", "rising", "falling", "right"),
+    "s_shape": ("start", "end"),
+    "z_shape": ("start", "end"),
+    "pi_shape": ("bottom_left", "top_left", "top_right", "bottom_right"),
+    "cosine": ("center", "width"),
+    "spike": ("center", "width"),
+    "concave": ("inflection", "end"),
 }
+
+# shapes whose membership is a polyline (`polyline` gives it)
+PIECEWISE_LINEAR = frozenset({"triangle", "trapezoid", "rectangle", "ramp"})
+# shapes bounded by their parameters: those must lie in the universe, in order
+_ORDERED = ("triangle", "trapezoid", "singleton")
+# a ramp is constant beyond its ends: its polyline runs this far out
+_FAR = 1e30
+
+
+def is_piecewise_linear(shape: str) -> bool:
+    return shape in PIECEWISE_LINEAR
 
 
 def problems(shape: str, params: tuple[float, ...], lo: float, hi: float) -> list[tuple[int | None, str]]:
@@ -27,6 +60,10 @@ def problems(shape: str, params: tuple[float, ...], lo: float, hi: float) -> lis
     if len(params) != len(names):
         return [(None, f"{shape} takes {len(names)} parameters ({', '.join(names)}), not {len(params)}")]
     found = []
+    if any(not np.isfinite(p) for p in params):
+        return [(None, f"{shape} parameters must be finite numbers")]
+    if shape not in _ORDERED:
+        return _curve_problems(shape, params)
     for i, (name, value) in enumerate(zip(names, params)):
         if not lo <= value <= hi:
             found.append((i, f"{shape} parameter {name} = {value:g} is outside the universe {lo:g} .. {hi:g}"))
@@ -39,8 +76,56 @@ def problems(shape: str, params: tuple[float, ...], lo: float, hi: float) -> lis
     return found
 
 
+def _curve_problems(shape: str, params: tuple[float, ...]) -> list[tuple[int | None, str]]:
+    """Only what a curve's formula needs (its parameters may lie outside the
+    universe: a gaussian's mean, a sigmoid's inflection)."""
+    names = SHAPES[shape]
+    found = []
+
+    def positive(i):
+        if not params[i] > 0:
+            found.append((i, f"{shape} parameter {names[i]} must be positive, not {params[i]:g}"))
+
+    def nonzero(i):
+        if params[i] == 0:
+            found.append((i, f"{shape} parameter {names[i]} must not be zero"))
+
+    def increasing(i, j):
+        if not params[i] < params[j]:
+            found.append((j, f"{shape} needs {names[i]} < {names[j]}, not {params[i]:g} >= {params[j]:g}"))
+
+    if shape in ("rectangle", "s_shape", "z_shape"):
+        increasing(0, 1)
+    elif shape in ("ramp", "concave"):
+        if params[0] == params[1]:
+            found.append((1, f"{shape} has zero width: {names[0]} = {names[1]} = {params[0]:g}"))
+    elif shape == "gaussian":
+        positive(1)
+    elif shape == "gaussian_product":
+        positive(1)
+        positive(3)
+    elif shape == "bell":
+        positive(1)
+        positive(2)
+    elif shape == "sigmoid":
+        nonzero(1)
+    elif shape == "pi_shape":
+        increasing(0, 1)
+        increasing(2, 3)
+    elif shape in ("cosine", "spike"):
+        positive(1)
+    return found
+
+
 def polyline(shape: str, params: tuple[float, ...]) -> tuple[np.ndarray, np.ndarray]:
     """The corner points of a piecewise-linear shape, edges of zero width dropped."""
+    if shape == "rectangle":
+        shape, params = "trapezoid", (params[0], params[0], params[1], params[1])
+    if shape == "ramp":
+        s, e = params
+        points = [(s, 0.0), (e, 1.0), (e + _FAR, 1.0)] if s < e else [(e - _FAR, 1.0), (e, 1.0), (s, 0.0)]
+        xs, ms = zip(*points)
+        return np.array(xs, dtype=float), np.array(ms, dtype=float)
     if shape == "triangle":
         a, b, c = params
         points = [(a, 0.0), (b, 1.0), (c, 0.0)]
@@ -82,6 +167,8 @@ def membership(shape: str, params: tuple[float, ...], x) -> np.ndarray:
         return (x == params[0]).astype(float)
     if shape == "bspline":
         return bspline(params, x)
+    if shape in _CURVES:
+        return _CURVES[shape](x, *params)
     xs, ms = polyline(shape, params)
     return np.maximum(one_sided(xs, ms, x, "left"), one_sided(xs, ms, x, "right"))
 
@@ -98,12 +185,147 @@ def peak(shape: str, params: tuple[float, ...], lo: float, hi: float) -> float:
         return params[1]
     if shape == "bspline":
         return bspline_peak(params, lo, hi)
+    if shape == "rectangle":  # its ends may lie outside the universe
+        return _core_middle(params[0], params[1], lo, hi)
+    if shape != "trapezoid":
+        return _curve_peak(shape, params, lo, hi)
     a, b, c, d = params
     if a == b == lo and c < hi:
         return c
     if c == d == hi and b > lo:
         return b
     return (b + c) / 2
+
+
+def _clip(x: float, lo: float, hi: float) -> float:
+    return float(min(max(x, lo), hi))
+
+
+def _curve_peak(shape: str, params: tuple[float, ...], lo: float, hi: float) -> float:
+    """The point of highest membership in [lo, hi]: in closed form where the shape
+    is unimodal or monotonic, else by a fine grid."""
+    p = params
+    if shape in ("gaussian", "bell", "cosine", "spike"):
+        return _clip(p[0], lo, hi)
+    if shape in ("ramp", "concave"):  # full membership from `end` on, away from the other parameter
+        return _clip(p[1], lo, hi)
+    if shape == "s_shape":
+        return _clip(p[1], lo, hi)
+    if shape == "z_shape":
+        return _clip(p[0], lo, hi)
+    if shape == "sigmoid":
+        return float(hi if p[1] > 0 else lo)
+    if shape == "gaussian_product" and p[0] <= p[2]:
+        return _core_middle(p[0], p[2], lo, hi)
+    if shape == "pi_shape" and p[1] <= p[2]:
+        return _core_middle(p[1], p[2], lo, hi)
+    grid = np.linspace(lo, hi, 20001)
+    mu = membership(shape, params, grid)
+    best = int(np.argmax(mu))
+    near = mu >= mu[best] - 1e-9  # the middle of the (numerically) flat top around the maximum
+    first, last = best, best
+    while first > 0 and near[first - 1]:
+        first -= 1
+    while last < len(grid) - 1 and near[last + 1]:
+        last += 1
+    return float(grid[(first + last) // 2])
+
+
+def _core_middle(b: float, c: float, lo: float, hi: float) -> float:
+    """Like a trapezoid's peak: the inner end of a core that reaches a bound, else its middle."""
+    b, c = _clip(b, lo, hi), _clip(c, lo, hi)
+    if b == lo and c < hi:
+        return c
+    if c == hi and b > lo:
+        return b
+    return (b + c) / 2
+
+
+# ---------------------------------------------------------------- fuzzylite's curves
+#
+# Each is fuzzylite's membership (pyfuzzylite 8, fuzzylite/term.py) at height 1,
+# the same arithmetic in the same order so that results agree to the last digit.
+
+
+def gaussian(x, mean, sigma):
+    """fuzzylite Gaussian: exp(-(x - mean)^2 / (2 sigma^2))."""
+    return np.exp(-np.square(x - mean) / (2.0 * sigma ** 2))
+
+
+def gaussian_product(x, mean_a, sigma_a, mean_b, sigma_b):
+    """fuzzylite GaussianProduct: the left gaussian below mean_a, times the right one above mean_b."""
+    a = np.where(x < mean_a, gaussian(x, mean_a, sigma_a), 1.0)
+    b = np.where(x > mean_b, gaussian(x, mean_b, sigma_b), 1.0)
+    return a * b
+
+
+def bell(x, center, width, slope):
+    """fuzzylite Bell (generalised bell): 1 / (1 + |(x - center) / width|^(2 slope))."""
+    return 1.0 / (1.0 + np.power(np.abs((x - center) / width), 2.0 * slope))
+
+
+def sigmoid(x, inflection, slope):
+    """fuzzylite Sigmoid: 1 / (1 + exp(-slope (x - inflection)))."""
+    with np.errstate(over="ignore"):
+        return 1.0 / (1.0 + np.exp(-slope * (x - inflection)))
+
+
+def sigmoid_difference(x, left, rising, falling, right):
+    """fuzzylite SigmoidDifference: |sigmoid(left, rising) - sigmoid(right, falling)|."""
+    return np.abs(sigmoid(x, left, rising) - sigmoid(x, right, falling))
+
+
+def sigmoid_product(x, left, rising, falling, right):
+    """fuzzylite SigmoidProduct: sigmoid(left, rising) * sigmoid(right, falling)."""
+    return sigmoid(x, left, rising) * sigmoid(x, right, falling)
+
+
+def s_shape(x, start, end):
+    """fuzzylite SShape: 0, a rising quadratic spline from start to end, 1."""
+    s, e = start, end
+    return np.where(x <= s, 0.0, np.where(x <= 0.5 * (s + e), 2.0 * np.square((x - s) / (e - s)),
+                                          np.where(x < e, 1.0 - 2.0 * np.square((x - e) / (e - s)), 1.0)))
+
+
+def z_shape(x, start, end):
+    """fuzzylite ZShape: 1, a falling quadratic spline from start to end, 0."""
+    s, e = start, end
+    return np.where(x <= s, 1.0, np.where(x < 0.5 * (s + e), 1.0 - 2.0 * np.square((x - s) / (e - s)),
+                                          np.where(x < e, 2.0 * np.square((x - e) / (e - s)), 0.0)))
+
+
+def pi_shape(x, bottom_left, top_left, top_right, bottom_right):
+    """fuzzylite PiShape: SShape(bottom_left, top_left) * ZShape(top_right, bottom_right)."""
+    return s_shape(x, bottom_left, top_left) * z_shape(x, top_right, bottom_right)
+
+
+def cosine(x, center, width):
+    """fuzzylite Cosine: (1 + cos(2 pi (x - center) / width)) / 2 within width / 2 of the center."""
+    within = (x >= center - 0.5 * width) & (x <= center + 0.5 * width)
+    return np.where(np.isfinite(x) & within, 0.5 * (1.0 + np.cos(2.0 / width * np.pi * (x - center))), 0.0)
+
+
+def spike(x, center, width):
+    """fuzzylite Spike: exp(-|10 (x - center) / width|)."""
+    return np.exp(-np.abs(10.0 / width * (x - center)))
+
+
+def concave(x, inflection, end):
+    """fuzzylite Concave: (e - i) / (2e - i - x) below end when i <= e (increasing),
+    (i - e) / (i - 2e + x) above end when i >= e (decreasing), else 1."""
+    i, e = inflection, end
+    increasing = (i <= e) & (x < e)
+    decreasing = (i >= e) & (x > e)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.where(increasing, (e - i) / (2.0 * e - i - x),
+                        np.where(decreasing, (i - e) / (i - 2.0 * e + x), 1.0))
+
+
+_CURVES = {
+    "gaussian": gaussian, "gaussian_product": gaussian_product, "bell": bell, "sigmoid": sigmoid,
+    "sigmoid_difference": sigmoid_difference, "sigmoid_product": sigmoid_product, "s_shape": s_shape,
+    "z_shape": z_shape, "pi_shape": pi_shape, "cosine": cosine, "spike": spike, "concave": concave,
+}
 
 
 def partition(peaks: list[float], lo: float, hi: float) -> list[tuple[str, tuple[float, ...]]]:
@@ -189,7 +411,33 @@ def bspline_peak(params: tuple[float, ...], lo: float, hi: float) -> float:
 
 
 def corners(shape: str, params: tuple[float, ...]) -> tuple[float, ...]:
-    """Points where a shape's formula changes: polyline corners, or B-spline knots."""
+    """Points where a shape's formula changes: polyline corners, B-spline knots, or
+    for a curve its breakpoints and where it is essentially zero (mean +- 3 sigma)."""
+    p = params
+    if shape == "ramp":
+        return (p[0], p[1])
+    if shape in ("gaussian",):
+        return (p[0] - 3 * p[1], p[0], p[0] + 3 * p[1])
+    if shape == "gaussian_product":
+        return (p[0] - 3 * p[1], p[0], p[2], p[2] + 3 * p[3])
+    if shape == "bell":
+        return (p[0] - 2 * p[1], p[0] - p[1], p[0], p[0] + p[1], p[0] + 2 * p[1])
+    if shape == "sigmoid":
+        return (p[0] - 4 / abs(p[1]), p[0], p[0] + 4 / abs(p[1]))
+    if shape in ("sigmoid_difference", "sigmoid_product"):
+        left, rising, falling, right = p
+        return tuple(v for v in (left - 4 / abs(rising), left, left + 4 / abs(rising), right - 4 / abs(falling),
+                                 right, right + 4 / abs(falling)) if np.isfinite(v))
+    if shape in ("s_shape", "z_shape"):
+        return (p[0], (p[0] + p[1]) / 2, p[1])
+    if shape == "pi_shape":
+        return (p[0], (p[0] + p[1]) / 2, p[1], p[2], (p[2] + p[3]) / 2, p[3])
+    if shape == "cosine":
+        return (p[0] - p[1] / 2, p[0], p[0] + p[1] / 2)
+    if shape == "spike":
+        return (p[0] - p[1] / 2, p[0], p[0] + p[1] / 2)
+    if shape == "concave":
+        return (p[0], p[1])
     if shape == "bspline":
         order, index = int(params[0]), int(params[1])
         return tuple(params[2 + index: 2 + index + order + 1])

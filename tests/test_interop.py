@@ -112,7 +112,7 @@ def test_fcl_jfuzzylogic_dialect():
 def test_fcl_fuzzylite_dialect_accu_in_defuzzify_and_class_names():
     text, warnings = import_file(DATA / "dimmer_fuzzylite.fcl")
     rb = rb_of(text)
-    assert [(t.shape, t.params) for t in rb.input("Ambient").terms][2] == ("trapezoid", (0.5, 0.5, 1, 1))  # Rectangle
+    assert [(t.shape, t.params) for t in rb.input("Ambient").terms][2] == ("rectangle", (0.5, 1))  # Rectangle
     power = rb.output("Power")
     assert [(t.shape, t.params) for t in power.terms] == [
         ("triangle", (0, 0, 0.5)), ("triangle", (0.25, 0.5, 0.75)), ("triangle", (0.5, 1, 1))]  # Ramps
@@ -185,18 +185,101 @@ def test_fll_names_renamed_and_shapes():
     rb = rb_of(text)
     assert rb.name == "name_with_dashes" and rb.description == "renaming and shapes"
     assert [(t.name, t.shape, t.params) for t in rb.input("in_put").terms] == [
-        ("not_", "triangle", (0, 0, 5)), ("mid", "trapezoid", (2, 2, 8, 8)),
+        ("not_", "triangle", (0, 0, 5)), ("mid", "rectangle", (2, 8)),
         ("_2high", "triangle", (5, 10, 10))]
     cold, warm = rb.input("other").terms
     assert cold.params == (-1, -1, -0.5, 0)  # cut at the range bound, where it is 1
     assert (warm.shape, warm.params) == ("trapezoid", (0, 0.5, 1, 1))  # a Discrete ramp
     assert rb.output("out").terms[1].params == (0.5, 0.75, 1)  # height 1 given explicitly
     assert rb.inference.as_dict() == {**rb.inference.as_dict(), "and": "product", "or": "probabilistic_sum",
-                                      "implication": "product", "aggregation": "sum", "defuzzify": "centroid"}
+                                      "implication": "product", "aggregation": "sum", "defuzzify": "centroid",
+                                      "resolution": "200"}  # Centroid 200: fuzzylite's midpoint rule
     assert rb.output("out").default == 0.5
     assert fuzzyc.model.expr_text(rb.rules[0].antecedent) == "in_put is not not_ and other is cold"
     assert rb.rules[1].weight == 0.5
     assert any("reaches beyond the range" in w.message and w.span.line == 15 for w in warnings)
+
+
+CURVES_FLL = """Engine: curves
+InputVariable: x
+  enabled: true
+  range: 0 10
+  lock-range: true
+  term: g Gaussian 2 1.5
+  term: gp GaussianProduct 3 1 5 2
+  term: b Bell 5 2 3
+  term: s Sigmoid 6 2
+  term: sd SigmoidDifference 2 3 2 7
+  term: sp SigmoidProduct 2 3 -2 7
+  term: ss SShape 1 6
+  term: zs ZShape 1 6
+  term: pi PiShape 0 2 5 9
+  term: co Cosine 5 4
+  term: sk Spike 5 3
+  term: cv Concave 2 6
+  term: rp Ramp -2 4
+  term: rc Rectangle 8 3
+OutputVariable: y
+  enabled: true
+  range: 0 1
+  lock-range: false
+  aggregation: Maximum
+  defuzzifier: Centroid 300
+  default: 0
+  term: lo ZShape 0.1 0.6
+  term: mid Gaussian 0.5 0.1
+  term: hi Sigmoid 0.7 20
+RuleBlock:
+  enabled: true
+  conjunction: Minimum
+  disjunction: Maximum
+  implication: Minimum
+  activation: General
+  rule: if x is g or x is zs or x is rp then y is lo
+  rule: if x is b or x is pi or x is co or x is sk or x is sd then y is mid
+  rule: if x is s or x is ss or x is cv or x is rc or x is sp or x is gp then y is hi
+"""
+
+
+def test_fll_curves_and_resolution_agree_with_pyfuzzylite_to_the_last_digit():
+    fl = pytest.importorskip("fuzzylite")
+    rb = rb_of(import_fll(CURVES_FLL, "curves.fll"))
+    assert [t.shape for t in rb.input("x").terms] == [
+        "gaussian", "gaussian_product", "bell", "sigmoid", "sigmoid_difference", "sigmoid_product", "s_shape",
+        "z_shape", "pi_shape", "cosine", "spike", "concave", "ramp", "rectangle"]
+    assert rb.input("x").term("rc").params == (3, 8)  # fuzzylite sorts a Rectangle's ends
+    assert rb.inference.resolution == 300
+    engine = fl.FllImporter().from_string(CURVES_FLL)
+    x = np.linspace(-1, 11, 1201)
+    engine.input_variable("x").value = x
+    engine.process()
+    expected = engine.output_variable("y").value
+    got = ReferenceEngine(rb).evaluate(x[:, None])[:, 0]
+    assert np.abs(got - expected).max() <= 1e-15
+    # and back: FLL and FCL exports import as the same model
+    for export, load, ext in ((export_fll, import_fll, "fll"), (export_fcl, import_fcl, "fcl")):
+        again = fuzzyc.loads(load(export(fuzzyc.loads(fuzzyc.format.rulebase(rb))), f"again.{ext}"))
+        assert semantic(again) == semantic(fuzzyc.loads(fuzzyc.format.rulebase(rb)))
+
+
+def test_fcl_jfuzzylogic_curves_and_their_parameter_order():
+    body = """FUZZIFY x
+    RANGE := (0 .. 10);
+    TERM a := gauss 5 2;
+    TERM c := gbell 2 3 6;
+    TERM d := sigm 4 7;
+END_FUZZIFY
+DEFUZZIFY y
+    RANGE := (0 .. 1);
+    TERM b := (0, 0) (0.5, 1) (1, 0);
+    METHOD : COG;
+    DEFAULT := 0;
+END_DEFUZZIFY"""
+    rb = rb_of(import_fcl(fcl(body), "j.fcl"))
+    assert [(t.shape, t.params) for t in rb.input("x").terms] == [
+        ("gaussian", (5, 2)), ("bell", (6, 2, 3)), ("sigmoid", (7, 4))]
+    assert rb.inference.resolution is None  # COG is exact
+    assert "gbell 2 3 6" in export_fcl(rb) and "sigm 4 7" in export_fcl(rb)
 
 
 def test_fll_takagi_sugeno_constants():
@@ -229,12 +312,10 @@ RuleBlock:
 
 
 @pytest.mark.parametrize("body, message, where", [
-    (X_Y.replace("TERM a := (0, 0) (5, 1) (10, 0);", "TERM a := gauss 5 2;"),
-     "FCL term 'a' uses gauss, which fuzzyc does not support yet", (6, 15)),
-    (X_Y.replace("TERM a := (0, 0) (5, 1) (10, 0);", "TERM a := gbell 1 2 3;"),
-     "FCL term 'a' uses gbell, which fuzzyc does not support yet", (6, 15)),
-    (X_Y.replace("TERM a := (0, 0) (5, 1) (10, 0);", "TERM a := sigm 1 2;"),
-     "FCL term 'a' uses sigm, which fuzzyc does not support yet", (6, 15)),
+    (X_Y.replace("TERM a := (0, 0) (5, 1) (10, 0);", "TERM a := dsigm 1 2 3 4;"),
+     "FCL term 'a' uses dsigm, which fuzzyc does not support yet", (6, 15)),
+    (X_Y.replace("TERM a := (0, 0) (5, 1) (10, 0);", "TERM a := gauss 5 0;"),
+     "term 'a': gaussian parameter sigma must be positive, not 0 (in the imported model)", (6, 10)),
     (X_Y.replace("METHOD : COG;", "METHOD : LM;"),
      "FCL METHOD LM is not supported by fuzzyc yet", (11, 14)),
     (X_Y.replace("METHOD : COG;", "METHOD : RM;"), "FCL METHOD RM is not supported by fuzzyc yet", (11, 14)),
@@ -244,8 +325,6 @@ RuleBlock:
      "FCL ACCU NSUM (normalized sum) is not supported by fuzzyc yet", (11, 12)),
     (X_Y.replace("TERM a := (0, 0) (5, 1) (10, 0);", "TERM a := (0, 0) (5, 0.5) (6, 1) (10, 0);"),
      "FCL term 'a': a point list with intermediate degrees", (6, 10)),
-    (X_Y.replace("TERM a := (0, 0) (5, 1) (10, 0);", "TERM a := Ramp -5 5;"),
-     "FCL term 'a' is a ramp from -5 to 5 that leaves the range", (6, 10)),
     (X_Y.replace("TERM a := (0, 0) (5, 1) (10, 0);", "TERM a := Triangle 0 5 10 0.5;"),
      "FCL term 'a' has height 0.5", (6, 31)),
     (X_Y.replace("TERM a := (0, 0) (5, 1) (10, 0);", "TERM a := Triangle -5 5 10;"),
@@ -321,10 +400,12 @@ RuleBlock:
 
 
 @pytest.mark.parametrize("old, new, message, where", [
-    ("a Triangle 0 5 10", "a Gaussian 5 1", "FLL term 'a' uses Gaussian, which fuzzyc does not support yet", (5, 11)),
-    ("a Triangle 0 5 10", "a Bell 5 1 2", "FLL term 'a' uses Bell, which fuzzyc does not support yet", (5, 11)),
+    ("a Triangle 0 5 10", "a Arc 5 1", "FLL term 'a' uses Arc, which fuzzyc does not support yet", (5, 11)),
+    ("a Triangle 0 5 10", "a Bell 5 0 2", "term 'a': bell parameter width must be positive, not 0 (in the "
+                                          "imported model)", (5, 9)),
+    ("a Triangle 0 5 10", "a Gaussian 5 1 2", "FLL term 'a' has height 2", (5, 24)),
     ("b Triangle 0 0.5 1", "b Linear 1 0", "FLL term 'b' uses Linear, which fuzzyc does not support yet", (12, 11)),
-    ("a Triangle 0 5 10", "a Ramp -1 5", "FLL term 'a' is a ramp from -1 to 5 that leaves the range", (5, 9)),
+    ("Centroid 100", "Centroid many", "FLL Centroid resolution 'many' is not a whole number", (10, 25)),
     ("b Triangle 0 0.5 1", "b Constant 0.5", "FLL term 'b' is a Constant on an output whose defuzzifier is not",
      (12, 11)),
     ("aggregation: Maximum", "aggregation: AlgebraicSum",

@@ -271,9 +271,9 @@ def build(src: Source, name: str, description: str | None, variables: list[IVar]
         for t in v.terms:
             if t.shape == "trapezoid" and t.params[1] == t.params[2]:  # the same set, named as people write it
                 t = ITerm(t.name, "triangle", (t.params[0], t.params[1], t.params[3]), t.where)
+            ok = t.shape in terms.SHAPES and not terms.problems(t.shape, tuple(t.params), lo, hi)
             made.append(model.Term(term_name(v.name, t.name), t.shape, tuple(float(p) for p in t.params),
-                                   terms.peak(t.shape, t.params, lo, hi) if t.shape in ("triangle", "trapezoid",
-                                                                                       "singleton") else 0.0))
+                                   terms.peak(t.shape, t.params, lo, hi) if ok else 0.0))
             origin[("term", var_name(v.name), made[-1].name)] = t.where
         built_vars.append(model.Variable(var_name(v.name), v.kind, float(lo), float(hi), tuple(made),
                                          default=v.default, description=_text(v.description)))
@@ -288,8 +288,14 @@ def build(src: Source, name: str, description: str | None, variables: list[IVar]
     inputs = tuple(v for v in built_vars if v.kind == "input")
     outputs = tuple(v for v in built_vars if v.kind == "output")
     keys = {"and": "and_", "or": "or_"}
-    rb = model.RuleBase(rb_name, inputs, outputs, tuple(built_rules),
-                        model.Inference(**{keys.get(k, k): v for k, v in inference.items()}), _text(description))
+    settings = {keys.get(k, k): v for k, v in inference.items()}
+    if "resolution" in settings:
+        if all(t.shape == "singleton" for v in outputs for t in v.terms):
+            del settings["resolution"]  # weighted defuzzifiers do not sample
+        else:
+            settings["resolution"] = int(settings["resolution"])
+    rb = model.RuleBase(rb_name, inputs, outputs, tuple(built_rules), model.Inference(**settings),
+                        _text(description))
     header = [f"# Imported from {src.path} ({src.language}) by fuzzyc."]
     if renamed:
         header.append("# Renamed to valid .fuzzy names: " + "; ".join(renamed) + ".")

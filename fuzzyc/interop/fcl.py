@@ -19,8 +19,16 @@ Where the standard gives only AND or only OR, the other is its dual
 (MIN/MAX, PROD/ASUM).  Without a RANGE a variable's universe is the span of its
 terms' points.
 
+Named curves: fuzzylite's class names with FLL's parameters (Gaussian,
+GaussianProduct, Bell, Sigmoid, SigmoidDifference, SigmoidProduct, SShape,
+ZShape, PiShape, Cosine, Spike, Concave) and jFuzzyLogic's `gauss mean stdev`,
+`gbell a b mean` and `sigm gain center`.
+
 Export (`export_fcl`) writes the standard dialect: point lists for triangles and
-trapezoids, numbers for singletons, ACCU in the RULEBLOCK.
+trapezoids, numbers for singletons, ACCU in the RULEBLOCK; curves as
+jFuzzyLogic's gauss/gbell/sigm where it has them, else fuzzylite's class names;
+`resolution = N` as the comment `(* fuzzyc: resolution = N *)` in the DEFUZZIFY
+block, which the import reads back (the standard has no such setting).
 """
 
 from __future__ import annotations
@@ -49,13 +57,24 @@ METHOD = {"COG": "centroid", "COGS": "weighted_average", "COA": "bisector", "MM"
           "LM": "smallest_of_maxima", "RM": "largest_of_maxima", "COGSS": "weighted_sum"}
 
 UNSUPPORTED_SHAPES = {
-    "gauss": "gauss", "gaussian": "gauss", "gbell": "gbell", "bell": "gbell", "sigm": "sigm",
-    "sigmoid": "sigm", "dsigm": "dsigm", "sigmoiddifference": "dsigm", "psigm": "psigm",
-    "sigmoidproduct": "psigm", "cosine": "cosine", "spike": "spike", "concave": "concave",
-    "pishape": "pishape", "sshape": "sshape", "zshape": "zshape", "freeform": "freeform",
-    "function": "function", "linear": "linear", "gaussianproduct": "gaussianproduct",
+    "dsigm": "dsigm", "psigm": "psigm", "freeform": "freeform", "function": "function", "linear": "linear",
     "discrete": "discrete", "binary": "binary", "arc": "arc", "semiellipse": "semiellipse",
 }
+# named curves -> (fuzzyc shape, the fuzzyc parameter order as indices into the written ones):
+# fuzzylite writes its class names with FLL's parameters; jFuzzyLogic writes
+# `gauss mean stdev`, `gbell a b mean` (1 / (1 + |(x - mean) / a|^(2b))) and
+# `sigm gain center` (1 / (1 + exp(-gain (x - center))))
+CURVES = {
+    "gaussian": ("gaussian", (0, 1)), "gauss": ("gaussian", (0, 1)),
+    "gaussianproduct": ("gaussian_product", (0, 1, 2, 3)), "bell": ("bell", (0, 1, 2)),
+    "gbell": ("bell", (2, 0, 1)), "sigmoid": ("sigmoid", (0, 1)), "sigm": ("sigmoid", (1, 0)),
+    "sigmoiddifference": ("sigmoid_difference", (0, 1, 2, 3)), "sigmoidproduct": ("sigmoid_product", (0, 1, 2, 3)),
+    "sshape": ("s_shape", (0, 1)), "zshape": ("z_shape", (0, 1)), "pishape": ("pi_shape", (0, 1, 2, 3)),
+    "cosine": ("cosine", (0, 1)), "spike": ("spike", (0, 1)), "concave": ("concave", (0, 1)),
+}
+
+
+RESOLUTION_MARK = re.compile(r"\(\*\s*fuzzyc:\s*resolution\s*=\s*(\d+)\s*\*\)")
 
 
 def _blank_comments(text: str, src: Source) -> str:
@@ -95,6 +114,11 @@ class _Parser:
         self.rule_slices: list[tuple[str, list[Token]]] = []
         self.name = None
         self.where = None
+        # IEC 61131-7 has no resolution: fuzzyc's export writes it as a comment, `(* fuzzyc: resolution = N *)`
+        for m in RESOLUTION_MARK.finditer(text):
+            line = text.count("\n", 0, m.start()) + 1
+            self.block["resolution"] = (m.group(1), Where(line, m.start() - (text.rfind("\n", 0, m.start()) + 1) + 1,
+                                                          len(m.group())))
 
     # -------------------------------------------------------------- token helpers
 
@@ -326,7 +350,7 @@ class _Parser:
             self.error(f"{what}: expected numbers after {head.text}, found {describe(bad)}", bad.where)
         values = [finite(float(t.text), self.src, t.where, f"{what}: a parameter") for t in nums]
         counts = {"triangle": 3, "trian": 3, "trapezoid": 4, "trape": 4, "rectangle": 2, "rect": 2, "ramp": 2,
-                  "singleton": 1, "constant": 1}
+                  "singleton": 1, "constant": 1, **{k: len(order) for k, (_, order) in CURVES.items()}}
         if shape not in counts:
             self.error(f"{what} uses the unknown shape '{head.text}'", head.where)
         n = counts[shape]
@@ -342,9 +366,15 @@ class _Parser:
             return ITerm(name.text, "trapezoid", tuple(values), name.where)
         if shape in ("rectangle", "rect"):
             a, b = sorted(values)
-            return ITerm(name.text, "trapezoid", (a, a, b, b), name.where)
+            return ITerm(name.text, "rectangle", (a, b), name.where)
+        if shape in CURVES:
+            fuzzyc_shape, order = CURVES[shape]
+            return ITerm(name.text, fuzzyc_shape, tuple(values[i] for i in order), name.where)
         if shape == "ramp":
-            return ITerm(name.text, *ramp(values[0], values[1], lo, hi, self.src, name.where, what), name.where)
+            start, end = values
+            if start != end and lo <= min(start, end) and max(start, end) <= hi:
+                return ITerm(name.text, *ramp(start, end, lo, hi, self.src, name.where, what), name.where)
+            return ITerm(name.text, "ramp", (start, end), name.where)
         return ITerm(name.text, "singleton", (values[0],), name.where)
 
     def _points(self, tokens: list[Token], what: str) -> list[tuple[float, float]]:
@@ -426,9 +456,23 @@ _ACCU_OUT = {"max": "MAX", "sum": "SUM"}
 _METHOD_OUT = {"centroid": "COG", "weighted_average": "COGS", "bisector": "COA", "mean_of_maxima": "MM"}
 
 
+# fuzzyc shapes FCL export writes by name: (keyword, the written parameters as indices into fuzzyc's),
+# jFuzzyLogic's keywords where it has one, else fuzzylite's class names
+_NAMED_OUT = {"gaussian": ("gauss", (0, 1)), "bell": ("gbell", (1, 2, 0)), "sigmoid": ("sigm", (1, 0)),
+              "gaussian_product": ("GaussianProduct", (0, 1, 2, 3)),
+              "sigmoid_difference": ("SigmoidDifference", (0, 1, 2, 3)),
+              "sigmoid_product": ("SigmoidProduct", (0, 1, 2, 3)), "s_shape": ("SShape", (0, 1)),
+              "z_shape": ("ZShape", (0, 1)), "pi_shape": ("PiShape", (0, 1, 2, 3)), "cosine": ("Cosine", (0, 1)),
+              "spike": ("Spike", (0, 1)), "concave": ("Concave", (0, 1)), "ramp": ("Ramp", (0, 1)),
+              "rectangle": ("Rectangle", (0, 1))}
+
+
 def _term_fcl(rb: model.RuleBase, var: model.Variable, t: model.Term) -> str:
     if t.shape == "singleton":
         return fmt.number(t.params[0])
+    if t.shape in _NAMED_OUT:
+        keyword, order = _NAMED_OUT[t.shape]
+        return keyword + " " + " ".join(fmt.number(t.params[i]) for i in order)
     if t.shape == "triangle":
         a, b, c = t.params
         points = [(a, 0), (b, 1), (c, 0)]
@@ -476,6 +520,8 @@ def export_fcl(program_or_rulebase, rulebase: str | None = None) -> str:
             out.append(f"    TERM {t.name} := {_term_fcl(rb, v, t)};")
         if v.kind == "output":
             out.append(f"    METHOD : {method};")
+            if inf.resolution is not None and not all(t.is_singleton for t in v.terms):
+                out.append(f"    (* fuzzyc: resolution = {inf.resolution} *)")
             out.append(f"    DEFAULT := {fmt.number(v.fallback)};")
         out += [f"END_{block}", ""]
     out.append("RULEBLOCK rules")

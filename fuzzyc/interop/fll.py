@@ -12,9 +12,14 @@ must be 1.
 
 Semantics to know:
 - `Centroid N`, `Bisector N`, `MeanOfMaximum N`: fuzzylite samples the output
-  set at N midpoints; fuzzyc computes these exactly, so an imported engine agrees
-  with fuzzylite only to the discretisation error of N (about 1e-3 of the range
-  at fuzzylite's default N = 100; see bench/conformance.py).
+  set at N midpoints; the import keeps that as `resolution = N` (N = 1000,
+  pyfuzzylite 8's default, where the number is left out), and fuzzyc's reference
+  engine then applies the same midpoint rule, so it agrees with fuzzylite to the
+  last digit instead of differing by the discretisation error of N.
+- Terms: fuzzylite's curves (Gaussian, GaussianProduct, Bell, Sigmoid,
+  SigmoidDifference, SigmoidProduct, SShape, ZShape, PiShape, Cosine, Spike,
+  Concave) import as the fuzzyc shapes of the same parameters; a Ramp that
+  reaches beyond the range as a `ramp`.
 - `aggregation: none` with a weighted defuzzifier: fuzzylite sums the activations
   of a term (UnboundedSum), so it imports as `aggregation = sum`.
 - fuzzyc clamps every input to its universe (fuzzylite only with lock-range).
@@ -23,7 +28,8 @@ Semantics to know:
 
 Export (`export_fll`) writes inputs with `lock-range: true` (fuzzyc clamps),
 singleton outputs as Constant terms with WeightedAverage (or WeightedSum), and
-area outputs with the defuzzifier at `resolution` points: fuzzylite's midpoint
+area outputs with the defuzzifier at the model's `resolution` if it has one, else
+at `resolution` points: fuzzylite's midpoint
 rule is exact on every cell where the aggregated set is linear, so its error
 comes only from the cells holding a corner and shrinks as 1/resolution^2.
 """
@@ -33,7 +39,7 @@ from __future__ import annotations
 import re
 
 from .. import format as fmt
-from .. import model
+from .. import model, terms
 from ..diagnostics import Diagnostic
 from ._common import (IRule, ITerm, IVar, Source, Where, build, check_term_shape, clip, finite, merge_settings,
                       points_shape, ramp, require_choice)
@@ -53,10 +59,18 @@ DEFUZZIFIER = {"Centroid": "centroid", "Bisector": "bisector", "MeanOfMaximum": 
                "SmallestOfMaximum": "smallest_of_maxima", "LargestOfMaximum": "largest_of_maxima",
                "WeightedAverage": "weighted_average", "WeightedSum": "weighted_sum"}
 INTEGRAL = {"Centroid", "Bisector", "MeanOfMaximum", "SmallestOfMaximum", "LargestOfMaximum"}
-UNSUPPORTED_TERMS = {"Gaussian", "GaussianProduct", "Bell", "Sigmoid", "SigmoidDifference", "SigmoidProduct",
-                     "PiShape", "SShape", "ZShape", "Cosine", "Spike", "Concave", "Linear", "Function", "Binary",
-                     "Arc", "SemiEllipse", "Activated", "Aggregated"}
-COUNTS = {"Triangle": 3, "Trapezoid": 4, "Rectangle": 2, "Ramp": 2}
+UNSUPPORTED_TERMS = {"Linear", "Function", "Binary", "Arc", "SemiEllipse", "Activated", "Aggregated"}
+# FLL term class -> fuzzyc shape, with the same parameters in the same order
+CURVES = {"Gaussian": "gaussian", "GaussianProduct": "gaussian_product", "Bell": "bell", "Sigmoid": "sigmoid",
+          "SigmoidDifference": "sigmoid_difference", "SigmoidProduct": "sigmoid_product", "SShape": "s_shape",
+          "ZShape": "z_shape", "PiShape": "pi_shape", "Cosine": "cosine", "Spike": "spike", "Concave": "concave"}
+COUNTS = {"Triangle": 3, "Trapezoid": 4, "Rectangle": 2, "Ramp": 2, **{c: len(terms.SHAPES[s]) for c, s in CURVES.items()}}
+# pyfuzzylite 8's IntegralDefuzzifier.default_resolution: the points of `Centroid` written without a number
+# (fuzzylite 6/7 always write the number)
+DEFAULT_RESOLUTION = 1000
+# the comment export puts after the defuzzifier of a model that fuzzyc integrates exactly, so that
+# importing the export gives that model back (fuzzylite itself samples the written N points)
+EXACT_MARK = "fuzzyc: resolution = exact"
 
 
 class _Line:
@@ -205,6 +219,15 @@ class _Importer:
                 self.weighted[var.name] = (name, line.at())
             require_choice(self.src, "defuzzify", value, line.at(), f"defuzzifier {name}")
             var.settings["defuzzify"] = (value, line.at())
+            raw = self.src.text.split("\n")[line.number - 1]
+            if name in INTEGRAL and EXACT_MARK in raw.split("#", 1)[-1]:
+                pass  # written by fuzzyc's export from an exact model: exact again
+            elif name in INTEGRAL:  # fuzzylite samples the set at N midpoints: keep N, to agree to the last digit
+                resolution = words[1][0] if len(words) > 1 else str(DEFAULT_RESOLUTION)
+                where = words[1][1] if len(words) > 1 else line.at()
+                if not resolution.isdigit() or int(resolution) < 2:
+                    self.error(f"FLL {name} resolution '{resolution}' is not a whole number of points", where)
+                var.settings["resolution"] = (str(int(resolution)), where)
         else:
             self.error(f"FLL: '{key}' is not a property of an OutputVariable", line.key_where)
 
@@ -282,8 +305,13 @@ class _Importer:
             return ITerm(name, "trapezoid", tuple(values), name_at)
         if cls == "Rectangle":
             a, b = sorted(values)
-            return ITerm(name, "trapezoid", (a, a, b, b), name_at)
-        return ITerm(name, *ramp(values[0], values[1], var.lo, var.hi, self.src, name_at, what), name_at)
+            return ITerm(name, "rectangle", (a, b), name_at)
+        if cls in CURVES:
+            return ITerm(name, CURVES[cls], tuple(values), name_at)
+        start, end = values
+        if start != end and var.lo <= min(start, end) and max(start, end) <= var.hi:
+            return ITerm(name, *ramp(start, end, var.lo, var.hi, self.src, name_at, what), name_at)
+        return ITerm(name, "ramp", (start, end), name_at)  # a shoulder reaching beyond the range
 
     def finish(self) -> str:
         if self.where is None:
@@ -342,11 +370,15 @@ _DUALS = {("min", "max"), ("product", "probabilistic_sum")}
 RESOLUTION = 10_000
 
 
+_CLASS_OUT = {"triangle": "Triangle", "trapezoid": "Trapezoid", "rectangle": "Rectangle", "ramp": "Ramp",
+              **{s: c for c, s in CURVES.items()}}
+
+
 def _term_fll(rb, var: model.Variable, t: model.Term) -> str:
     if t.shape == "singleton":
         return f"Constant {fmt.number(t.params[0])}"
-    if t.shape in ("triangle", "trapezoid"):
-        return ("Triangle " if t.shape == "triangle" else "Trapezoid ") + " ".join(fmt.number(p) for p in t.params)
+    if t.shape in _CLASS_OUT:
+        return _CLASS_OUT[t.shape] + " " + " ".join(fmt.number(p) for p in t.params)
     export_error(rb, t.line, f"term '{t.name}' of '{var.name}' is a {t.shape}, which FLL export does not write yet")
 
 
@@ -381,7 +413,10 @@ def export_fll(program_or_rulebase, rulebase: str | None = None, resolution: int
         else:
             if inf.defuzzify not in _DEFUZZ_OUT:
                 export_error(rb, rb.line, f"defuzzify = {inf.defuzzify} has no FLL equivalent for area terms")
-            defuzzifier = f"{_DEFUZZ_OUT[inf.defuzzify]} {int(resolution)}"
+            points = inf.resolution if inf.resolution is not None else resolution
+            defuzzifier = f"{_DEFUZZ_OUT[inf.defuzzify]} {int(points)}"
+            if inf.resolution is None:
+                defuzzifier += f"  # {EXACT_MARK}"
         out += [f"OutputVariable: {v.name}"]
         if v.description:
             out.append(f"  description: {_one_line(v.description)}")
