@@ -428,7 +428,7 @@ def _check_polynomials(var: model.Variable, polys, pairs) -> None:
 
 
 def _lower_surface(rb: model.RuleBase, path: str, sha: str, budget: int, span: Span) -> ir.Controller:
-    n_in, n_out = len(rb.inputs), len(rb.outputs)
+    n_out = len(rb.outputs)
     spans = [hi - lo for lo, hi in map(_raw_bounds, rb.inputs)]
     points = 2
     while True:

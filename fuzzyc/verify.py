@@ -13,7 +13,6 @@ from __future__ import annotations
 
 import importlib.util
 import subprocess
-import sys
 import tempfile
 import types
 from dataclasses import dataclass, field
