@@ -103,39 +103,91 @@ class Batch:
         near = np.flatnonzero(self.clearance_now <= kh.IR_RANGE + 1.0)
         r = np.zeros((self.n, 8))
         if len(near):
-            O, D = kh.sensor_rays(self.pose[near], self.ray_offsets)
-            r[near] = kh.ir_response(self._raycast(near, O, D).reshape(len(near), 8, -1).min(-1))
+            ox, oy, dx, dy = kh.sensor_rays_xy(self.pose[near], self.ray_offsets)
+            r[near] = kh.ir_response(self._raycast(near, ox, oy, dx, dy).reshape(len(near), 8, -1).min(-1))
         if self.noise.ir_sigma:
             r = r + self.rng.normal(0.0, self.noise.ir_sigma, r.shape)
         self.readings = np.clip(np.rint(r), 0, kh.IR_MAX).astype(np.int64)
         return self.readings
 
-    def _raycast(self, near: np.ndarray, O: np.ndarray, D: np.ndarray) -> np.ndarray:
-        """Ray distances for robots ``near``: the static geometry for all of them, each movable
-        obstacle only for the robots whose sensors can reach its bounding circle (a farther hit
-        reads 0 anyway, so the readings are those of a cast against everything)."""
+    def _raycast(self, near: np.ndarray, ox, oy, dx, dy) -> np.ndarray:
+        """Ray distances (m, R) for robots ``near`` from ray components (m, R) each.
+
+        Only the geometry within the sensors' reach of a robot is cast against: the static segments
+        whose bounding box meets the robot's reach box, the static circles and movable obstacles
+        whose bounding box / circle does.  A farther hit reads 0 anyway, so the readings are those
+        of a cast against everything (a culled ray gives +inf instead of a distance beyond range)."""
         w = self.world
-        t = g.ray_segments(O, D, w.static_A, w.static_B)
-        if len(w.static_r):
-            t = np.minimum(t, g.ray_circles(O, D, w.static_C, w.static_r))
+        cull = getattr(self, "_cull", None)
+        if cull is None:
+            cull = self._cull = self._setup_cull()
+        reach = kh.RADIUS + kh.IR_RANGE + 1.0
+        px, py = self.pose[near, 0], self.pose[near, 1]
+        t = np.full(ox.shape, np.inf)
+        ax, ay, ex, ey, x0, x1, y0, y1 = cull["seg"]
+        if len(ax):
+            cand = ((x0 <= (px + reach)[:, None]) & (x1 >= (px - reach)[:, None])
+                    & (y0 <= (py + reach)[:, None]) & (y1 >= (py - reach)[:, None]))
+            cnt = cand.sum(1)
+            K = int(cnt.max())
+            if K:
+                rows = np.flatnonzero(cnt)
+                c = cand[rows]
+                if K == len(ax) and c.all():
+                    t[rows] = g.ray_segments_xy(ox[rows], oy[rows], dx[rows], dy[rows], ax, ay, ex, ey)
+                else:
+                    idx = np.argsort(~c, axis=1, kind="stable")[:, :K].T           # (K, rows)
+                    valid = np.take_along_axis(c, idx.T, 1).T
+                    sax, say = ax[idx][..., None], ay[idx][..., None]
+                    sex = np.where(valid, ex[idx], 0.0)[..., None]     # a zero edge never hits
+                    sey = np.where(valid, ey[idx], 0.0)[..., None]
+                    t[rows] = g.ray_segments_xy(ox[rows], oy[rows], dx[rows], dy[rows], sax, say, sex, sey)
+        cx, cy, cr = cull["circ"]
+        if len(cr):
+            near_c = ((np.abs(px[:, None] - cx) <= reach + cr) & (np.abs(py[:, None] - cy) <= reach + cr)).any(1)
+            rows = np.flatnonzero(near_c)
+            if len(rows):
+                tc = g.ray_circles_xy(ox[rows], oy[rows], dx[rows], dy[rows], cx, cy, cr)
+                t[rows] = np.minimum(t[rows], tc)
         if not w.movable:
             return t
-        reach = kh.RADIUS + kh.IR_RANGE + 1.0
         T = self.T[near]
-        gap = np.sqrt(((T - self.pose[near, None, :2]) ** 2).sum(-1)) - w.extent      # (m, J)
+        gx = T[..., 0] - px[:, None]
+        gy = T[..., 1] - py[:, None]
+        gap = np.sqrt(gx * gx + gy * gy) - w.extent                          # (m, J)
         within = self.active[near] & (gap <= reach)
         for j in np.flatnonzero(within.any(0)):
             sel = np.flatnonzero(within[:, j])
-            o = w.movable[j]
-            if o.kind == "circle":
-                tj = g.ray_circles(O[sel], D[sel], T[sel, j][:, None], np.array([o.radius]))
+            tx, ty = T[sel, j, 0][:, None], T[sel, j, 1][:, None]
+            rad, edges = cull["mov"][j]
+            if rad is not None:
+                tj = g.ray_circles_xy(ox[sel], oy[sel], dx[sel], dy[sel], [tx], [ty], rad)
             else:
-                mask = w.mov_owner == j
-                A = w.mov_A[mask][None] + T[sel, j][:, None]
-                B = w.mov_B[mask][None] + T[sel, j][:, None]
-                tj = g.ray_segments(O[sel], D[sel], A, B)
-            t[sel] = np.minimum(t[sel], tj)
+                # in the obstacle's frame: the origins move, the (shared) edges stay put
+                lax, lay, lex, ley = edges
+                tj = g.ray_segments_xy(ox[sel] - tx, oy[sel] - ty, dx[sel], dy[sel], lax, lay, lex, ley)
+            np.minimum(t[sel], tj, out=tj)
+            t[sel] = tj
         return t
+
+    def _setup_cull(self) -> dict:
+        w = self.world
+        A, B = w.static_A[0], w.static_B[0]
+        E = B - A
+        seg = (A[:, 0].copy(), A[:, 1].copy(), E[:, 0].copy(), E[:, 1].copy(),
+               np.minimum(A[:, 0], B[:, 0]), np.maximum(A[:, 0], B[:, 0]),
+               np.minimum(A[:, 1], B[:, 1]), np.maximum(A[:, 1], B[:, 1]))
+        C = w.static_C[0]
+        circ = (C[:, 0].copy(), C[:, 1].copy(), w.static_r.copy())
+        mov = []
+        for j, o in enumerate(w.movable):
+            if o.kind == "circle":
+                mov.append((np.array([o.radius], dtype=float), None))
+            else:
+                sel = w.mov_owner == j
+                a, e = w.mov_A[sel], w.mov_B[sel] - w.mov_A[sel]
+                mov.append((None, (a[:, 0].copy(), a[:, 1].copy(), e[:, 0].copy(), e[:, 1].copy())))
+        return {"seg": seg, "circ": circ, "mov": mov}
 
     # ------------------------------------------------------------------ moving obstacles
     def _scripted_position(self, j: int, ticks: np.ndarray) -> np.ndarray:

@@ -126,3 +126,61 @@ def segments_cross(p1, p2, q1, q2, eps: float = 1e-9) -> bool:
     d4 = cross(p2 - p1, q2 - p1)
     return bool(((d1 > eps and d2 < -eps) or (d1 < -eps and d2 > eps))
                 and ((d3 > eps and d4 < -eps) or (d3 < -eps and d4 > eps)))
+
+
+# ---------------------------------------------------------------------- component (x / y) kernels
+# The same computations on separate x and y arrays, one segment / circle at a time against all
+# rays (long contiguous inner loops, small temporaries that stay in cache, no (..., 2) arrays).
+# Rays ox, oy, dx, dy share one shape; segment k is ax[k], ay[k], ex[k], ey[k] (``E = B - A``),
+# scalars or arrays broadcastable to the ray shape; likewise circle k is cx[k], cy[k], r[k].
+
+def ray_segments_xy(ox, oy, dx, dy, ax, ay, ex, ey) -> np.ndarray:
+    """Distance along each ray to the nearest segment A + u E it hits (+inf for none), in the
+    rays' shape.  Bit for bit the arithmetic of ``ray_segments``."""
+    best = np.full(np.broadcast_shapes(np.shape(ox), np.shape(dx)), INF)
+    for k in range(len(ax)):
+        axk, ayk, exk, eyk = ax[k], ay[k], ex[k], ey[k]
+        denom = dx * eyk
+        denom -= dy * exk
+        wx = axk - ox
+        wy = ayk - oy
+        t = wx * eyk
+        t -= wy * exk
+        u = wx * dy
+        u -= wy * dx
+        small = np.abs(denom) < 1e-12
+        np.copyto(denom, 1e-12, where=small)
+        t /= denom
+        u /= denom
+        hit = u >= 0.0
+        hit &= u <= 1.0
+        hit &= t >= 0.0
+        hit &= ~small
+        hit &= t < best
+        np.copyto(best, t, where=hit)
+    return best
+
+
+def ray_circles_xy(ox, oy, dx, dy, cx, cy, r) -> np.ndarray:
+    """Distance along each ray to the nearest circle it hits (0 from inside), as ``ray_circles``."""
+    best = np.full(np.broadcast_shapes(np.shape(ox), np.shape(dx)), INF)
+    for k in range(len(r)):
+        wx = ox - cx[k]
+        wy = oy - cy[k]
+        b = wx * dx
+        b += wy * dy
+        c = wx * wx
+        c += wy * wy
+        c -= r[k] * r[k]
+        disc = b * b
+        disc -= c
+        root = np.sqrt(np.maximum(disc, 0.0))
+        t = -b
+        t -= root
+        inside = c <= 0.0
+        np.copyto(t, 0.0, where=inside)
+        hit = disc >= 0.0
+        hit &= t >= 0.0
+        hit &= t < best
+        np.copyto(best, t, where=hit)
+    return best

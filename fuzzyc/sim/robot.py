@@ -95,3 +95,13 @@ def wheels_from_speed_steer(speed, steer_deg, base: float = WHEEL_BASE, lever: f
     s = np.radians(steer_deg)
     k = np.sin(s) * base / (2 * lever)
     return speed * (np.cos(s) + k), speed * (np.cos(s) - k)
+
+
+def sensor_rays_xy(pose: np.ndarray, offsets: np.ndarray = RAY_OFFSETS):
+    """``sensor_rays`` as separate components: ox, oy, dx, dy, each (N, 8 * len(offsets))."""
+    n, reps = len(pose), len(offsets)
+    mount = pose[:, 2:3] + SENSOR_ANGLES[None]                      # (N, 8)
+    ox = np.repeat(pose[:, 0:1] + RADIUS * np.cos(mount), reps, axis=1)
+    oy = np.repeat(pose[:, 1:2] + RADIUS * np.sin(mount), reps, axis=1)
+    ray = (mount[:, :, None] + offsets[None, None]).reshape(n, -1)  # (N, 8 * R)
+    return ox, oy, np.cos(ray), np.sin(ray)
