@@ -77,15 +77,11 @@ KEYWORDS = {"if", "then", "is", "not", "and", "or", "with"}
 HEDGES = {"very", "somewhat", "extremely", "seldom", "any", "more_or_less", "rather", "slightly"}
 
 
-class RuleParser:
-    """Parses one rule from tokens[pos:] (up to `stop`, a closing ';' in FCL)."""
+class TokenCursor:
+    """A position in a token list: the current token, and taking it (shared by the parsers)."""
 
-    def __init__(self, tokens: list[Token], src: Source, variables: dict[str, IVar], what: str):
-        self.tokens = tokens
-        self.pos = 0
-        self.src = src
-        self.vars = variables
-        self.what = what  # e.g. "FCL rule 3"
+    tokens: list[Token]
+    pos: int
 
     @property
     def tok(self) -> Token:
@@ -95,6 +91,17 @@ class RuleParser:
         t = self.tokens[self.pos]
         self.pos += 1
         return t
+
+
+class RuleParser(TokenCursor):
+    """Parses one rule from tokens[pos:] (up to `stop`, a closing ';' in FCL)."""
+
+    def __init__(self, tokens: list[Token], src: Source, variables: dict[str, IVar], what: str):
+        self.tokens = tokens
+        self.pos = 0
+        self.src = src
+        self.vars = variables
+        self.what = what  # e.g. "FCL rule 3"
 
     def expect_word(self, word: str, context: str) -> Token:
         if not self.tok.is_(word):

@@ -41,7 +41,7 @@ from ..diagnostics import Diagnostic
 from ._common import (ITerm, IVar, Source, Where, build, check_term_shape, clip, finite, merge_settings,
                       points_shape, ramp, require_choice)
 from ._export import export_error, expr_words, resolve_rulebase
-from ._rules import RuleParser, Token, describe, tokenize
+from ._rules import RuleParser, Token, TokenCursor, describe, tokenize
 
 # FCL operator names -> fuzzyc's (names fuzzyc has no choice for are reported as unsupported)
 AND = {"MIN": "min", "PROD": "product", "BDIF": "bounded_difference", "DPROD": "drastic_product",
@@ -102,7 +102,7 @@ def _blank_comments(text: str, src: Source) -> str:
     return "".join(out)
 
 
-class _Parser:
+class _Parser(TokenCursor):
     def __init__(self, text: str, path: str):
         self.src = Source(text, path, "FCL")
         self.tokens = tokenize(_blank_comments(text, self.src), self.src)
@@ -121,15 +121,6 @@ class _Parser:
                                                           len(m.group())))
 
     # -------------------------------------------------------------- token helpers
-
-    @property
-    def tok(self) -> Token:
-        return self.tokens[self.pos]
-
-    def next(self) -> Token:
-        t = self.tokens[self.pos]
-        self.pos += 1
-        return t
 
     def error(self, message, where, hint=None):
         self.src.error(message, where, hint)
