@@ -31,6 +31,7 @@ class TermDecl:
     shape: Name
     params: tuple[Number, ...]
     span: Span
+    coefficients: tuple[tuple[Name, Number], ...] = ()  # linear(NAME = c, ...): per input
 
 
 @dataclass(frozen=True)

@@ -8,6 +8,8 @@ variable, an output without a default, a duplicated rule) do not.
 
 from __future__ import annotations
 
+import math
+
 from . import ast, model, terms
 from .diagnostics import Diagnostics, Span, did_you_mean
 
@@ -121,15 +123,15 @@ class _RuleBaseChecker:
 
     def _outputs_fit_inference(self, outputs, inference: model.Inference) -> None:
         for var in outputs:
-            singletons = [t.is_singleton for t in var.terms]
+            singletons = [t.is_point for t in var.terms]
             if any(singletons) and not all(singletons):
                 self.diag.error(
-                    f"output '{var.name}' mixes singleton and area terms; defuzzification "
+                    f"output '{var.name}' mixes point (singleton, linear) and area terms; defuzzification "
                     "needs all of one kind", self._decl_of(var).name.span,
                 )
             elif all(singletons) and inference.defuzzify == "bisector":
                 self.diag.error(
-                    f"the bisector of singleton output '{var.name}' is undefined",
+                    f"the bisector of point output '{var.name}' (singleton or linear terms) is undefined",
                     self._decl_of(var).name.span,
                     "use weighted_average (or centroid, which means the same for singletons)",
                 )
@@ -150,7 +152,7 @@ class _RuleBaseChecker:
         if inference.aggregation != "sum":
             why.append("'aggregation = max' kinks it where the maximum switches rules: use 'aggregation = sum'")
         if inference.defuzzify not in ("weighted_sum", "weighted_average") or not all(
-                t.is_singleton for v in outputs for t in v.terms):
+                t.is_point for v in outputs for t in v.terms):
             why.append("a centroid of clipped sets is not smooth: use singleton outputs with weighted_sum")
         for var in inputs:
             if any(t.shape != "bspline" or t.params[0] < 3 for t in var.terms):
@@ -222,21 +224,86 @@ class _RuleBaseChecker:
                 guess = f"{guess} ({shapes})"
             self.diag.error(f"unknown shape '{shape}'", decl.shape.span, guess or shapes)
             return None
-        if shape == "singleton" and var.kind == "input":
+        if shape in terms.POINT_SHAPES and var.kind == "input":
             self.diag.error(
-                f"singleton terms are for outputs; input '{var.name.text}' needs terms with width",
+                f"{shape} terms are for outputs; input '{var.name.text}' needs terms with width",
                 decl.shape.span,
             )
             return None
+        if decl.coefficients and shape != "linear":
+            self.diag.error(f"{shape} takes numbers only; named coefficients (NAME = c) are for linear(...)",
+                            decl.coefficients[0][0].span)
+            return None
         params = tuple(p.value for p in decl.params)
+        coefficients: tuple[tuple[str, float], ...] = ()
+        if shape == "linear":
+            coefficients = self._coefficients(decl)
+            if coefficients is None:
+                return None
+            if not params:  # linear(d = 1.5): no constant
+                params = (0.0,)
         issues = terms.problems(shape, params, lo, hi)
         for index, message in issues:
             span = decl.params[index].span if index is not None else decl.shape.span
             self.diag.error(f"term '{decl.name.text}': {message}", span)
         if issues:
             return None
-        return model.Term(decl.name.text, shape, params, terms.peak(shape, params, lo, hi), decl.description,
-                          decl.span.line)
+        term = model.Term(decl.name.text, shape, params, terms.peak(shape, params, lo, hi), decl.description,
+                          decl.span.line, coefficients)
+        if shape == "linear" and not self._linear_inside(term, decl, var, lo, hi):
+            return None
+        return term
+
+    def _input_universes(self) -> dict[str, tuple[float, float]]:
+        return {d.name.text: (d.lo.value, d.hi.value) for d in self.decl.variables
+                if d.kind == "input" and d.lo.value < d.hi.value}
+
+    def _coefficients(self, decl: ast.TermDecl) -> tuple[tuple[str, float], ...] | None:
+        """linear(NAME = c, ..., constant): a coefficient per named input, once each."""
+        inputs = self._input_universes()
+        outputs = {d.name.text for d in self.decl.variables if d.kind == "output"}
+        found: dict[str, float] = {}
+        ok = True
+        for name, value in decl.coefficients:
+            if name.text in found:
+                self.diag.error(f"term '{decl.name.text}': input '{name.text}' has two coefficients", name.span)
+                ok = False
+            elif name.text in outputs:
+                self.diag.error(f"term '{decl.name.text}': '{name.text}' is an output; a linear term weighs the "
+                                "rule base's inputs", name.span)
+                ok = False
+            elif name.text not in inputs:
+                self.diag.error(f"term '{decl.name.text}': '{name.text}' is not an input of rule base "
+                                f"'{self.decl.name.text}'", name.span,
+                                did_you_mean(name.text, inputs) or f"the inputs are {', '.join(inputs)}")
+                ok = False
+            found[name.text] = value.value
+        if len(decl.params) > 1:
+            self.diag.error(f"term '{decl.name.text}': linear takes one constant after its named coefficients, "
+                            f"not {len(decl.params)} numbers", decl.params[1].span,
+                            "write linear(d = 0.5, a = -1, 2): a coefficient per input by name, then the constant")
+            ok = False
+        if not all(map(math.isfinite, found.values())):
+            self.diag.error(f"term '{decl.name.text}': coefficients must be finite numbers", decl.shape.span)
+            ok = False
+        return tuple(found.items()) if ok else None
+
+    def _linear_inside(self, term: model.Term, decl: ast.TermDecl, var: ast.VariableDecl,
+                       lo: float, hi: float) -> bool:
+        """A linear term must stay in its output's universe over every input's
+        universe (as a singleton must lie in it): then the weighted average does
+        too, and the compiled controller never saturates a term on its own."""
+        low, high = term.extent(self._input_universes())
+        slack = 1e-9 * (hi - lo)
+        if low >= lo - slack and high <= hi + slack:
+            return True
+        self.diag.error(
+            f"term '{term.name}' ranges over {low:g} .. {high:g} across the inputs' universes, beyond the "
+            f"universe {lo:g} .. {hi:g} of '{var.name.text}'", decl.shape.span,
+            f"widen the universe of '{var.name.text}' to {min(lo, low):g} .. {max(hi, high):g}, or change "
+            "the coefficients",
+        )
+        return False
 
     def _bspline(self, decl: ast.BSplineDecl, var: ast.VariableDecl, lo: float, hi: float):
         if var.kind != "input":

@@ -37,7 +37,7 @@ def variable(var: model.Variable, indent: str = "    ") -> list[str]:
                 continue
         if t is None:
             break
-        params = ", ".join(number(p) for p in t.params)
+        params = ", ".join([f"{name} = {number(c)}" for name, c in t.coefficients] + [number(p) for p in t.params])
         lines.append(f"{indent}    term {t.name}{_quote(t.description)} = {t.shape}({params})")
     if var.default is not None:
         lines.append(f"{indent}    default {number(var.default)}")

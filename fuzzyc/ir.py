@@ -39,10 +39,15 @@ floors for negative numbers too, written portably in C):
               if h > 0, subtract its area and moment the same way: the max of two
               clipped sets is their sum minus their minimum, and `lower` checks that
               no point lies under three terms.  Moment is clamped to 0 .. area.
-  singletons  area = sum of levels;  moment = sum of (level * Y[term]) >> weight_shift
+  points      Y[term] is the term's position: a constant (singleton), or for a linear term
+              Y = clamp(ASR(A + B_1 g_1 + ... + B_n g_n + 2^13, LINEAR_SHIFT), 0, 2^14) (weighted
+              sum: clamp to raw_lo .. raw_hi), g_j the offset of input j's clamped raw value,
+              the sum taken in that order (`lower` bounds every partial sum in int32)
+  singletons  h = level >> level_shift (sum aggregation: a sum of up to 2^level_shift
+              strengths); area = sum of h;  moment = sum of (h * Y[term]) >> weight_shift
   weighted sum  (singletons, no normalisation: the strengths of a partition of unity sum to one)
-              no level > 0: out = default_raw;  else acc = sum of ASR(level * R[term], p), R the
-              term's raw value, p = weight_shift;  out = clamp(ASR(acc + 2^(14 - p), 15 - p))
+              no level > 0: out = default_raw;  else acc = sum of (level >> p) * R[term], R the
+              term's raw value (its Y), p = weight_shift;  out = clamp(ASR(acc + 2^(14 - p), 15 - p))
   divide      area == 0: out = default_raw.  Else s = the smallest shift with
               (area >> s) < 2^15;  q = min(((moment >> s) << ratio_shift) / (area >> s), 65536)
               out = raw_lo + ((q * (raw_hi - raw_lo) + 2^15) >> 16)
@@ -60,6 +65,7 @@ from dataclasses import dataclass
 ONE = 1 << 15  # degree 1.0
 TABLE_BIAS = 1 << 14  # added to stored table degrees (uint16), so that they may dip below 0
 COORD_BITS = 14
+LINEAR_SHIFT = 14  # fraction bits of the coefficients of linear terms
 RATIO_ONE = 1 << 16
 SURFACE_FRAC_BITS = 12
 
@@ -142,6 +148,8 @@ class Output:
     positions: tuple[int, ...] = ()  # singletons: coordinate (Q14) of each term
     weight_shift: int = 0  # singletons
     ratio_shift: int = 16
+    level_shift: int = 0  # singletons under sum aggregation
+    linear: tuple[tuple[int, ...], ...] = ()  # linear terms: per term (A, B_1 .. B_n), see points
 
 
 @dataclass(frozen=True)

@@ -122,8 +122,9 @@ def _lower_rules(rb: model.RuleBase, path: str, sha: str) -> ir.Controller:
     if not rules:
         raise Unsupported("it has no rules")
     outputs = tuple(_output(rb, v, j) for j, v in enumerate(rb.outputs))
-    if rb.inference.aggregation == "sum" and any(o.method != "weighted_sum" for o in outputs):
-        raise Unsupported("'aggregation = sum' needs weighted_sum outputs in the rules strategy")
+    if rb.inference.aggregation == "sum" and any(o.method == "centroid" for o in outputs):
+        raise Unsupported("'aggregation = sum' needs point outputs (singleton or linear terms) in the rules "
+                          "strategy")
     if any(o.method == "weighted_sum" for o in outputs):
         if any(lit != ir.DONT_CARE and lit & ir.NEGATED for r in rules for lit in r.literals):
             raise Unsupported("weighted_sum bounds the strengths' sum by the partitions of unity, which "
@@ -336,19 +337,17 @@ def _output(rb: model.RuleBase, var: model.Variable, index: int) -> ir.Output:
                   step_den=step.denominator, unit=var.unit, terms=tuple(t.name for t in var.terms),
                   default_raw=round(Fraction(repr(var.fallback)) / step))
     inf = rb.inference
-    if var.terms[0].is_singleton and inf.defuzzify == "weighted_sum":
+    if var.terms[0].is_point and inf.defuzzify == "weighted_sum":
         raw = [round(Fraction(repr(t.params[0])) / step) for t in var.terms]
         # the strengths of distinct conjunctive rules over partitions of unity sum to
         # at most 2^inputs, so shifting each level by inputs + 1 keeps the sum in int32
         return ir.Output(**common, method="weighted_sum", positions=tuple(raw),
-                         weight_shift=len(rb.inputs) + 1)
-    if var.terms[0].is_singleton:
-        if inf.aggregation != "max":
-            raise Unsupported(f"singleton output '{var.name}' needs 'aggregation = max'")
+                         weight_shift=len(rb.inputs) + 1, linear=_linear(rb, var, "raw"))
+    if var.terms[0].is_point:
         k = max(0, math.ceil(math.log2(len(var.terms))))
         positions = tuple(round(_coordinate(var, t.params[0]) * (1 << ir.COORD_BITS)) for t in var.terms)
         return ir.Output(**common, method="singletons", positions=positions, weight_shift=k,
-                         ratio_shift=2 + k)
+                         ratio_shift=2 + k, level_shift=_level_shift(rb, var), linear=_linear(rb, var, "coordinate"))
     curved = [t.name for t in var.terms if t.shape not in ("triangle", "trapezoid", "rectangle")]
     if curved:
         raise Unsupported(f"output '{var.name}' has terms that are not triangles, trapezoids or rectangles "
@@ -365,6 +364,49 @@ def _output(rb: model.RuleBase, var: model.Variable, index: int) -> ir.Output:
     pairs = tuple(_pairs(var, shapes))
     _check_polynomials(var, polys, pairs)
     return ir.Output(**common, method="centroid", polys=polys, pairs=pairs)
+
+
+def _level_shift(rb: model.RuleBase, var: model.Variable) -> int:
+    """Under sum aggregation a term's level is a sum of up to n strengths; shifted
+    right by ceil(log2 n) it stays within ONE, as the weighted average's int32
+    sums need (max aggregation: no shift)."""
+    if rb.inference.aggregation == "max":
+        return 0
+    concluding = [sum(dict(r.then).get(var.name) == t.name for r in rb.rules) for t in var.terms]
+    return max(0, math.ceil(math.log2(max(concluding + [1]))))
+
+
+def _linear(rb: model.RuleBase, var: model.Variable, unit: str) -> tuple[tuple[int, ...], ...]:
+    """Linear terms: per term (A, B_1 .. B_n) with position = ASR(A + sum B_j g_j +
+    2^(LINEAR_SHIFT - 1), LINEAR_SHIFT), g_j the offset of input j's clamped raw value,
+    in Q14 coordinates (unit "coordinate", weighted average) or output raw units
+    (unit "raw", weighted sum).  Empty when every term is a singleton."""
+    if not any(t.shape == "linear" for t in var.terms):
+        return ()
+    step = _step(var)
+    if unit == "coordinate":
+        scale, offset = Fraction(1 << ir.COORD_BITS) / (Fraction(repr(var.hi)) - Fraction(repr(var.lo))), \
+            Fraction(repr(var.lo))
+    else:
+        scale, offset = 1 / step, Fraction(0)
+    one = 1 << ir.LINEAR_SHIFT
+    rows = []
+    for t in var.terms:
+        c = dict(t.coefficients)
+        constant = Fraction(repr(t.params[0])) - offset
+        slopes = []
+        for inp in rb.inputs:
+            cj = Fraction(repr(c.get(inp.name, 0.0)))
+            constant += cj * _step(inp) * _raw_bounds(inp)[0]
+            slopes.append(round(cj * _step(inp) * scale * one))
+        rows.append((round(constant * scale * one), *slopes))
+    # every partial sum A + B_1 g_1 + ... stays in int32 (the order the templates add in)
+    spans = [_raw_bounds(inp)[1] - _raw_bounds(inp)[0] for inp in rb.inputs]
+    for t, row in zip(var.terms, rows):
+        if abs(row[0]) + sum(abs(b) * g for b, g in zip(row[1:], spans)) + one > INT31:
+            raise Unsupported(f"linear term '{t.name}' of '{var.name}' overflows the int32 sum of its "
+                              "position; narrow the inputs' universes or coarsen their steps")
+    return tuple(rows)
 
 
 def _trapezoid(var: model.Variable, term: model.Term) -> tuple[float, float, float, float]:
@@ -493,7 +535,8 @@ def _with_sizes(c: ir.Controller) -> ir.Controller:
             tables.append(("rule weights", 2 * len(c.rules)))
         for out in c.outputs:
             tables.append((f"{out.name} defuzzification",
-                           10 * len(out.polys) + 12 * len(out.pairs) + 2 * len(out.positions)))
+                           10 * len(out.polys) + 12 * len(out.pairs) + 2 * len(out.positions)
+                           + 4 * sum(len(row) for row in out.linear)))
         ram = (4 * c.mask_words  # candidates
                + sum(4 * len(i.terms) for i in c.inputs)  # degrees
                + sum(4 * len(o.terms) for o in c.outputs)  # levels

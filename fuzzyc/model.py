@@ -23,6 +23,9 @@ class Term:
     peak: float  # a point of full membership: the prototype value of the term
     description: str | None = None
     line: int = 0
+    # linear (a Takagi-Sugeno output term): the value is params[0] plus the sum of
+    # coefficient * input over these (input name, coefficient) pairs
+    coefficients: tuple[tuple[str, float], ...] = ()
 
     def membership(self, x) -> np.ndarray:
         return terms.membership(self.shape, self.params, x)
@@ -30,6 +33,27 @@ class Term:
     @property
     def is_singleton(self) -> bool:
         return self.shape == "singleton"
+
+    @property
+    def is_point(self) -> bool:
+        """An output term that is one point, weighted by its level: a singleton, or
+        a linear term whose point moves with the inputs (Takagi-Sugeno)."""
+        return self.shape in terms.POINT_SHAPES
+
+    def position(self, inputs: dict[str, np.ndarray]):
+        """The point of a point term, given the (clamped) input values by name."""
+        value = self.params[0]
+        for name, c in self.coefficients:
+            value = value + c * inputs[name]
+        return value
+
+    def extent(self, universes: dict[str, tuple[float, float]]) -> tuple[float, float]:
+        """The lowest and highest position over the inputs' universes (the corners)."""
+        lo = hi = self.params[0]
+        for name, c in self.coefficients:
+            a, b = (c * u for u in universes[name])
+            lo, hi = lo + min(a, b), hi + max(a, b)
+        return lo, hi
 
 
 @dataclass(frozen=True)

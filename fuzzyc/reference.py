@@ -75,8 +75,9 @@ class ReferenceEngine:
         for start in range(0, len(x), _CHUNK):
             rows = x[start:start + _CHUNK]
             strengths = self.firing(rows)
+            columns = {name: rows[:, i] for i, name in enumerate(self.input_names)}
             for j, var in enumerate(self.rulebase.outputs):
-                out[start:start + _CHUNK, j] = self._defuzzify(var, strengths)
+                out[start:start + _CHUNK, j] = self._defuzzify(var, strengths, columns)
         return out
 
     def __call__(self, **values: float) -> dict[str, float]:
@@ -125,15 +126,15 @@ class ReferenceEngine:
             return pieces
         return [(var.terms[k], strengths[:, i]) for i, k in index]
 
-    def _defuzzify(self, var: model.Variable, strengths: np.ndarray) -> np.ndarray:
+    def _defuzzify(self, var: model.Variable, strengths: np.ndarray, inputs: dict[str, np.ndarray]) -> np.ndarray:
         pieces = self._pieces(var, strengths)
         method = self.rulebase.inference.defuzzify
         n = len(strengths)
         if not pieces:
             return np.full(n, var.fallback)
         inference = self.rulebase.inference
-        if var.terms[0].is_singleton:
-            result = _singletons(pieces, inference.aggregation, method)
+        if var.terms[0].is_point:
+            result = _points(pieces, inputs, method)
         elif discrete_resolution(var, inference) is not None:
             result = _discrete(pieces, var, inference, method, discrete_resolution(var, inference))
         elif not self.general and _pairwise_applies(var, inference):
@@ -147,7 +148,7 @@ def discrete_resolution(var: model.Variable, inference: model.Inference) -> int 
     """The points of the discrete rule for an area output, or None when it is
     integrated exactly: the declared resolution, else DEFAULT_RESOLUTION if a
     term is curved."""
-    if var.terms and var.terms[0].is_singleton:
+    if var.terms and var.terms[0].is_point:
         return None
     if inference.resolution is not None:
         return inference.resolution
@@ -208,12 +209,13 @@ def _discrete_rule(x: np.ndarray, y: np.ndarray, method: str) -> np.ndarray:
 # ---------------------------------------------------------------- singletons
 
 
-def _singletons(pieces, aggregation: str, method: str) -> np.ndarray:
-    """Weighted average of singleton positions (centroid of a discrete set)."""
-    positions = np.array([term.params[0] for term, _ in pieces])
+def _points(pieces, inputs: dict[str, np.ndarray], method: str) -> np.ndarray:
+    """Weighted average (or sum, or mean of maxima) of the points of singleton
+    and linear terms, each weighted by its level: the centroid of a discrete set,
+    and Takagi-Sugeno inference when the points move with the inputs."""
+    n = len(pieces[0][1])
+    positions = np.stack([np.broadcast_to(term.position(inputs), (n,)) for term, _ in pieces], axis=1)
     heights = np.stack([level for _, level in pieces], axis=1)
-    if aggregation == "max":  # pieces are already one per term
-        pass
     if method == "weighted_sum":  # on a partition of unity the strengths already sum to one
         total = heights.sum(axis=1)
         return np.where(total > 0, (heights * positions).sum(axis=1), np.nan)

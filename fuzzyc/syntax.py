@@ -158,8 +158,9 @@ class _ToAst(Transformer):
             name=self._name(name),
             description=_unquote(description),
             shape=self._name(shape),
-            params=tuple(p for p in params if p is not None),
+            params=tuple(p for p in params if isinstance(p, ast.Number)),
             span=_span(self.path, meta),
+            coefficients=tuple(p for p in params if isinstance(p, tuple)),
         )
 
     @v_args(meta=True, inline=True)

@@ -26,6 +26,7 @@ SHAPES: dict[str, tuple[str, ...]] = {
     "triangle": ("a", "b", "c"),
     "trapezoid": ("a", "b", "c", "d"),
     "singleton": ("x",),
+    "linear": ("constant",),  # plus one named coefficient per input (model.Term.coefficients)
     "rectangle": ("start", "end"),
     "ramp": ("start", "end"),
     "gaussian": ("mean", "sigma"),
@@ -42,6 +43,8 @@ SHAPES: dict[str, tuple[str, ...]] = {
     "concave": ("inflection", "end"),
 }
 
+# output terms that are points rather than sets (see model.Term.is_point)
+POINT_SHAPES = ("singleton", "linear")
 # shapes whose membership is a polyline (`polyline` gives it)
 PIECEWISE_LINEAR = frozenset({"triangle", "trapezoid", "rectangle", "ramp"})
 # shapes bounded by their parameters: those must lie in the universe, in order
@@ -165,6 +168,8 @@ def membership(shape: str, params: tuple[float, ...], x) -> np.ndarray:
     x = np.asarray(x, dtype=float)
     if shape == "singleton":
         return (x == params[0]).astype(float)
+    if shape == "linear":
+        raise ValueError("a linear term is a point that moves with the inputs, not a membership function")
     if shape == "bspline":
         return bspline(params, x)
     if shape in _CURVES:
@@ -179,7 +184,7 @@ def peak(shape: str, params: tuple[float, ...], lo: float, hi: float) -> float:
     For a triangle its apex; for a shoulder (a trapezoid whose core reaches a
     universe bound) the inner end of its core, which is the peak a partition
     declares; for other trapezoids the middle of the core."""
-    if shape == "singleton":
+    if shape in POINT_SHAPES:  # a linear term: its constant, the point at all-zero inputs
         return params[0]
     if shape == "triangle":
         return params[1]

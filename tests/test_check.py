@@ -614,10 +614,10 @@ def test_weighted_average_with_singleton_outputs_is_fine():
 
 def test_bisector_of_singletons():
     text = with_inference("        defuzzify = bisector\n", SINGLETON_VARS)
-    assert_error(text, "the bisector of singleton output 'y' is undefined", loc(text, "y 0 .. 10"),
+    assert_error(text, "the bisector of point output 'y' (singleton or linear terms) is undefined", loc(text, "y 0 .. 10"),
                  hint="weighted_average")
 
 
 def test_mixed_singleton_and_area_terms():
     text = base(variables=VARS.replace("term Left = triangle(0, 2, 4)", "term Left = singleton(2)"))
-    assert_error(text, "output 'y' mixes singleton and area terms", loc(text, "y 0 .. 10"))
+    assert_error(text, "output 'y' mixes point (singleton, linear) and area terms", loc(text, "y 0 .. 10"))

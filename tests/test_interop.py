@@ -404,7 +404,8 @@ RuleBlock:
     ("a Triangle 0 5 10", "a Bell 5 0 2", "term 'a': bell parameter width must be positive, not 0 (in the "
                                           "imported model)", (5, 9)),
     ("a Triangle 0 5 10", "a Gaussian 5 1 2", "FLL term 'a' has height 2", (5, 24)),
-    ("b Triangle 0 0.5 1", "b Linear 1 0", "FLL term 'b' uses Linear, which fuzzyc does not support yet", (12, 11)),
+    ("b Triangle 0 0.5 1", "b Linear 1 0", "FLL term 'b' is a Linear term, which needs an output with "
+                                           "WeightedAverage or WeightedSum", (12, 11)),
     ("Centroid 100", "Centroid many", "FLL Centroid resolution 'many' is not a whole number", (10, 25)),
     ("b Triangle 0 0.5 1", "b Constant 0.5", "FLL term 'b' is a Constant on an output whose defuzzifier is not",
      (12, 11)),

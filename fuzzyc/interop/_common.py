@@ -57,9 +57,15 @@ class Source:
 @dataclass
 class ITerm:
     name: str
-    shape: str  # a fuzzyc shape: triangle, trapezoid, singleton
+    shape: str  # a fuzzyc shape: triangle, trapezoid, singleton, linear, ...
     params: tuple[float, ...]
     where: Where
+    coefficients: tuple[tuple[str, float], ...] = ()  # linear: (imported input name, coefficient)
+
+    def extent(self, inputs: list[IVar]) -> tuple[float, float]:
+        """The lowest and highest point of a singleton or linear term over the inputs' ranges."""
+        ranges = {v.name: (v.lo, v.hi) for v in inputs}
+        return model.Term(self.name, self.shape, self.params, 0.0, coefficients=self.coefficients).extent(ranges)
 
 
 @dataclass
@@ -273,7 +279,8 @@ def build(src: Source, name: str, description: str | None, variables: list[IVar]
                 t = ITerm(t.name, "triangle", (t.params[0], t.params[1], t.params[3]), t.where)
             ok = t.shape in terms.SHAPES and not terms.problems(t.shape, tuple(t.params), lo, hi)
             made.append(model.Term(term_name(v.name, t.name), t.shape, tuple(float(p) for p in t.params),
-                                   terms.peak(t.shape, t.params, lo, hi) if ok else 0.0))
+                                   terms.peak(t.shape, t.params, lo, hi) if ok else 0.0,
+                                   coefficients=tuple((var_name(n), float(c)) for n, c in t.coefficients)))
             origin[("term", var_name(v.name), made[-1].name)] = t.where
         built_vars.append(model.Variable(var_name(v.name), v.kind, float(lo), float(hi), tuple(made),
                                          default=v.default, description=_text(v.description)))
@@ -290,7 +297,7 @@ def build(src: Source, name: str, description: str | None, variables: list[IVar]
     keys = {"and": "and_", "or": "or_"}
     settings = {keys.get(k, k): v for k, v in inference.items()}
     if "resolution" in settings:
-        if all(t.shape == "singleton" for v in outputs for t in v.terms):
+        if all(t.is_point for v in outputs for t in v.terms):
             del settings["resolution"]  # weighted defuzzifiers do not sample
         else:
             settings["resolution"] = int(settings["resolution"])

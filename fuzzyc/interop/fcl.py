@@ -511,7 +511,7 @@ def export_fcl(program_or_rulebase, rulebase: str | None = None) -> str:
             out.append(f"    TERM {t.name} := {_term_fcl(rb, v, t)};")
         if v.kind == "output":
             out.append(f"    METHOD : {method};")
-            if inf.resolution is not None and not all(t.is_singleton for t in v.terms):
+            if inf.resolution is not None and not all(t.is_point for t in v.terms):
                 out.append(f"    (* fuzzyc: resolution = {inf.resolution} *)")
             out.append(f"    DEFAULT := {fmt.number(v.fallback)};")
         out += [f"END_{block}", ""]

@@ -59,7 +59,7 @@ DEFUZZIFIER = {"Centroid": "centroid", "Bisector": "bisector", "MeanOfMaximum": 
                "SmallestOfMaximum": "smallest_of_maxima", "LargestOfMaximum": "largest_of_maxima",
                "WeightedAverage": "weighted_average", "WeightedSum": "weighted_sum"}
 INTEGRAL = {"Centroid", "Bisector", "MeanOfMaximum", "SmallestOfMaximum", "LargestOfMaximum"}
-UNSUPPORTED_TERMS = {"Linear", "Function", "Binary", "Arc", "SemiEllipse", "Activated", "Aggregated"}
+UNSUPPORTED_TERMS = {"Function", "Binary", "Arc", "SemiEllipse", "Activated", "Aggregated"}
 # FLL term class -> fuzzyc shape, with the same parameters in the same order
 CURVES = {"Gaussian": "gaussian", "GaussianProduct": "gaussian_product", "Bell": "bell", "Sigmoid": "sigmoid",
           "SigmoidDifference": "sigmoid_difference", "SigmoidProduct": "sigmoid_product", "SShape": "s_shape",
@@ -116,6 +116,7 @@ class _Importer:
         self.description = None
         self.where = None
         self.weighted: dict[str, tuple[str, Where]] = {}  # output -> (defuzzifier, where)
+        self.locked: dict[str, bool] = {}  # variable -> lock-range
 
     def error(self, message, where, hint=None):
         self.src.error(message, where, hint)
@@ -175,8 +176,8 @@ class _Importer:
                 self.error("FLL range takes two numbers: range: lo hi", line.at())
             var.lo, var.hi = (finite(self._number(w, where, "range"), self.src, where, f"FLL range of '{var.name}'")
                               for w, where in words)
-        elif key == "lock-range":
-            pass  # fuzzyc clamps inputs always; outputs lie in their range
+        elif key == "lock-range":  # fuzzyc clamps inputs always; an output's range may be widened (finish)
+            self.locked[var.name] = line.value.lower() == "true"
         elif key == "term":
             self.raw_terms[var.name].append(line)
         elif var.kind == "input":
@@ -289,6 +290,8 @@ class _Importer:
                 self.error(f"{what}: Constant takes one value", cls_at)
             value = finite(self._number(params[0][0], params[0][1], what), self.src, params[0][1], what)
             return ITerm(name, "singleton", (value,), name_at)
+        if cls == "Linear":
+            return self.linear(var, name, name_at, cls_at, params)
         if cls not in COUNTS:
             self.error(f"{what} uses the unknown term class '{cls}'", cls_at)
         n = COUNTS[cls]
@@ -313,6 +316,45 @@ class _Importer:
             return ITerm(name, *ramp(start, end, var.lo, var.hi, self.src, name_at, what), name_at)
         return ITerm(name, "ramp", (start, end), name_at)  # a shoulder reaching beyond the range
 
+    def linear(self, var: IVar, name: str, name_at: Where, cls_at: Where, params) -> ITerm:
+        """`Linear c_1 .. c_n [k]`: a coefficient per input variable in the order they
+        are declared, and the constant (0 when left out), as fuzzylite reads it."""
+        what = f"FLL term '{name}'"
+        if var.kind == "input" or var.name not in self.weighted:
+            self.error(f"{what} is a Linear term, which needs an output with WeightedAverage or WeightedSum",
+                       cls_at)
+        inputs = [v for v in self.vars.values() if v.kind == "input"]
+        values = [finite(self._number(w, at, what), self.src, at, f"{what}: a coefficient") for w, at in params]
+        if len(values) not in (len(inputs), len(inputs) + 1):
+            self.error(f"{what}: Linear takes a coefficient for each of the {len(inputs)} inputs "
+                       f"({', '.join(v.name for v in inputs)}) and an optional constant, not {len(values)} numbers",
+                       cls_at)
+        constant = values[len(inputs)] if len(values) > len(inputs) else 0.0
+        return ITerm(name, "linear", (constant,), name_at,
+                     tuple((v.name, c) for v, c in zip(inputs, values) if c != 0.0))
+
+    def widen(self, var: IVar) -> None:
+        """fuzzylite does not bound an output without lock-range: its Constant and
+        Linear terms may lie beyond the range, and so may the weighted average.  fuzzyc
+        keeps every point term in its output's universe, so that universe grows to
+        hold them (a warning says so): the results are the same."""
+        points = [t for t in var.terms if t.shape in terms.POINT_SHAPES]
+        if not points:
+            return
+        inputs = [v for v in self.vars.values() if v.kind == "input"]
+        extents = [t.extent(inputs) for t in points]
+        low, high = min(e[0] for e in extents), max(e[1] for e in extents)
+        if var.lo <= low and high <= var.hi and var.lo < var.hi:
+            return
+        if self.locked.get(var.name):
+            self.error(f"FLL output '{var.name}' locks its range {var.lo:g} .. {var.hi:g}, but its terms reach "
+                       f"{low:g} .. {high:g}: fuzzylite clamps only the result, fuzzyc keeps every term inside "
+                       "the universe", var.where)
+        lo, hi = min(var.lo, low), max(var.hi, high)
+        self.src.warn(f"FLL output '{var.name}': range {var.lo:g} .. {var.hi:g} widened to {lo:g} .. {hi:g}, "
+                      "where its terms reach (fuzzylite does not lock it, so the results are the same)", var.where)
+        var.lo, var.hi = lo, hi
+
     def finish(self) -> str:
         if self.where is None:
             self.error("FLL: no 'Engine:' line", None)
@@ -325,6 +367,7 @@ class _Importer:
                     self.error(f"FLL term '{term.name}' of '{var.name}' is defined twice", term.where)
                 var.terms.append(term)
             if var.kind == "output":
+                self.widen(var)
                 none = var.settings.pop("_aggregation_none", None)
                 if "aggregation" not in var.settings:
                     if var.name in self.weighted:  # fuzzylite sums a term's activations (UnboundedSum)
@@ -377,6 +420,9 @@ _CLASS_OUT = {"triangle": "Triangle", "trapezoid": "Trapezoid", "rectangle": "Re
 def _term_fll(rb, var: model.Variable, t: model.Term) -> str:
     if t.shape == "singleton":
         return f"Constant {fmt.number(t.params[0])}"
+    if t.shape == "linear":
+        c = dict(t.coefficients)
+        return "Linear " + " ".join(fmt.number(x) for x in [c.get(v.name, 0.0) for v in rb.inputs] + [t.params[0]])
     if t.shape in _CLASS_OUT:
         return _CLASS_OUT[t.shape] + " " + " ".join(fmt.number(p) for p in t.params)
     export_error(rb, t.line, f"term '{t.name}' of '{var.name}' is a {t.shape}, which FLL export does not write yet")
@@ -401,7 +447,7 @@ def export_fll(program_or_rulebase, rulebase: str | None = None, resolution: int
         out += ["  enabled: true", f"  range: {fmt.number(v.lo)} {fmt.number(v.hi)}", "  lock-range: true"]
         out += [f"  term: {t.name} {_term_fll(rb, v, t)}" for t in v.terms]
     for v in rb.outputs:
-        singletons = all(t.is_singleton for t in v.terms)
+        singletons = all(t.is_point for t in v.terms)
         if singletons:
             if inf.defuzzify in ("centroid", "weighted_average"):
                 defuzzifier = "WeightedAverage TakagiSugeno"
