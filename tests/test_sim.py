@@ -207,22 +207,75 @@ def exploration_runs():
     return {seed: _exploration(seed) for seed in SEEDS}
 
 
+def _cycles(m):
+    return [(e["event"], e.get("object")) for e in m["events"] if e["event"] in ("grasp", "drop")]
+
+
+def test_exploration_repeats_find_measure_grasp_carry_drop(exploration_runs):
+    """Issue 4, scenario 4: find, follow and measure, grasp, carry, drop on command, repeat: at
+    least min_grasps (2) full cycles, each a different object (never the one just put down), and no
+    collision in any of them."""
+    sc = load_scenario(SCENARIOS / "exploration.toml")
+    assert sc.task["min_grasps"] >= 2 and sc.noise.ir_sigma > 0 and sc.noise.slip_sigma > 0
+    for seed, m in exploration_runs.items():
+        cycles = _cycles(m)
+        grasped = [o for e, o in cycles if e == "grasp"]
+        assert len(grasped) >= 2 and m["drops"] >= 2, (seed, m["events"])
+        assert [e for e, _ in cycles[:4]] == ["grasp", "drop", "grasp", "drop"], (seed, cycles)
+        assert all(cycles[k][1] == cycles[k + 1][1] for k in range(0, 4, 2)), cycles    # drops what it took
+        assert len(set(grasped)) == len(grasped), (seed, grasped)
+        assert m["collisions"] == 0, seed
+
+
 def test_exploration_measures_sides_within_10_percent(exploration_runs):
     for seed, m in exploration_runs.items():
-        assert m["grasps"] >= 1, seed
+        grasped = {o for e, o in _cycles(m) if e == "grasp"}
+        assert {s["object"] for s in m["sides"] if s["decision"] == "grasp"} == grasped, seed
         assert m["sides"] and all(s["true_mm"] for s in m["sides"])
         assert m["max_side_error"] <= 0.10, (seed, m["sides"])
 
 
-def test_exploration_grasps_without_collision_until_the_drop(exploration_runs):
+def test_exploration_decides_by_the_measured_size(exploration_runs):
+    """Objects with a side longer than max_side are measured and left (too big), the others taken;
+    the big one is met and rejected in some of the runs, its deciding side measured within 10%."""
+    sc = load_scenario(SCENARIOS / "exploration.toml")
+    limit = sc.task["max_side"]
+    big = {o.name for o in sc.world.movable if max(o.sides()) > limit}
+    assert big and len(big) < len(sc.world.movable)
+    rejected = []
     for seed, m in exploration_runs.items():
-        assert m["objects_found"] and m["grasps"] >= 1
-        assert [e["event"] for e in m["events"]][:1] == ["grasp"]
+        for e in m["events"]:
+            if e["event"] == "grasp":
+                assert e["object"] not in big, (seed, e)
+            if e["event"] == "reject" and e["object"] is not None:
+                assert e["object"] in big, (seed, e)
+        rejected += [s for s in m["sides"] if s["decision"] == "reject"]
+    assert rejected
+    assert all(s["object"] in big and s["measured_mm"] > limit for s in rejected)
+    assert all(abs(s["measured_mm"] - s["true_mm"]) <= 0.10 * s["true_mm"] for s in rejected)
 
 
 def test_exploration_meets_its_task_for_every_seed(exploration_runs):
-    failures = {seed: (m["collisions"], m["max_side_error"]) for seed, m in exploration_runs.items() if not m["task_met"]}
+    failures = {seed: (m["grasps"], m["drops"], m["collisions"], m["max_side_error"])
+                for seed, m in exploration_runs.items() if not m["task_met"]}
     assert not failures
+
+
+@pytest.mark.parametrize("name, seconds", [("exploration", 150), ("integrated", 60)])
+def test_one_robot_paths_match_the_batch_paths(name, seconds):
+    """One robot takes scalar code paths (sensors, physics, task logic) for speed; they must give
+    the very numbers of the vectorised batch paths."""
+    def run(one):
+        sc = load_scenario(SCENARIOS / f"{name}.toml")
+        sc.task["time_limit"] = seconds
+        r = Run(sc, 1, seed=3)
+        r.batch.one = one
+        metrics = r.run()[0]
+        return np.array(r.trajectory), metrics
+
+    (fast, m_fast), (batch, m_batch) = run(True), run(False)
+    assert len(fast) > 100 and np.array_equal(fast, batch)
+    assert m_fast == m_batch
 
 
 def test_a_dropped_object_is_seen_at_once():
@@ -236,7 +289,7 @@ def test_a_dropped_object_is_seen_at_once():
     task.carrying[0] = 0
     from fuzzyc.sim.tasks import CARRY
     task.state[0] = CARRY
-    b.pose[0] = [300.0, 600.0, 0.0]
+    b.pose[0] = [500.0, 800.0, 0.0]      # room ahead for the object (drop_room from the others)
     b.refresh_clearance()
     assert b.clearance_now[0] > 100
     assert task._drop(0)

@@ -79,6 +79,9 @@ class Batch:
         self.readings = np.zeros((n, 8), dtype=np.int64)
         self.clearance_now = np.zeros(n)               # body clearance at the current pose
         self.obstacle_speed = max([world.movable[j].motion.speed for j in world.scripted], default=0.0)
+        # one robot takes the scalar paths (_sense_one, _step_one, the tasks' _control_one ...),
+        # which compute the same numbers as the batch paths; a test sets this False to compare them
+        self.one = n == 1
         if n == 1:
             self._setup_one()
         if J:
@@ -97,7 +100,7 @@ class Batch:
     # ------------------------------------------------------------------ sensors
     def sense(self) -> np.ndarray:
         """Integer readings (N, 8) of the eight IR sensors at the current true poses."""
-        if self.n == 1:
+        if self.one:
             return self._sense_one()
         # only robots whose body is within sensing range of something need the ray cast
         near = np.flatnonzero(self.clearance_now <= kh.IR_RANGE + 1.0)
@@ -247,7 +250,7 @@ class Batch:
     # ------------------------------------------------------------------ physics
     def step(self, left: np.ndarray, right: np.ndarray) -> None:
         """Apply wheel speeds (Khepera units, (N,)) for one control period."""
-        if self.n == 1:
+        if self.one:
             return self._step_one(float(left[0]), float(right[0]))
         n, K = self.n, self.substeps
         h = self.dt / K

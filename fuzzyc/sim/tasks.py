@@ -22,33 +22,46 @@ Steer = 0, Replan = 0: no rule fired) is *stalled in an uncovered situation*; th
 sensor pattern (the dominant term of each input) and keeps going (a moving obstacle may free it),
 until the time limit.
 
-Exploration (Fig. 14): SEARCH with collision avoidance (mode 1) until contour tracking's InContact
-(an output of the exploration controller in either mode) goes high, i.e. an outline is on the
-robot's right -> FOLLOW it with contour tracking (mode 0) while InContact is high (with ``lost_time`` of hysteresis), measuring each side with the
-outer (left) wheel's encoder -> if a side is longer than ``max_side`` the object is too big: LEAVE
-it with collision avoidance (mode 1) for ``leave_time`` and search again; if ``follow_time`` passes
-without a side that is too long (and at least one full side was measured), GRASP: the gripper
-takes the object nearest to the robot's right side (removed from the world and carried) ->
-CARRY with collision avoidance -> at each command time in ``drop_commands`` DROP it in front
-of the robot -> LEAVE -> SEARCH again.
+Exploration (Fig. 14), repeated: SEARCH with collision avoidance (mode 1) until contour tracking's
+InContact (an output of the exploration controller in either mode) goes high with the front free
+(SLR0 below ``enter_front``), i.e. an outline is on the robot's right -> FOLLOW it with contour
+tracking (mode 0) while InContact is high (with ``lost_time`` of hysteresis; lost -> SEARCH),
+measuring each side with the outer (left) wheel's encoder -> DECIDE:
+  - a side longer than ``max_side`` (not one of the first ``unsettled_sides``, measured while the
+    robot settles onto the outline), or ``give_up`` mm of outline without a corner (a wall): too
+    big, TURN away (``reject_turn``) and LEAVE with collision avoidance for ``leave_time``;
+  - after ``follow_time``, with a full loop measured after the unsettled sides: if the loop's mean
+    side matches (within ``same_size``) an object this robot has put down, it is that one: leave it
+    the same way; otherwise GRASP: the gripper takes the object nearest to the robot's right side
+    (removed from the world and carried) ->
+CARRY with collision avoidance -> on the drop command (``drop_after`` s after the grasp, or at the
+times in ``drop_commands``) DROP it in front of the robot -> BACK off -> TURN away (``turn_angle``)
+-> LEAVE -> SEARCH again.  After the ``min_grasps``-th drop and its leave the task is done and the
+robot stops (``stop_when_done``).
 
 The main program's reflexes (the rule bases are used as the paper prints them; these sit around
 them, like the flow chart's own decisions):
-  - under collision avoidance (SEARCH, LEAVE, CARRY) a front sensor (SL45, SLR0, SR45) above
-    ``guard_level`` (900 counts, about 9.5 mm) stops the robot and turns it on the spot toward the
-    side that reads less, until the three read below ``guard_release`` (300): appendix C answers
-    such readings with VL speed and a hard steer, and the front of the body can touch;
-  - a drop needs room: the object's bounding circle must keep ``drop_room`` (a body diameter + 15
-    mm) from every other obstacle and wall, so it never makes a gap too narrow for the robot (a
-    pocket CT then drives into); without room the robot carries on and tries again next period;
+  - a front sensor (SL45, SLR0, SR45) above ``guard_level`` (900 counts, about 9.5 mm) stops the
+    robot and turns it on the spot toward the side that reads less, until the three read below
+    ``guard_release`` (300): appendix C answers such readings with VL speed and a hard steer, and
+    appendix B (following into an inner corner, a wall met at a slant) drives on at VL: the front
+    of the body can touch;
+  - under collision avoidance, when no LCA rule fires (Speed at its default 0) for ``stall_time``
+    the robot turns on the spot the same way until a rule fires (the situations appendix C does not
+    cover, recorded in the metrics as ``uncovered_stalls``);
+  - a drop needs room: the object's bounding circle must keep ``drop_room`` from every other
+    object and ``drop_wall_room`` from the walls, so that it never makes a gap too narrow to pass
+    or to follow a neighbour's outline through (the left sensors would see it and InContact
+    drop); without room ahead the robot turns on the spot to a side with room (45 .. 180 deg), and
+    without room anywhere it carries on and tries again next period;
   - after a drop the robot stands still for that period, then backs off (BACK) for ``backoff_time``
-    at ``backoff_speed`` (stopping if a rear sensor reads HIGH) before LEAVE;
+    at ``backoff_speed`` (stopping if a rear sensor reads HIGH), turns away and leaves;
   - with ``skip_dropped`` (mm, 0 = off) an outline met within that distance of a drop spot (as the
     odometry knows it) is not followed again.
 
 Side measurement: along the outline the robot's encoder heading stays constant on a side and turns
 at each corner.  A corner is complete when the heading has been steady for ``settle`` mm of travel
-after turning by more than 45 deg; its midpoint is where the heading crossed half of the turn.
+after turning by more than 30 deg; its midpoint is where the heading crossed half of the turn.
 Between two corner midpoints the outer wheel travels the side length L plus its arcs round the two
 corners, rho * phi / 2 each, where rho is the outer wheel's distance from the side (the robot's
 radius + the wheel's half base + the right sensor's distance, from the inverse response model)
@@ -123,7 +136,7 @@ class Navigation:
         self.A = np.array([p[i] for p, i in zip(self.paths, self.index)])
         self.B = np.array([p[i + 1] for p, i in zip(self.paths, self.index)])
         self.last_segment = np.array([i + 2 == len(p) for p, i in zip(self.paths, self.index)])
-        if self.b.n == 1:
+        if self.b.one:
             self._A1, self._B1 = self.A[0].tolist(), self.B[0].tolist()
 
     def pose(self) -> np.ndarray:
@@ -132,7 +145,7 @@ class Navigation:
     def geometry(self) -> tuple[np.ndarray, np.ndarray]:
         """d (mm) and a (deg) for the current segments."""
         p = self.pose()
-        if self.b.n == 1:       # one robot: Python floats (numpy's per-call cost dominates)
+        if self.b.one:       # one robot: Python floats (numpy's per-call cost dominates)
             return self._geometry_one(p[0].tolist())
         A = self.A
         ux = self.B[:, 0] - A[:, 0]
@@ -187,7 +200,7 @@ class Navigation:
         return np.array([left]), np.array([right])
 
     def control(self, out: dict) -> tuple[np.ndarray, np.ndarray]:
-        if self.b.n == 1:
+        if self.b.one:
             return self._control_one(out)
         left, right = out["left"].copy(), out["right"].copy()
         left[self.done] = right[self.done] = 0.0
@@ -240,7 +253,7 @@ class Navigation:
             self.b.frozen[0] = True
 
     def update(self):
-        if self.b.n == 1:
+        if self.b.one:
             return self._update_one()
         p = self.pose()[:, :2]
         for _ in range(4):   # a subgoal reached switches to the next segment
@@ -276,8 +289,8 @@ class Navigation:
         }
 
 
-SEARCH, FOLLOW, LEAVE, CARRY, BACK = range(5)            # state codes (int8)
-STATE_NAMES = ("search", "follow", "leave", "carry", "back off")
+SEARCH, FOLLOW, LEAVE, CARRY, BACK, TURN = range(6)      # state codes (int8)
+STATE_NAMES = ("search", "follow", "leave", "carry", "back off", "turn away")
 
 _STEADY = np.radians(8.0)      # a side's heading varies less than this over `settle` mm
 _TURN = np.radians(30.0)       # a corner turns by more than this
@@ -305,6 +318,7 @@ class _Sides:
         self.sides: list[list[dict]] = [[] for _ in range(n)]
         self.turned = np.zeros(n)
         self.max_side = np.inf
+        self.unsettled = 2
 
     def reset(self, i: int) -> None:
         self.count[i] = 0
@@ -314,9 +328,11 @@ class _Sides:
         self.sides[i] = []            # new lists: the logs keep the old ones
         self.turned[i] = 0.0
 
-    def add(self, idx: np.ndarray, s: np.ndarray, h: np.ndarray, rho: np.ndarray, t: float) -> None:
-        """Append one sample for robots idx and find completed corners."""
-        if len(idx) == 1:
+    def add(self, idx: np.ndarray, s: np.ndarray, h: np.ndarray, rho: np.ndarray, t: float,
+            one: bool = False) -> None:
+        """Append one sample for robots idx and find completed corners (``one``: one robot, the
+        scalar path)."""
+        if one:
             return self._add_one(int(idx[0]), float(s[0]), float(h[0]), float(rho[0]), t)
         c = self.count[idx]
         if int(c.max()) >= self.S.shape[1]:
@@ -409,14 +425,17 @@ class _Sides:
             side = {"measured_mm": round(float(length), 1), "t": t, "rho_mm": round(r, 1), "turn": float(p1)}
             self.sides[i].append(side)
             self.pending[i] = True
-            self.long_side[i] |= side["measured_mm"] > self.max_side
+            # the first sides are measured while the robot settles onto the outline (the first
+            # starts where it turned onto it, maybe mid-edge; a corner is missed now and then, which
+            # merges two sides): only the sides after them decide "too big"
+            self.long_side[i] |= len(self.sides[i]) > self.unsettled and side["measured_mm"] > self.max_side
             self.has_loop[i] = bool(self.last_loop(i))
 
     def last_loop(self, i: int) -> list[dict]:
         """The sides of the last complete trip round the outline (the first ones, measured while
         the robot was still settling onto its following distance, are left out)."""
         out, turned = [], 0.0
-        for side in reversed(self.sides[i]):
+        for side in reversed(self.sides[i][self.unsettled:]):
             out.append(side)
             turned += abs(side["turn"])
             if turned >= 2 * np.pi - 0.3:
@@ -441,6 +460,7 @@ class Exploration:
         self.leave_time = float(spec.get("leave_time", 4.0))
         self.time_limit = float(spec.get("time_limit", 180.0))
         self.drop_commands = np.array(sorted(float(t) for t in spec.get("drop_commands", [])))
+        self.drop_after = float(spec.get("drop_after", np.inf))      # s after each grasp
         self.min_grasps = int(spec.get("min_grasps", 1))
         self.settle = float(spec.get("settle", 25.0))
         # the main program's reflexes (see the module docstring)
@@ -449,23 +469,47 @@ class Exploration:
         self.guard_speed = float(spec.get("guard_speed", 3.0))
         self.backoff_time = float(spec.get("backoff_time", 1.0))
         self.backoff_speed = float(spec.get("backoff_speed", 3.0))
-        self.drop_room = float(spec.get("drop_room", kh.DIAMETER + 15.0))
+        self.drop_room = float(spec.get("drop_room", 140.0))
+        self.drop_wall_room = float(spec.get("drop_wall_room", 100.0))
+        self._drop_angles = np.radians([0.0, 45.0, -45.0, 90.0, -90.0, 135.0, -135.0, 180.0])
         self.skip_dropped = float(spec.get("skip_dropped", 0.0))
-        self.state = np.full(n, SEARCH, dtype=np.int8)      # SEARCH .. BACK (STATE_NAMES)
+        self.turn_angle = np.radians(float(spec.get("turn_angle", 150.0)))
+        self.reject_turn = np.radians(float(spec.get("reject_turn", 90.0)))
+        # mm of outline without a corner after which it counts as too long (a wall, a huge object);
+        # corners are missed now and then, so well beyond max_side
+        self.give_up = float(spec.get("give_up", 3 * self.max_side + kh.DIAMETER))
+        self.enter_front = float(spec.get("enter_front", 110.0))
+        self.stop_when_done = bool(spec.get("stop_when_done", True))
+        self.state = np.full(n, SEARCH, dtype=np.int8)      # SEARCH .. TURN (STATE_NAMES)
+        self.turn_dir = np.zeros(n)
+        self.turn_from = np.zeros(n)
+        self.turn_goal = np.zeros(n)
+        self.turn_then = np.full(n, LEAVE, dtype=np.int8)
+        self.done = np.zeros(n, dtype=bool)
+        self.time_done = np.full(n, np.nan)
         self.since = np.zeros(n)
         self.lost = np.zeros(n)
         self.sides = _Sides(n, self.settle)
         self.sides.max_side = self.max_side
+        self.sides.unsettled = int(spec.get("unsettled_sides", 2))
         self.found: list[set] = [set() for _ in range(n)]
         self.grasps = np.zeros(n, dtype=int)
         self.drops = np.zeros(n, dtype=int)
         self.rejected = np.zeros(n, dtype=int)
         self.guarded = np.zeros(n, dtype=int)           # reflex episodes (turns in place)
+        self.stall_steps = max(1, int(round(float(spec.get("stall_time", 0.5)) / batch.dt)))
+        self.stall_run = np.zeros(n, dtype=int)          # periods LCA has stood still (no rule fired)
+        self.stalls = np.zeros(n, dtype=int)             # stall reflex episodes
+        self.uncovered: list[set] = [set() for _ in range(n)]
         self.turning = np.zeros(n)                       # reflex: -1 turn left, +1 right, 0 off
         self.carrying = np.full(n, -1)
         self.dropped: list[list[np.ndarray]] = [[] for _ in range(n)]   # drop spots (odometry)
         self.log: list[list[dict]] = [[] for _ in range(n)]
         self.commands_done = np.zeros(n, dtype=int)
+        self.drop_due = np.full(n, np.inf)              # time of the drop command after a grasp
+        self.carried_size = np.zeros(n)                 # mean measured side of the carried object
+        self.delivered: list[list[float]] = [[] for _ in range(n)]     # ... of the ones put down
+        self.same_size = float(spec.get("same_size", 0.07))
         self.mode = np.zeros(n)
 
     def inputs(self, logical: np.ndarray) -> dict:
@@ -487,9 +531,7 @@ class Exploration:
         for j in range(len(w.movable)):
             if not self.b.active[i, j]:
                 continue
-            only = np.zeros_like(self.b.active[i:i + 1])
-            only[0, j] = True
-            d = w.clearance(probe[None, None], self.b.T[i:i + 1], only)[0, 0]
+            d = float(w.object_distance(probe[None], j, self.b.T[i, j])[0])
             if d < dist:
                 best, dist = j, d
         return best, dist
@@ -500,6 +542,36 @@ class Exploration:
         p = self.b.odometry[i, :2]
         return min(float(np.hypot(*(p - q))) for q in self.dropped[i]) < self.skip_dropped
 
+    def _heading(self, idx) -> np.ndarray:
+        """Encoder heading (rad, unwrapped) of robots idx."""
+        enc = self.b.encoders[idx]
+        return (enc[..., 1] - enc[..., 0]) / (kh.PULSES_PER_MM * kh.WHEEL_BASE)
+
+    def _start_turn(self, i: int, angle: float, direction: float = 0.0, then: int = LEAVE) -> None:
+        """TURN on the spot by ``angle`` (rad), clockwise for ``direction`` +1, counter-clockwise
+        for -1, by default toward the side whose sensors read less; then go on in state ``then``:
+        LEAVE, away from the object just put down (after BACK) or just rejected, or CARRY, facing
+        the room to put the carried object down."""
+        x = self.logical[i]
+        self.turn_dir[i] = direction or (1.0 if x[0] + x[1] >= x[3] + x[4] else -1.0)
+        self.turn_from[i] = self._heading(i)
+        self.turn_goal[i] = angle
+        self.turn_then[i] = then
+        self.state[i] = TURN
+        self.since[i] = 0.0
+
+    def _note_stall(self, i: int) -> None:
+        """Record the sensor pattern (dominant term of each input) LCA had no rule for."""
+        self.uncovered[i].add(_term_pattern(self.s.lca_rulebase, self.logical[i].tolist()))
+
+    def _finish(self, i: int) -> None:
+        """After the ``min_grasps``-th drop and the leave that follows it the task is done: with
+        ``stop_when_done`` (the default) the robot stops there."""
+        if self.stop_when_done and self.drops[i] >= self.min_grasps and not self.done[i]:
+            self.done[i] = True
+            self.time_done[i] = self.b.t
+            self.b.frozen[i] = True
+
     def _control_one(self, out: dict) -> tuple[np.ndarray, np.ndarray]:
         """``control`` for one robot, step for step, in Python scalars."""
         b = self.b
@@ -509,35 +581,52 @@ class Exploration:
         contact = out["InContact"][0] > 0.5
         stop = False
         state = self.state
-        if state[0] == SEARCH and contact and not self._near_drop_spot(0):
+        if (state[0] == SEARCH and contact and self.logical[0, 2] < self.enter_front
+                and not self._near_drop_spot(0)):
             self._enter(0, FOLLOW)
         if state[0] == FOLLOW:
             self.lost[0] = 0.0 if contact else self.lost[0] + dt
             self._follow(np.zeros(1, dtype=np.int64))
         if state[0] == LEAVE and self.since[0] >= self.leave_time:
             state[0] = SEARCH
+            self._finish(0)
         elif state[0] == BACK and self.since[0] >= self.backoff_time:
+            self._start_turn(0, self.turn_angle)
+        elif state[0] == TURN and abs(float(self._heading(0)) - self.turn_from[0]) >= self.turn_goal[0]:
             self.since[0] = 0.0
-            state[0] = LEAVE
+            state[0] = self.turn_then[0]
         k = int(self.commands_done[0])
-        if state[0] == CARRY and k < len(self.drop_commands) and b.t >= self.drop_commands[k]:
+        if state[0] == CARRY and (b.t >= self.drop_due[0] or k < len(self.drop_commands)
+                                  and b.t >= self.drop_commands[k]):
             stop = self._drop(0)         # the robot stands still while it puts the object down
         if state[0] != CARRY and self.carrying[0] < 0 and len(self.drop_commands):
             passed = int(np.searchsorted(self.drop_commands, b.t, side="right"))
             self.commands_done[0] = max(int(self.commands_done[0]), passed)
-        back = state[0] == BACK
-        if back:
+        st = state[0]
+        if st == BACK:
             speed = 0.0 if b.readings[0, 6:8].max() >= 380 else -self.backoff_speed
             left = right = speed
-        # the reflex (see _guard)
-        lca = state[0] != FOLLOW and not back
+        elif st == TURN:
+            left = self.guard_speed * float(self.turn_dir[0])
+            right = -left
+        # the reflexes (see _guard)
+        guarded = st != BACK and st != TURN
+        lca = guarded and st != FOLLOW
         x = self.logical[0].tolist()
         front = max(x[1], x[2], x[3])
         turning = float(self.turning[0])
-        if lca and turning == 0 and front >= self.guard_level:
+        stalled = lca and float(out["Speed"][0]) == 0.0
+        run = int(self.stall_run[0]) + 1 if stalled and turning == 0 else 0
+        if guarded and turning == 0 and (front >= self.guard_level or run >= self.stall_steps):
             turning = 1.0 if x[0] + x[1] >= x[3] + x[4] else -1.0
-            self.guarded[0] += 1
-        if not lca or front < self.guard_release:
+            if run >= self.stall_steps:
+                self.stalls[0] += 1
+                self._note_stall(0)
+            else:
+                self.guarded[0] += 1
+            run = 0
+        self.stall_run[0] = run
+        if not guarded or (front < self.guard_release and not stalled):
             turning = 0.0
         self.turning[0] = turning
         if turning != 0:
@@ -547,7 +636,7 @@ class Exploration:
         return np.array([left]), np.array([right])
 
     def control(self, out: dict) -> tuple[np.ndarray, np.ndarray]:
-        if self.b.n == 1:
+        if self.b.one:
             return self._control_one(out)
         b = self.b
         dt = b.dt
@@ -557,7 +646,7 @@ class Exploration:
         state = self.state
         stop = np.zeros(b.n, dtype=bool)
         # SEARCH -> FOLLOW when an outline is on the right (not one the robot has just put down)
-        for i in np.flatnonzero((state == SEARCH) & contact):
+        for i in np.flatnonzero((state == SEARCH) & contact & (self.logical[:, 2] < self.enter_front)):
             if not self._near_drop_spot(i):
                 self._enter(i, FOLLOW)
         # FOLLOW: measure the sides, decide (per robot: each has its own outline history)
@@ -565,16 +654,23 @@ class Exploration:
         if len(following):
             self.lost[following] = np.where(contact[following], 0.0, self.lost[following] + dt)
             self._follow(following)
-        # LEAVE -> SEARCH, BACK -> LEAVE after their times
-        state[(state == LEAVE) & (self.since >= self.leave_time)] = SEARCH
-        back_done = (state == BACK) & (self.since >= self.backoff_time)
-        self.since[back_done] = 0.0
-        state[back_done] = LEAVE
+        # LEAVE -> SEARCH; BACK -> TURN -> LEAVE
+        left_done = np.flatnonzero((state == LEAVE) & (self.since >= self.leave_time))
+        state[left_done] = SEARCH
+        for i in left_done:
+            self._finish(i)
+        for i in np.flatnonzero((state == BACK) & (self.since >= self.backoff_time)):
+            self._start_turn(i, self.turn_angle)
+        turned = (state == TURN) & (np.abs(self._heading(slice(None)) - self.turn_from) >= self.turn_goal)
+        self.since[turned] = 0.0
+        state[turned] = self.turn_then[turned]
         # CARRY: drop on command (when there is room)
         k = self.commands_done
         due = (state == CARRY) & (k < len(self.drop_commands))
         if due.any():
             due &= b.t >= self.drop_commands[np.minimum(k, len(self.drop_commands) - 1)]
+        due |= (state == CARRY) & (b.t >= self.drop_due)
+        if due.any():
             for i in np.flatnonzero(due):
                 if self._drop(i):
                     stop[i] = True          # the robot stands still while it puts the object down
@@ -591,26 +687,41 @@ class Exploration:
             speed = np.where(rear, 0.0, -self.backoff_speed)
             left = np.where(back, speed, left)
             right = np.where(back, speed, right)
-        self._guard(left, right, (state != FOLLOW) & ~back)
+        turn = state == TURN
+        if turn.any():
+            # then turn on the spot, away from it
+            left = np.where(turn, self.guard_speed * self.turn_dir, left)
+            right = np.where(turn, -self.guard_speed * self.turn_dir, right)
+        self._guard(left, right, ~back & ~turn, out["Speed"])
         left[stop] = right[stop] = 0.0
         return left, right
 
-    def _guard(self, left, right, lca: np.ndarray) -> None:
+    def _guard(self, left, right, guarded: np.ndarray, speed: np.ndarray) -> None:
         """Under collision avoidance (searching, leaving, carrying), a front sensor reading above
         ``guard_level`` (about 9.5 mm) stops the robot and turns it on the spot toward the freer side
         until the three front sensors read below ``guard_release``: the paper's LCA creeps forward
         at VL speed with a hard steer there, and the Khepera's corner of the body can touch.  A turn
-        on the spot cannot collide (the body is round and turns about its centre)."""
+        on the spot cannot collide (the body is round and turns about its centre).  The same turn
+        starts when LCA has stood still for ``stall_time`` because no rule fired (Speed at its
+        default 0, a sensor situation appendix C does not cover), and goes on until a rule fires."""
         x = self.logical
         front = x[:, 1:4].max(1)
-        start = lca & (self.turning == 0) & (front >= self.guard_level)
+        lca = guarded & (self.state != FOLLOW)
+        stalled = lca & (speed == 0.0)
+        self.stall_run = np.where(stalled & (self.turning == 0), self.stall_run + 1, 0)
+        stall = lca & (self.turning == 0) & (self.stall_run >= self.stall_steps)
+        start = guarded & (self.turning == 0) & ((front >= self.guard_level) | stall)
         if start.any():
             # turn away from the side that reads more (+1: turn right, i.e. clockwise)
             lhs = x[:, 0] + x[:, 1]
             rhs = x[:, 3] + x[:, 4]
             self.turning[start] = np.where(lhs >= rhs, 1.0, -1.0)[start]
-            self.guarded += start
-        self.turning[~lca | (front < self.guard_release)] = 0.0
+            self.guarded += start & ~stall
+            self.stalls += stall
+            for i in np.flatnonzero(stall):
+                self._note_stall(i)
+            self.stall_run[start] = 0
+        self.turning[~guarded | ((front < self.guard_release) & ~stalled)] = 0.0
         on = self.turning != 0
         if on.any():
             left[on] = self.guard_speed * self.turning[on]
@@ -624,12 +735,13 @@ class Exploration:
         sl = enc[:, 0] / kh.PULSES_PER_MM
         heading = (enc[:, 1] - enc[:, 0]) / kh.PULSES_PER_MM / kh.WHEEL_BASE
         rho = kh.RADIUS + kh.WHEEL_BASE / 2 + np.minimum(kh.ir_distance(b.readings[idx, 5]), kh.IR_RANGE)
-        sides.add(idx, sl, heading, rho, b.t)
+        sides.add(idx, sl, heading, rho, b.t, b.one)
         for i in idx[sides.pending[idx]]:
             side = sides.sides[i][-1]
             self._identify(i, side)
             sides.pending[i] = side["true_mm"] is None
-        too_long = sides.long_side[idx] | (sides.current(idx, sl) > self.max_side + 2 * kh.RADIUS + 60)
+        # a side still growing far beyond max_side (a wall, a huge object) is too long as well
+        too_long = sides.long_side[idx] | (sides.current(idx, sl) > self.give_up)
         lost = ~too_long & (self.lost[idx] > self.lost_time)
         grasp = ~too_long & ~lost & (self.since[idx] >= self.follow_time) & sides.has_loop[idx]
         for k in np.flatnonzero(too_long | lost | grasp):
@@ -639,8 +751,14 @@ class Exploration:
                 continue
             event = "reject" if too_long[k] else "lost"
             self.rejected[i] += event == "reject"
-            self.log[i].append({"t": b.t, "event": event, "sides": sides.sides[i]})
-            self._enter(i, LEAVE if event == "reject" else SEARCH)
+            j, dist = self._nearest_object(i)
+            what = self.s.world.movable[j].name if j is not None and dist < 60 else None
+            self.log[i].append({"t": b.t, "event": event, "object": what, "sides": sides.sides[i]})
+            if event == "reject":
+                self._enter(i, LEAVE)
+                self._start_turn(i, self.reject_turn)
+            else:
+                self._enter(i, SEARCH)
 
     def _identify(self, i, side):
         """Attach the true length of the object edge the robot was beside (for the metrics)."""
@@ -688,12 +806,24 @@ class Exploration:
     def _grasp(self, i):
         j, dist = self._nearest_object(i)
         sides = self.sides
+        loop = sides.last_loop(i)
+        size = float(np.mean([s["measured_mm"] for s in loop]))
+        if any(abs(size - m) <= self.same_size * m for m in self.delivered[i]):
+            # the size of an object this robot has put down already: leave it where it is
+            what = self.s.world.movable[j].name if j is not None and dist < 60 else None
+            self.log[i].append({"t": self.b.t, "event": "known", "object": what, "sides": sides.sides[i],
+                                "loop": loop})
+            self._enter(i, LEAVE)
+            self._start_turn(i, self.reject_turn)
+            return
         if j is None or dist > 60 or not self.s.world.movable[j].graspable:
             self.log[i].append({"t": self.b.t, "event": "grasp_failed", "sides": sides.sides[i]})
             self._enter(i, LEAVE)
             return
+        self.carried_size[i] = size
         self.b.active[i, j] = False
         self.carrying[i] = j
+        self.drop_due[i] = self.b.t + self.drop_after
         self.grasps[i] += 1
         self.log[i].append({"t": self.b.t, "event": "grasp", "object": self.s.world.movable[j].name,
                             "sides": sides.sides[i], "loop": sides.last_loop(i)})
@@ -701,27 +831,42 @@ class Exploration:
 
     def _drop(self, i) -> bool:
         """Put the carried object down in front of the robot, if there is room: its bounding circle
-        must keep ``drop_room`` (default a body diameter + 15 mm) from every other obstacle and wall,
-        so that no gap too narrow for the robot (a pocket no rule base covers) is made.  Then back off
-        for ``backoff_time`` and leave.  False (keep carrying, try again next period) without room."""
+        must keep ``drop_room`` from every other obstacle and wall, so that no gap is made too narrow
+        for the robot to pass or to follow an outline through (a pocket no rule base covers, or a
+        neighbour its left sensors see while it follows an object).  Then back off for
+        ``backoff_time``, turn away and leave.  Without room ahead, if there is room to one side
+        (45, 90, 135 or 180 deg) the robot first turns on the spot to face it and puts the object
+        down there; without room anywhere it carries on.  True when the object was put down."""
         b = self.b
         j = self.carrying[i]
         o = self.s.world.movable[j]
         p = b.pose[i]
         extent = float(self.s.world.extent[j])
-        ahead = p[:2] + (kh.RADIUS + extent + 15.0) * np.array([np.cos(p[2]), np.sin(p[2])])
-        clear = self.s.world.clearance(ahead[None, None], b.T[i:i + 1], b.active[i:i + 1])[0, 0]
-        if clear < extent + self.drop_room:
+        reach = kh.RADIUS + extent + 15.0
+        ang = p[2] + self._drop_angles
+        spots = p[:2] + reach * np.stack([np.cos(ang), np.sin(ang)], -1)
+        w = self.s.world
+        clear = w.clearance(spots[None], b.T[i:i + 1], b.active[i:i + 1], walls=False)[0]
+        wall = np.minimum(np.minimum(spots[:, 0], w.width - spots[:, 0]), np.minimum(spots[:, 1], w.height - spots[:, 1]))
+        room = np.flatnonzero((clear >= extent + self.drop_room) & (wall >= extent + self.drop_wall_room))
+        if not len(room):
             return False
+        if room[0] != 0:
+            turn = float(self._drop_angles[room[0]])       # > 0: counter-clockwise
+            self._start_turn(i, abs(turn), -1.0 if turn > 0 else 1.0, then=CARRY)
+            return False
+        ahead = spots[0]
         b.T[i, j] = ahead
         b.active[i, j] = True
         b.refresh_clearance(i)          # the world changed: the sensors must see the object now
         self.carrying[i] = -1
+        self.drop_due[i] = np.inf
         self.drops[i] += 1
         self.commands_done[i] += 1
         # where the robot put it, as the robot knows it (odometry): the object's reference point
         q = b.odometry[i]
         self.dropped[i].append(q[:2] + (kh.RADIUS + o.extent() + 15.0) * np.array([np.cos(q[2]), np.sin(q[2])]))
+        self.delivered[i].append(float(self.carried_size[i]))
         self.log[i].append({"t": b.t, "event": "drop", "object": o.name})
         self._enter(i, BACK)
         return True
@@ -730,11 +875,19 @@ class Exploration:
         pass
 
     def finished(self) -> bool:
-        return self.b.t >= self.time_limit
+        return bool(self.done.all()) or self.b.t >= self.time_limit
 
     def metrics(self, i: int) -> dict:
         b = self.b
-        measured = [s for e in self.log[i] if e["event"] == "grasp" for s in e["loop"]]
+        # the sides the decisions rest on: each grasped object's last loop, and the side that was
+        # too long for each rejected one
+        measured = []
+        for e in self.log[i]:
+            if e["event"] == "grasp":
+                measured += [{**s, "decision": "grasp"} for s in e["loop"]]
+            elif (e["event"] == "reject" and e["sides"] and e["sides"][-1]["measured_mm"] > self.max_side
+                  and e["sides"][-1].get("object")):      # (a wall is no object: not listed)
+                measured.append({**e["sides"][-1], "decision": "reject"})
         errors = [abs(s["measured_mm"] - s["true_mm"]) / s["true_mm"] for s in measured if s.get("true_mm")]
         return {
             "objects_found": sorted(self.found[i]),
@@ -742,12 +895,15 @@ class Exploration:
             "drops": int(self.drops[i]),
             "rejected_outlines": int(self.rejected[i]),
             "guard_turns": int(self.guarded[i]),
-            "sides": [{k: s.get(k) for k in ("object", "measured_mm", "true_mm")} for s in measured],
+            "stall_turns": int(self.stalls[i]),
+            "uncovered_stalls": sorted(" ".join(p) for p in self.uncovered[i]),
+            "sides": [{k: s.get(k) for k in ("object", "measured_mm", "true_mm", "decision")} for s in measured],
             "max_side_error": round(max(errors), 4) if errors else None,
             "collisions": int(b.collisions[i]),
             "min_clearance_mm": _clearance(b.min_clearance[i]),
             "path_length_mm": round(float(b.path_length[i]), 1),
             "events": [{k: v for k, v in e.items() if k not in ("sides", "loop")} for e in self.log[i]],
-            "task_met": bool(self.grasps[i] >= self.min_grasps and b.collisions[i] == 0
-                             and errors and max(errors) <= 0.10),
+            "task_met": bool(self.grasps[i] >= self.min_grasps and self.drops[i] >= self.min_grasps
+                             and b.collisions[i] == 0 and errors and max(errors) <= 0.10
+                             and all(s.get("true_mm") for s in measured)),
         }

@@ -211,12 +211,15 @@ class World:
             C, r = self.static_C, self.static_r
         return A, B, C, r
 
-    def clearance(self, P: np.ndarray, T: np.ndarray, active: np.ndarray) -> np.ndarray:
-        """Distance from points P (N, Q, 2) to the nearest obstacle or wall: (N, Q).
+    def clearance(self, P: np.ndarray, T: np.ndarray, active: np.ndarray, walls: bool = True) -> np.ndarray:
+        """Distance from points P (N, Q, 2) to the nearest obstacle or wall (to the nearest
+        obstacle only without ``walls``): (N, Q).
 
         The static part (shared by the batch, shape (1, S, 2)) and the movable part (per robot) are
         measured separately, so the static geometry is never copied per robot."""
-        d = g.segment_distance(P, self.static_A, self.static_B, self.static_AB, self.static_inv).min(-1)
+        k = 0 if walls else 4          # the first four static segments are the arena's walls
+        d = g.segment_distance(P, self.static_A[:, k:], self.static_B[:, k:], self.static_AB[:, k:],
+                               self.static_inv[:, k:]).min(-1, initial=np.inf)
         if len(self.static_r):
             d = np.minimum(d, g.circle_distance(P, self.static_C, self.static_r).min(-1))
         if self.movable:
@@ -227,11 +230,21 @@ class World:
                 d = np.minimum(d, g.circle_distance(P, C, r).min(-1))
         # a point strictly outside the arena is a collision too
         lo, hi = P.min(), P.max()
-        if lo >= 0 and hi <= min(self.width, self.height):
+        if not walls or (lo >= 0 and hi <= min(self.width, self.height)):
             return d
         x, y = P[..., 0], P[..., 1]
         outside = (x < 0) | (x > self.width) | (y < 0) | (y > self.height)
         return np.where(outside, -d, d)
+
+    def object_distance(self, P: np.ndarray, j: int, offset: np.ndarray) -> np.ndarray:
+        """Distance from points P (Q, 2) to movable obstacle j alone, its reference point at
+        ``offset``: (Q,) (negative inside a circle)."""
+        P = np.asarray(P, dtype=float).reshape(1, -1, 2)
+        o = self.movable[j]
+        if o.kind == "circle":
+            return g.circle_distance(P, np.asarray(offset, dtype=float).reshape(1, 1, 2), np.array([o.radius]))[0, :, 0]
+        sel = self.mov_owner == j
+        return g.segment_distance(P, (self.mov_A[sel] + offset)[None], (self.mov_B[sel] + offset)[None])[0].min(-1)
 
     def raycast(self, O: np.ndarray, D: np.ndarray, T: np.ndarray, active: np.ndarray) -> np.ndarray:
         t = g.ray_segments(O, D, self.static_A, self.static_B)
