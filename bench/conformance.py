@@ -24,6 +24,20 @@ Mamdani example agrees to the precision the .fld prints (about 1e-9).  The
 table also gives the error against pyfuzzylite itself run on the same inputs
 with the resolution raised to 10^4 ("vs fl@1e4"): the size of fuzzylite's own
 discretisation error at N.  Nothing is tuned to make a row match.
+
+The tolerance is taken relative to the output range the .fll declares.  Where
+fuzzylite does not lock an output's range and its Constant or Linear terms reach
+beyond it (MATLAB's Sugeno examples), the importer widens the fuzzyc universe to
+hold them (fuzzyc keeps every term inside its universe); the comparison still
+uses the declared range, unless that range is empty (juggler: 0 .. 0).
+
+Then every matched example is compiled (`fuzzyc.build.controllers`, strategy
+auto: the rules strategy where it applies, else a control surface) and checked
+by `fuzzyc.verify` as `fuzzyc verify` does, on its prototype points, special
+values and `VERIFY_SAMPLES` random raw inputs: the C (built with the strict
+flags, loaded through cffi) and the Python module must agree on every point, and
+the table gives the fixed-point error against the reference engine (max over
+outputs, percent of the fuzzyc universe).
 """
 
 from __future__ import annotations
@@ -47,6 +61,7 @@ from fuzzyc.reference import ReferenceEngine  # noqa: E402
 
 TOLERANCE = 1e-4
 HIGH_RESOLUTION = 10_000
+VERIFY_SAMPLES = 20_000
 
 
 @dataclass
@@ -60,6 +75,15 @@ class Row:
     resolution: str = "-"
     error_high: float | None = None  # max |fuzzyc - pyfuzzylite at HIGH_RESOLUTION| / range
     crash: str | None = None  # anything but a CompileError: a bug
+    strategy: str | None = None  # of the compiled controller (matched examples)
+    points: int = 0  # checked by verify
+    mismatches: int | None = None  # C against Python
+    fixed_error: float | None = None  # max fixed-point error, percent of the universe
+    compile_reason: str | None = None  # why it did not compile
+
+    @property
+    def verified(self) -> bool:
+        return self.mismatches == 0
 
     @property
     def matched(self) -> bool:
@@ -114,7 +138,35 @@ def pyfuzzylite_outputs(fll: str, names_in, names_out, x: np.ndarray, resolution
     return out
 
 
-def check(path: Path, base: Path, max_rows: int | None = None) -> Row:
+def declared_spans(fll: str, names_out: list[str], model_spans: np.ndarray) -> np.ndarray:
+    """The output ranges the .fll declares (the model's where a declared range is empty)."""
+    import fuzzylite as fl
+
+    engine = fl.FllImporter().from_string(fll)
+    declared = {valid_name(v.name): v.maximum - v.minimum for v in engine.output_variables}
+    return np.array([declared[n] if declared[n] > 0 else s for n, s in zip(names_out, model_spans)])
+
+
+def compile_and_verify(row: Row, program, samples: int) -> None:
+    """Compile the example as `fuzzyc compile` does and run `fuzzyc verify`'s check."""
+    from fuzzyc import build, verify
+
+    try:
+        [(rb, controller)] = build.controllers(program, None)
+    except fuzzyc.CompileError as error:
+        row.compile_reason = error.diagnostics[0].message
+        return
+    try:
+        report = verify.verify(program, rb, controller, samples=samples)
+    except RuntimeError as error:  # the generated C did not build: a bug, shown in the table
+        row.strategy, row.compile_reason = controller.strategy, str(error).splitlines()[0]
+        row.crash = str(error)
+        return
+    row.strategy, row.points, row.mismatches = controller.strategy, report.points, report.mismatch_count
+    row.fixed_error = max(e.max_percent for e in report.errors)
+
+
+def check(path: Path, base: Path, max_rows: int | None = None, samples: int | None = VERIFY_SAMPLES) -> Row:
     name = str(path.relative_to(base))
     text = path.read_text()
     try:
@@ -124,7 +176,8 @@ def check(path: Path, base: Path, max_rows: int | None = None) -> Row:
         return Row(name, False, reason=errors[0].message)
     except Exception as error:  # a bug in the importer: report it, never hide it
         return Row(name, False, reason=f"importer crashed: {error!r}", crash=repr(error))
-    rb = fuzzyc.loads(source, f"{path}.fuzzy").rulebases[0]
+    program = fuzzyc.loads(source, f"{path}.fuzzy")
+    rb = program.rulebases[0]
     fld = path.with_suffix(".fld")
     row = Row(name, True)
     resolutions = sorted(set(re.findall(r"defuzzifier:\s*(?:Centroid|Bisector|MeanOfMaximum|SmallestOfMaximum|"
@@ -143,7 +196,7 @@ def check(path: Path, base: Path, max_rows: int | None = None) -> Row:
     x = data[:, [col[n] for n in names_in]]
     expected = data[:, [col[n] for n in names_out]]
     got = ReferenceEngine(rb).evaluate(x)
-    span = np.array([v.hi - v.lo for v in rb.outputs])
+    span = declared_spans(text, names_out, np.array([v.hi - v.lo for v in rb.outputs]))
     finite = np.all(np.isfinite(expected), axis=1)
     row.rows, row.nan_rows = int(finite.sum()), int((~finite).sum())
     if finite.any():
@@ -154,27 +207,35 @@ def check(path: Path, base: Path, max_rows: int | None = None) -> Row:
         ok = np.all(np.isfinite(high), axis=1)
         if ok.any():
             row.error_high = float(np.max(np.abs(got[ok] - high[ok]) / span))
+    if row.matched and samples is not None:
+        compile_and_verify(row, program, samples)
     return row
 
 
-def run(max_rows: int | None = None) -> list[Row]:
+def run(max_rows: int | None = None, samples: int | None = VERIFY_SAMPLES) -> list[Row]:
+    """Every example; `samples` random points for verify (None: do not compile)."""
     base = examples_dir()
-    return [check(p, base, max_rows) for p in sorted(base.rglob("*.fll"))]
+    return [check(p, base, max_rows, samples) for p in sorted(base.rglob("*.fll"))]
 
 
 def table(rows: list[Row]) -> str:
     out = [f"{'example':44} {'status':10} {'max err/range':>13} {'<=1e-4':6} {'fl res':>6} {'vs fl@1e4':>9} "
-           f"{'rows':>5} {'nan':>4}  reason (first unsupported construct)"]
+           f"{'rows':>5} {'nan':>4}  {'compiled':8} {'C=Py':>5} {'fixed err %':>11}  reason (first unsupported "
+           "construct)"]
     for r in rows:
         if not r.imported:
             out.append(f"{r.example:44} {'unsupported':10} {'':>13} {'':6} {'':>6} {'':>9} {'':>5} {'':>4}  "
-                       f"{r.reason}")
+                       f"{'':8} {'':>5} {'':>11}  {r.reason}")
             continue
         status = "matched" if r.matched else ("no data" if r.error is None else "differs")
         err = f"{r.error:.3g}" if r.error is not None else "-"
         high = f"{r.error_high:.2g}" if r.error_high is not None else "-"
+        compiled = r.strategy or ("no" if r.compile_reason else "-")
+        same = "-" if r.mismatches is None else ("yes" if r.mismatches == 0 else f"{r.mismatches}")
+        fixed = f"{r.fixed_error:.3f}" if r.fixed_error is not None else "-"
         out.append(f"{r.example:44} {status:10} {err:>13} {'yes' if r.matched else 'no':6} {r.resolution:>6} "
-                   f"{high:>9} {r.rows:>5} {r.nan_rows:>4}  {r.reason or ''}")
+                   f"{high:>9} {r.rows:>5} {r.nan_rows:>4}  {compiled:8} {same:>5} {fixed:>11}  "
+                   f"{r.reason or r.compile_reason or ''}")
     return "\n".join(out)
 
 
@@ -191,6 +252,11 @@ def summary(rows: list[Row]) -> str:
             groups["imported, differs"] += 1
     out = [f"{len(rows)} examples"]
     out += [f"{n:4}  {k}" for k, n in sorted(groups.items(), key=lambda kv: (-kv[1], kv[0]))]
+    matched = [r for r in rows if r.matched]
+    verified = [r for r in matched if r.verified]
+    out.append(f"{len(verified)} of {len(matched)} matched examples compile and pass verify (C = Python on every "
+               "point)" + (f"; fixed-point error at most {max(r.fixed_error for r in verified):.3f}% of range"
+                           if verified else ""))
     by_dir = collections.Counter((r.example.split("/")[0], r.matched) for r in rows)
     for d in sorted({r.example.split("/")[0] for r in rows}):
         total = sum(n for (dd, _), n in by_dir.items() if dd == d)
@@ -198,7 +264,7 @@ def summary(rows: list[Row]) -> str:
     return "\n".join(out)
 
 
-SUPPORTED_TERMS = {"Triangle", "Trapezoid", "Rectangle", "Ramp", "Constant", "Discrete", "Gaussian",
+SUPPORTED_TERMS = {"Triangle", "Trapezoid", "Rectangle", "Ramp", "Constant", "Linear", "Discrete", "Gaussian",
                    "GaussianProduct", "Bell", "Sigmoid", "SigmoidDifference", "SigmoidProduct", "SShape", "ZShape",
                    "PiShape", "Cosine", "Spike", "Concave"}
 SUPPORTED_NORMS = {"Minimum", "Maximum", "AlgebraicProduct", "AlgebraicSum", "none"}

@@ -26,7 +26,9 @@ floors for negative numbers too, written portably in C):
               v0 = degrees[i][j] - BIAS, v1 = degrees[i + 1][t - first[i + 1]] - BIAS (0 outside
               that row), degree of t = clamp(v0 + ASR((v1 - v0) * f, shift), 0, ONE); others 0
   candidates  rules whose every literal can be non-zero: the AND over inputs of the
-              OR of masks[input][term] over the input's non-zero terms
+              OR of idle[input] (the rules that do not need a term of it: don't care or
+              'is not'; what passes where no term of a partition that does not cover its
+              universe is active) and masks[input][term] over the input's non-zero terms
   strength    per candidate: min of its literal degrees (negated: ONE - degree), or
               the product (a * b + 2^14) >> 15 folded left to right; then
               strength = (strength * weight + 2^14) >> 15
@@ -201,6 +203,7 @@ class Controller:
     rules: tuple[Rule, ...] = ()
     aggregation: str = "max"  # or "sum" (weighted-sum outputs only)
     masks: tuple[tuple[tuple[int, ...], ...], ...] = ()  # [input][term] -> uint32 words
+    idle: tuple[tuple[int, ...], ...] = ()  # [input] -> uint32 words: rules that need no term of it
     mask_words: int = 0
     surface: tuple[tuple[int, ...], ...] = ()  # [output] -> int16 values, input 0 varying slowest
     sizes: Sizes = Sizes(0, 0, ())

@@ -8,9 +8,11 @@ arithmetic):
   term can fire, so an evaluation visits only the rules whose terms are all
   active; per output term the area and moment of its clipped set as
   polynomials of the clip level, which makes max-min centroid defuzzification
-  exact up to rounding.  It needs strong-partition inputs and, for area
-  outputs, min implication with max aggregation and centroid; singleton outputs
-  take max aggregation with the weighted average.
+  exact up to rounding.  Area outputs need max aggregation and centroid with
+  min implication (or product, where the output terms do not overlap); point
+  outputs (singleton or linear terms, Takagi-Sugeno) take max or sum aggregation
+  with the weighted average or weighted sum.  Inputs are strong partitions
+  (segment tables) or any partition (interpolated degree tables).
 * ``surface``: the controller's outputs tabulated by the reference engine on a
   grid, multilinear interpolation between grid points.  It works for any rule
   base; its error depends on the grid, which the ROM budget bounds.
@@ -141,6 +143,7 @@ def _lower_rules(rb: model.RuleBase, path: str, sha: str) -> ir.Controller:
     controller = ir.Controller(
         name=rb.name, source_path=path, source_sha256=sha, strategy="rules", and_op=rb.inference.and_,
         inputs=inputs, outputs=outputs, rules=rules, masks=masks, mask_words=words,
+        idle=tuple(_mask(rules, i, -1, words) for i in range(len(rb.inputs))),
         aggregation=rb.inference.aggregation,
     )
     return _with_sizes(controller)
@@ -313,6 +316,8 @@ def _rules(rb: model.RuleBase):
 
 
 def _mask(rules, input_index: int, term: int, words: int) -> tuple[int, ...]:
+    """The rules that term `term` of the input can make fire (term -1: the rules
+    that need none of its terms)."""
     bits = 0
     for r, rule in enumerate(rules):
         literal = rule.literals[input_index]
@@ -353,15 +358,21 @@ def _output(rb: model.RuleBase, var: model.Variable, index: int) -> ir.Output:
         raise Unsupported(f"output '{var.name}' has terms that are not triangles, trapezoids or rectangles "
                           f"({', '.join(curved)}), whose clipped areas are not the polynomials the rules "
                           "strategy tabulates")
-    if inf.resolution is not None:
-        raise Unsupported(f"output '{var.name}' is defuzzified by the discrete rule (resolution = "
-                          f"{inf.resolution}), not exactly")
-    if (inf.implication, inf.aggregation, inf.defuzzify) != ("min", "max", "centroid"):
-        raise Unsupported(f"output '{var.name}' needs min implication, max aggregation and centroid "
-                          f"(it has {inf.implication}, {inf.aggregation}, {inf.defuzzify})")
+    # (with `resolution = N` too: the exact centroid computed here differs from the
+    # midpoint rule at N points by that rule's own error, far below one raw step,
+    # and verify measures the compiled output against the midpoint rule itself)
+    if (inf.aggregation, inf.defuzzify) != ("max", "centroid"):
+        raise Unsupported(f"output '{var.name}' needs max aggregation and centroid "
+                          f"(it has {inf.aggregation}, {inf.defuzzify})")
     shapes = [_trapezoid(var, t) for t in var.terms]
-    polys = tuple(_polynomial(*s) for s in shapes)
     pairs = tuple(_pairs(var, shapes))
+    if inf.implication == "product":
+        if pairs:
+            raise Unsupported(f"output '{var.name}': product implication needs output terms that do not "
+                              "overlap (the maximum of two scaled sets has no polynomial form)")
+        polys = tuple(_scaled_polynomial(*s) for s in shapes)
+    else:
+        polys = tuple(_polynomial(*s) for s in shapes)
     _check_polynomials(var, polys, pairs)
     return ir.Output(**common, method="centroid", polys=polys, pairs=pairs)
 
@@ -424,6 +435,15 @@ def _polynomial(a: float, b: float, c: float, d: float) -> ir.Polynomial:
         g0=round(big_b * one), g1=round(s / 2 * one),
         p0=round(big_b * e / 2 * one), p1=round((big_b * dd - s * e) / 4 * one), p2=round(-s * dd / 6 * one),
     )
+
+
+def _scaled_polynomial(a: float, b: float, c: float, d: float) -> ir.Polynomial:
+    """Area and moment of h * trapezoid (product implication): h times the whole
+    term's, so the same arithmetic with only the constant coefficients."""
+    big_b, s, dd, e = d - a, (b - a) + (d - c), (b - a) - (d - c), a + d
+    one = 1 << ir.COORD_BITS
+    return ir.Polynomial(g0=round((big_b - s / 2) * one), g1=0,
+                         p0=round((big_b * e / 2 + (big_b * dd - s * e) / 4 - s * dd / 6) * one), p1=0, p2=0)
 
 
 def _pairs(var: model.Variable, shapes):
@@ -528,7 +548,8 @@ def _with_sizes(c: ir.Controller) -> ir.Controller:
             else:
                 tables.append((f"degree table of {' '.join(names)}",
                                len(fuzzifier.first) + 2 * len(fuzzifier.degrees)))
-        tables.append(("rule masks", 4 * c.mask_words * sum(len(i.terms) for i in c.inputs)))
+        idle = len(c.inputs) if any(i.table is not None for i in c.inputs) else 0  # C: with degree tables
+        tables.append(("rule masks", 4 * c.mask_words * (sum(len(i.terms) for i in c.inputs) + idle)))
         tables.append(("rule literals", len(c.rules) * len(c.inputs)))
         tables.append(("rule consequents", len(c.rules) * len(c.outputs)))
         if any(r.weight != ir.ONE for r in c.rules):

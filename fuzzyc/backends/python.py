@@ -3,11 +3,12 @@
 from __future__ import annotations
 
 from .. import ir
-from .view import environment, mask_integers, strides
+from .view import environment, idle_integers, mask_integers, strides
 
 
 def render(c: ir.Controller) -> dict[str, str]:
     text = environment().get_template("python/module.py.j2").render(
-        c=c, masks=mask_integers(c) if c.strategy == "rules" else [], strides=strides(c), bias=ir.TABLE_BIAS,
+        c=c, masks=mask_integers(c) if c.strategy == "rules" else [],
+        idle=idle_integers(c) if c.strategy == "rules" else [], strides=strides(c), bias=ir.TABLE_BIAS,
     )
     return {f"{c.name}.py": text}

@@ -38,6 +38,15 @@ def strides(c: ir.Controller) -> list[int]:
     return list(reversed(result))
 
 
+def _integer(words) -> int:
+    return sum(w << (32 * k) for k, w in enumerate(words))
+
+
 def mask_integers(c: ir.Controller) -> list[list[int]]:
     """Rules strategy: each mask as one integer of rule bits (for Python)."""
-    return [[sum(w << (32 * k) for k, w in enumerate(words)) for words in per_input] for per_input in c.masks]
+    return [[_integer(words) for words in per_input] for per_input in c.masks]
+
+
+def idle_integers(c: ir.Controller) -> list[int]:
+    """Rules strategy: each input's idle mask as one integer of rule bits (for Python)."""
+    return [_integer(words) for words in c.idle]
