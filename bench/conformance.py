@@ -62,6 +62,7 @@ from fuzzyc.reference import ReferenceEngine  # noqa: E402
 TOLERANCE = 1e-4
 HIGH_RESOLUTION = 10_000
 VERIFY_SAMPLES = 20_000
+VERIFY_GRID = 1 << 20  # raw grids up to this many points are checked whole
 
 
 @dataclass
@@ -147,7 +148,7 @@ def declared_spans(fll: str, names_out: list[str], model_spans: np.ndarray) -> n
     return np.array([declared[n] if declared[n] > 0 else s for n, s in zip(names_out, model_spans)])
 
 
-def compile_and_verify(row: Row, program, samples: int) -> None:
+def compile_and_verify(row: Row, program, samples: int, grid_limit: int) -> None:
     """Compile the example as `fuzzyc compile` does and run `fuzzyc verify`'s check."""
     from fuzzyc import build, verify
 
@@ -157,7 +158,7 @@ def compile_and_verify(row: Row, program, samples: int) -> None:
         row.compile_reason = error.diagnostics[0].message
         return
     try:
-        report = verify.verify(program, rb, controller, samples=samples)
+        report = verify.verify(program, rb, controller, samples=samples, grid_limit=grid_limit)
     except RuntimeError as error:  # the generated C did not build: a bug, shown in the table
         row.strategy, row.compile_reason = controller.strategy, str(error).splitlines()[0]
         row.crash = str(error)
@@ -166,7 +167,8 @@ def compile_and_verify(row: Row, program, samples: int) -> None:
     row.fixed_error = max(e.max_percent for e in report.errors)
 
 
-def check(path: Path, base: Path, max_rows: int | None = None, samples: int | None = VERIFY_SAMPLES) -> Row:
+def check(path: Path, base: Path, max_rows: int | None = None, samples: int | None = VERIFY_SAMPLES,
+          grid_limit: int = VERIFY_GRID) -> Row:
     name = str(path.relative_to(base))
     text = path.read_text()
     try:
@@ -208,14 +210,15 @@ def check(path: Path, base: Path, max_rows: int | None = None, samples: int | No
         if ok.any():
             row.error_high = float(np.max(np.abs(got[ok] - high[ok]) / span))
     if row.matched and samples is not None:
-        compile_and_verify(row, program, samples)
+        compile_and_verify(row, program, samples, grid_limit)
     return row
 
 
-def run(max_rows: int | None = None, samples: int | None = VERIFY_SAMPLES) -> list[Row]:
-    """Every example; `samples` random points for verify (None: do not compile)."""
+def run(max_rows: int | None = None, samples: int | None = VERIFY_SAMPLES, grid_limit: int = VERIFY_GRID) -> list[Row]:
+    """Every example; `samples` random points for verify (None: do not compile),
+    and the whole raw input grid where it has at most `grid_limit` points."""
     base = examples_dir()
-    return [check(p, base, max_rows, samples) for p in sorted(base.rglob("*.fll"))]
+    return [check(p, base, max_rows, samples, grid_limit) for p in sorted(base.rglob("*.fll"))]
 
 
 def table(rows: list[Row]) -> str:

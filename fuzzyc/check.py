@@ -206,8 +206,10 @@ class _RuleBaseChecker:
                     add(term, span)
                 if not made:
                     self.broken_terms.update((decl.name.text, p.name.text) for p in term_decl.peaks)
-        if not decl.terms and not decl.partitions:
-            self.diag.error(f"variable '{decl.name.text}' has no terms", decl.name.span)
+        if not decl.terms and not decl.partitions and not (decl.kind == "input" and self._weighed(decl.name.text)):
+            self.diag.error(f"variable '{decl.name.text}' has no terms", decl.name.span,
+                            "an input may go without terms only if a linear output term weighs it"
+                            if decl.kind == "input" else None)
         default = self._default(decl, lo, hi)
         step = check_step(decl, lo, hi, self.diag)
         return model.Variable(
@@ -253,6 +255,11 @@ class _RuleBaseChecker:
         if shape == "linear" and not self._linear_inside(term, decl, var, lo, hi):
             return None
         return term
+
+    def _weighed(self, name: str) -> bool:
+        """Whether a linear output term has a coefficient for input `name`."""
+        return any(t.shape.text == "linear" and any(n.text == name for n, _ in t.coefficients)
+                   for d in self.decl.variables if d.kind == "output" for t in d.terms)
 
     def _input_universes(self) -> dict[str, tuple[float, float]]:
         return {d.name.text: (d.lo.value, d.hi.value) for d in self.decl.variables

@@ -62,7 +62,7 @@ def _truth(expr: model.Expr, combos: np.ndarray, columns: dict[str, int], rb: mo
 
 def analyse(rb: model.RuleBase) -> Coverage | None:
     """The coverage of a rule base, or None when its grid is too large to enumerate."""
-    sizes = [len(v.terms) for v in rb.inputs]
+    sizes = [max(1, len(v.terms)) for v in rb.inputs]  # an input without terms (linear terms weigh it): one cell
     total = int(np.prod(sizes))
     if total > _MAX_GRID:
         return None
@@ -74,7 +74,7 @@ def analyse(rb: model.RuleBase) -> Coverage | None:
     holes = combos[~hit]
     silent = 0
     if len(holes):
-        peaks = np.array([[rb.inputs[i].terms[k].peak for i, k in enumerate(row)] for row in holes])
+        peaks = np.array([[_cell_point(rb.inputs[i], k) for i, k in enumerate(row)] for row in holes])
         silent = int((ReferenceEngine(rb).firing(peaks).max(axis=1, initial=0.0) == 0).sum())
     return Coverage(
         rulebase=rb, total=total, covered=int(hit.sum()),
@@ -92,7 +92,12 @@ def _overlaps(rb: model.RuleBase, cover: np.ndarray, combos: np.ndarray):
         if both.any():
             example = combos[np.argmax(both)]
             yield Overlap(a, b, int(both.sum()),
-                          tuple(v.terms[k].name for v, k in zip(rb.inputs, example)))
+                          tuple(v.terms[k].name if v.terms else "-" for v, k in zip(rb.inputs, example)))
+
+
+def _cell_point(var: model.Variable, k: int) -> float:
+    """The prototype point of term k of an input (the middle of an input without terms)."""
+    return var.terms[k].peak if var.terms else (var.lo + var.hi) / 2
 
 
 def compress(cells: list[tuple[int, ...]], sizes: list[int]) -> list[tuple[int | None, ...]]:
@@ -114,12 +119,12 @@ def compress(cells: list[tuple[int, ...]], sizes: list[int]) -> list[tuple[int |
 
 
 def _names(rb: model.RuleBase, pattern) -> tuple[str | None, ...]:
-    return tuple(None if k is None else v.terms[k].name for v, k in zip(rb.inputs, pattern))
+    return tuple(None if k is None or not v.terms else v.terms[k].name for v, k in zip(rb.inputs, pattern))
 
 
 def render(report: Coverage, limit: int = 30) -> str:
     rb = report.rulebase
-    grid = "x".join(str(len(v.terms)) for v in rb.inputs)
+    grid = "x".join(str(max(1, len(v.terms))) for v in rb.inputs)
     lines = [
         f"rule base {rb.name}: {len(rb.rules)} rules over a term grid of {grid} = {report.total} combinations",
         f"  covered: {report.covered} of {report.total} ({100 * report.fraction:.1f}%)",

@@ -151,7 +151,10 @@ def _lower_rules(rb: model.RuleBase, path: str, sha: str) -> ir.Controller:
 
 def _fuzzifier(var: model.Variable, index: int) -> ir.Input:
     """A strong partition gets the exact segment table; any other partition the
-    interpolated table of its active terms' degrees."""
+    interpolated table of its active terms' degrees.  An input without terms
+    (only linear output terms weigh it) has no fuzzifier."""
+    if not var.terms:
+        return ir.Input(**_input_common(var, index), chain=None, points=0)
     try:
         return ir.Input(**_input_common(var, index), chain=_chain(var), points=0)
     except Unsupported as reason:
@@ -540,8 +543,9 @@ def _with_sizes(c: ir.Controller) -> ir.Controller:
     tables: list[tuple[str, int]] = []
     if c.strategy == "rules":
         sharing: dict[object, list[str]] = {}
-        for inp in c.inputs:  # identical tables are emitted once
-            sharing.setdefault(inp.chain or inp.table, []).append(inp.name)
+        for inp in c.inputs:  # identical tables are emitted once; inputs without terms have none
+            if inp.chain or inp.table:
+                sharing.setdefault(inp.chain or inp.table, []).append(inp.name)
         for fuzzifier, names in sharing.items():
             if isinstance(fuzzifier, ir.Chain):
                 tables.append((f"segments of {' '.join(names)}", len(fuzzifier.cells) + 8 * len(fuzzifier.starts)))

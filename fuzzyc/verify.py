@@ -124,7 +124,7 @@ def prototype_points(rb: model.RuleBase) -> list[tuple[model.Rule, list[list[int
             if var.name in conditions:
                 axes.append([_raw(var, var.term(conditions[var.name]).peak)])
             else:
-                axes.append(sorted({_raw(var, t.peak) for t in var.terms}))
+                axes.append(sorted({_raw(var, t.peak) for t in var.terms}) or list(_raw_bounds(var)))
         rows = [list(p) for p in product(*axes)]
         result.append((rule, rows[:4096]))
     return result
@@ -141,8 +141,9 @@ def special_values(var: model.Variable) -> list[int]:
     return sorted(v for v in values if -32768 <= v <= 32767)
 
 
-def points(rb: model.RuleBase | model.Controller, samples: int, seed: int) -> np.ndarray:
-    """Raw input rows to check: prototypes, special values, the small grid, random."""
+def points(rb: model.RuleBase | model.Controller, samples: int, seed: int, grid_limit: int = GRID_LIMIT) -> np.ndarray:
+    """Raw input rows to check: prototypes, special values, the whole raw grid
+    when it has at most `grid_limit` points, random."""
     rng = np.random.default_rng(seed)
     specials = [special_values(v) for v in rb.inputs]
     if isinstance(rb, model.Controller):
@@ -165,7 +166,7 @@ def points(rb: model.RuleBase | model.Controller, samples: int, seed: int) -> np
                 row[i] = v
                 rows.append(row)
     bounds = [_raw_bounds(v) for v in rb.inputs]
-    if np.prod([hi - lo + 1 for lo, hi in bounds], dtype=float) <= GRID_LIMIT:
+    if np.prod([hi - lo + 1 for lo, hi in bounds], dtype=float) <= grid_limit:
         grid = np.stack(np.meshgrid(*[np.arange(lo, hi + 1) for lo, hi in bounds], indexing="ij"), -1)
         rows.extend(grid.reshape(-1, len(bounds)).tolist())
     lo = np.array([b[0] for b in bounds])
@@ -209,11 +210,10 @@ def overlapped_rules(rb: model.RuleBase) -> list[tuple[int, list[int]]]:
 
 
 def verify(program: model.Program, rb: model.RuleBase | model.Controller, controller: ir.Controller | ir.Composite,
-           samples: int = 100_000,
-           seed: int = 0, m68k: bool = False) -> Report:
+           samples: int = 100_000, seed: int = 0, m68k: bool = False, grid_limit: int = GRID_LIMIT) -> Report:
     files = render(controller, "all")
     python = load_python_module(files[f"{controller.name}.py"], controller.name)
-    raw_in = points(rb, samples, seed)
+    raw_in = points(rb, samples, seed, grid_limit)
     if isinstance(rb, model.Controller) and not len(raw_in):
         raw_in = np.zeros((0, len(rb.inputs)), dtype=np.int64)
     with tempfile.TemporaryDirectory(prefix="fuzzyc-verify-") as tmp:

@@ -56,11 +56,14 @@ def _rules_view(c: ir.Controller) -> dict:
             if same is None:
                 same = _Table(len(tables), inp.chain)
                 tables.append(same)
-        else:
+        elif inp.table is not None:
             same = next((t for t in degree_tables if t.table == inp.table), None)
             if same is None:
                 same = _DegreeTable(len(degree_tables), inp.table)
                 degree_tables.append(same)
+        else:  # no terms: nothing to fuzzify
+            table_of.append(None)
+            continue
         table_of.append(same.id)
     # indexed by each output's first term: outputs of the other kind hold zeros there
     zero = ir.Polynomial(0, 0, 0, 0, 0)

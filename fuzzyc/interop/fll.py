@@ -363,8 +363,13 @@ class _Importer:
                 self.error(f"FLL variable '{var.name}' has no range", var.where)
             for line in self.raw_terms[var.name]:
                 term = clip(self.term(var, line), var.lo, var.hi, self.src, f"FLL term '{line.words()[0][0]}'")
-                if any(t.name == term.name for t in var.terms):
-                    self.error(f"FLL term '{term.name}' of '{var.name}' is defined twice", term.where)
+                earlier = next((k for k, t in enumerate(var.terms) if t.name == term.name), None)
+                if earlier is not None:  # pyfuzzylite's rules bind a name to its last definition
+                    self.src.warn(f"FLL term '{term.name}' of '{var.name}' is defined again (before on line "
+                                  f"{var.terms[earlier].where.line}); fuzzylite's rules use the last definition "
+                                  "of a name, so only that one is kept", term.where)
+                    var.terms[earlier] = term
+                    continue
                 var.terms.append(term)
             if var.kind == "output":
                 self.widen(var)
