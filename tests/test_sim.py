@@ -195,6 +195,29 @@ def test_known_failures_stall_in_an_uncovered_situation(name):
     m = Run(sc, 1, seed=0, record=False).run()[0]
     assert not m["goal_reached"] and m["collisions"] == 0
     assert m["uncovered_stalls"]
+    if name == "dead_end":           # stalled at the mouth, the dead-end rows never win
+        assert m["replans"] == 0 and m["max_replan"] <= 0.5
+
+
+def test_replan_rises_inside_a_narrow_pocket():
+    """Appendix C's nine "dead end" rows (Replan HIGH) need both side sensors at HIGH or VH and the
+    45-deg ones about VH: the robot inside a pocket at most about 90 mm wide.  There the generated
+    controller does raise Replan; the robot cannot drive in (test above, README)."""
+    w, back = 70.0, 550.0                 # inner width, inner face of the pocket's back wall
+    world = World(1000, 600, [obstacle_from_spec(o, k) for k, o in enumerate([
+        {"kind": "box", "center": [back + 10, 300], "size": [20, w + 40]},
+        {"kind": "box", "center": [back - 75, 300 + w / 2 + 10], "size": [170, 20]},
+        {"kind": "box", "center": [back - 75, 300 - w / 2 - 10], "size": [170, 20]}])])
+    poses = np.array([[back - kh.RADIUS - gap, 300 + dy, 0.0] for gap in (3, 8, 20, 30) for dy in (0, 4)])
+    b = Batch(world, poses[0], len(poses), Noise())
+    b.pose[:] = poses
+    b.clearance_now[:] = 0.0
+    logical = kh.logical_inputs(b.sense())
+    ins = {n: logical[:, k].astype(float) for k, n in enumerate(kh.LOGICAL)}
+    ins.update(d=np.zeros(len(poses)), a=np.zeros(len(poses)))
+    out = Controller(load_controller(ROOT / "rules" / "navigation.fuzzy", "navigation"))(ins)
+    assert (logical[:, [0, 4]] >= 380).all()          # both side sensors HIGH or more
+    assert (out["Replan"] > 0.5).all() and (out["K"] > 0.85).all()
 
 
 def _exploration(seed):
@@ -337,3 +360,28 @@ def test_replan_marks_the_dead_end_and_plans_round_it():
     assert not np.allclose(after[1], before[1]) or len(after) != len(before)
     assert task.planners[0].free(after[0], after[1])
     assert g.point_in_convex(mark.mean(0), mark)
+
+
+def test_ray_casts_against_segments_and_circles():
+    """The one ray cast: exact distances, +inf for a miss, 0 from inside a circle, and the same
+    numbers whether the shapes are taken all at once or one at a time (CHUNK)."""
+    ox, oy = np.array([0.0, 0.0, 0.0, 5.0]), np.array([0.0, 0.0, 0.0, 0.0])
+    dx, dy = np.array([1.0, 0.0, -1.0, 1.0]), np.array([0.0, 1.0, 0.0, 0.0])
+    # a vertical segment x = 10, y in [-5, 5], and one at y = 20, x in [-1, 1]
+    t = g.ray_segments(ox, oy, dx, dy, [10.0, -1.0], [-5.0, 20.0], [0.0, 2.0], [10.0, 0.0])
+    assert t.tolist() == [10.0, 20.0, np.inf, 5.0]
+    c = g.ray_circles(ox, oy, dx, dy, [20.0, 5.0], [0.0, 0.0], [2.0, 1.0])
+    assert c.tolist() == [4.0, np.inf, np.inf, 0.0]
+    rng = np.random.default_rng(0)
+    rays = [rng.uniform(-50, 50, (30, 40)) for _ in range(2)]
+    ang = rng.uniform(-np.pi, np.pi, (30, 40))
+    seg = [rng.uniform(-60, 60, 25) for _ in range(4)]
+    circ = [rng.uniform(-60, 60, 7), rng.uniform(-60, 60, 7), rng.uniform(1, 20, 7)]
+    whole = (g.ray_segments(*rays, np.cos(ang), np.sin(ang), *seg), g.ray_circles(*rays, np.cos(ang), np.sin(ang), *circ))
+    chunk, g.CHUNK = g.CHUNK, 1
+    try:
+        single = (g.ray_segments(*rays, np.cos(ang), np.sin(ang), *seg), g.ray_circles(*rays, np.cos(ang), np.sin(ang), *circ))
+    finally:
+        g.CHUNK = chunk
+    assert np.array_equal(whole[0], single[0]) and np.array_equal(whole[1], single[1])
+    assert np.isfinite(whole[0]).any() and np.isinf(whole[0]).any()

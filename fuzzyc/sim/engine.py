@@ -106,7 +106,7 @@ class Batch:
         near = np.flatnonzero(self.clearance_now <= kh.IR_RANGE + 1.0)
         r = np.zeros((self.n, 8))
         if len(near):
-            ox, oy, dx, dy = kh.sensor_rays_xy(self.pose[near], self.ray_offsets)
+            ox, oy, dx, dy = kh.sensor_rays(self.pose[near], self.ray_offsets)
             r[near] = kh.ir_response(self._raycast(near, ox, oy, dx, dy).reshape(len(near), 8, -1).min(-1))
         if self.noise.ir_sigma:
             r = r + self.rng.normal(0.0, self.noise.ir_sigma, r.shape)
@@ -137,20 +137,20 @@ class Batch:
                 rows = np.flatnonzero(cnt)
                 c = cand[rows]
                 if K == len(ax) and c.all():
-                    t[rows] = g.ray_segments_xy(ox[rows], oy[rows], dx[rows], dy[rows], ax, ay, ex, ey)
+                    t[rows] = g.ray_segments(ox[rows], oy[rows], dx[rows], dy[rows], ax, ay, ex, ey)
                 else:
                     idx = np.argsort(~c, axis=1, kind="stable")[:, :K].T           # (K, rows)
                     valid = np.take_along_axis(c, idx.T, 1).T
                     sax, say = ax[idx][..., None], ay[idx][..., None]
                     sex = np.where(valid, ex[idx], 0.0)[..., None]     # a zero edge never hits
                     sey = np.where(valid, ey[idx], 0.0)[..., None]
-                    t[rows] = g.ray_segments_xy(ox[rows], oy[rows], dx[rows], dy[rows], sax, say, sex, sey)
+                    t[rows] = g.ray_segments(ox[rows], oy[rows], dx[rows], dy[rows], sax, say, sex, sey)
         cx, cy, cr = cull["circ"]
         if len(cr):
             near_c = ((np.abs(px[:, None] - cx) <= reach + cr) & (np.abs(py[:, None] - cy) <= reach + cr)).any(1)
             rows = np.flatnonzero(near_c)
             if len(rows):
-                tc = g.ray_circles_xy(ox[rows], oy[rows], dx[rows], dy[rows], cx, cy, cr)
+                tc = g.ray_circles(ox[rows], oy[rows], dx[rows], dy[rows], cx, cy, cr)
                 t[rows] = np.minimum(t[rows], tc)
         if not w.movable:
             return t
@@ -164,11 +164,11 @@ class Batch:
             tx, ty = T[sel, j, 0][:, None], T[sel, j, 1][:, None]
             rad, edges = cull["mov"][j]
             if rad is not None:
-                tj = g.ray_circles_xy(ox[sel], oy[sel], dx[sel], dy[sel], [tx], [ty], rad)
+                tj = g.ray_circles(ox[sel], oy[sel], dx[sel], dy[sel], [tx], [ty], rad)
             else:
                 # in the obstacle's frame: the origins move, the (shared) edges stay put
                 lax, lay, lex, ley = edges
-                tj = g.ray_segments_xy(ox[sel] - tx, oy[sel] - ty, dx[sel], dy[sel], lax, lay, lex, ley)
+                tj = g.ray_segments(ox[sel] - tx, oy[sel] - ty, dx[sel], dy[sel], lax, lay, lex, ley)
             np.minimum(t[sel], tj, out=tj)
             t[sel] = tj
         return t
@@ -443,27 +443,9 @@ class Batch:
                 if key != self._ray_key:
                     self._ray_key, self._ray_geometry = key, self._ray_merge(key)
                 ax, ay, ex, ey, cx, cy, cr = self._ray_geometry
-            # segments: O + t D = A + u E
-            DX, DY = dx[:, None], dy[:, None]
-            wx = ax - ox[:, None]
-            wy = ay - oy[:, None]
-            denom = DX * ey - DY * ex
-            small = np.abs(denom) < 1e-12
-            denom[small] = 1e-12
-            t = (wx * ey - wy * ex) / denom
-            u = (wx * DY - wy * DX) / denom
-            t[small | (t < 0.0) | (u < 0.0) | (u > 1.0)] = np.inf
-            dist = t.min(1)
+            dist = g.ray_segments(ox, oy, dx, dy, ax, ay, ex, ey)
             if len(cr):
-                wx = ox[:, None] - cx
-                wy = oy[:, None] - cy
-                b = wx * DX + wy * DY
-                cc = wx * wx + wy * wy - cr * cr
-                disc = b * b - cc
-                tc = -b - np.sqrt(np.maximum(disc, 0.0))
-                tc[cc <= 0.0] = 0.0
-                tc[(disc < 0.0) | (tc < 0.0)] = np.inf
-                np.minimum(dist, tc.min(1), out=dist)
+                np.minimum(dist, g.ray_circles(ox, oy, dx, dy, cx, cy, cr), out=dist)
             r[0] = kh.ir_response(dist.reshape(8, self._reps).min(1))
         if self.noise.ir_sigma:
             r = r + self.rng.normal(0.0, self.noise.ir_sigma, r.shape)

@@ -1,12 +1,13 @@
 """Vectorised 2-D geometry: distances and ray casts against segments and circles.
 
 Everything is numpy broadcasting over a leading robot axis N, so one call serves one robot or a
-batch.  Units are whatever the caller uses (the simulator uses mm).  Shapes:
+batch.  Units are whatever the caller uses (the simulator uses mm).  Distances take points and
+shapes as (..., 2) arrays:
 
-    points  P (N, Q, 2)          rays  O, D (N, R, 2), D of unit length
-    segments A, B (N | 1, S, 2)  circles C (N | 1, M, 2), radii r (M,)
+    points  P (N, Q, 2)    segments A, B (N | 1, S, 2)    circles C (N | 1, M, 2), radii r (M,)
 
-Results are (N, Q, S) / (N, R) arrays; a ray that hits nothing gives +inf.
+and give (N, Q, S) / (N, Q, M) arrays.  Ray casts take x and y components (see ``ray_segments``)
+and give one distance per ray, +inf for a ray that hits nothing.
 """
 
 from __future__ import annotations
@@ -45,36 +46,6 @@ def circle_distance(P: np.ndarray, C: np.ndarray, r: np.ndarray) -> np.ndarray:
         return np.full(P.shape[:-1] + (0,), INF)
     diff = P[:, :, None, :] - C[:, None]
     return np.sqrt((diff * diff).sum(-1)) - r
-
-
-def ray_segments(O: np.ndarray, D: np.ndarray, A: np.ndarray, B: np.ndarray) -> np.ndarray:
-    """Distance along each ray to the nearest segment it hits: (N, R)."""
-    if A.shape[-2] == 0:
-        return np.full(O.shape[:-1], INF)
-    E = (B - A)[:, None]                       # (N|1, 1, S, 2)
-    W = A[:, None] - O[:, :, None, :]          # (N, R, S, 2)
-    Dx = D[:, :, None, :]
-    denom = cross(Dx, E)                       # (N, R, S)
-    safe = np.where(np.abs(denom) < 1e-12, 1e-12, denom)
-    t = cross(W, E) / safe
-    u = cross(W, Dx) / safe
-    hit = (np.abs(denom) >= 1e-12) & (t >= 0.0) & (u >= 0.0) & (u <= 1.0)
-    return np.where(hit, t, INF).min(-1)
-
-
-def ray_circles(O: np.ndarray, D: np.ndarray, C: np.ndarray, r: np.ndarray) -> np.ndarray:
-    """Distance along each ray to the nearest circle it hits (0 from inside): (N, R)."""
-    if C.shape[-2] == 0:
-        return np.full(O.shape[:-1], INF)
-    W = O[:, :, None, :] - C[:, None]          # (N, R, M, 2)
-    b = (W * D[:, :, None, :]).sum(-1)
-    c = (W * W).sum(-1) - r * r
-    disc = b * b - c
-    root = np.sqrt(np.maximum(disc, 0.0))
-    t = -b - root
-    t = np.where(c <= 0.0, 0.0, t)
-    hit = (disc >= 0.0) & (t >= 0.0)
-    return np.where(hit, t, INF).min(-1)
 
 
 def wrap_angle(a):
@@ -118,69 +89,62 @@ def point_in_convex(p: np.ndarray, poly: np.ndarray, eps: float = 1e-9) -> bool:
     return bool((cross(b - a, np.asarray(p) - a) > eps).all())
 
 
-def segments_cross(p1, p2, q1, q2, eps: float = 1e-9) -> bool:
-    """Proper crossing of two segments (touching at an end point does not count)."""
-    d1 = cross(q2 - q1, p1 - q1)
-    d2 = cross(q2 - q1, p2 - q1)
-    d3 = cross(p2 - p1, q1 - p1)
-    d4 = cross(p2 - p1, q2 - p1)
-    return bool(((d1 > eps and d2 < -eps) or (d1 < -eps and d2 > eps))
-                and ((d3 > eps and d4 < -eps) or (d3 < -eps and d4 > eps)))
+# ---------------------------------------------------------------------- ray casts
+# Rays and shapes as separate x and y component arrays (no (..., 2) arrays).  The rays ox, oy, dx,
+# dy (origin, unit direction) share one shape; segment k is A + u E, u in [0, 1], with ax[k],
+# ay[k], ex[k], ey[k] (E = B - A), circle k has centre cx[k], cy[k] and radius r[k].  A shape's
+# entries are scalars or arrays broadcastable against the rays (per-robot shapes: (m, 1) against
+# rays (m, R)); a 1-D array holds one scalar per shape.  Shapes are taken in chunks of CHUNK ray-shape
+# pairs at once: for one robot (40 rays, a few dozen shapes) that is one vectorised pass, for a
+# batch the temporaries stay small enough for the cache.
+
+CHUNK = 8192
 
 
-# ---------------------------------------------------------------------- component (x / y) kernels
-# The same computations on separate x and y arrays, one segment / circle at a time against all
-# rays (long contiguous inner loops, small temporaries that stay in cache, no (..., 2) arrays).
-# Rays ox, oy, dx, dy share one shape; segment k is ax[k], ay[k], ex[k], ey[k] (``E = B - A``),
-# scalars or arrays broadcastable to the ray shape; likewise circle k is cx[k], cy[k], r[k].
+def _chunks(n_shapes: int, rays_size: int):
+    step = max(1, CHUNK // max(rays_size, 1))
+    return [(k, min(k + step, n_shapes)) for k in range(0, n_shapes, step)]
 
-def ray_segments_xy(ox, oy, dx, dy, ax, ay, ex, ey) -> np.ndarray:
-    """Distance along each ray to the nearest segment A + u E it hits (+inf for none), in the
-    rays' shape.  Bit for bit the arithmetic of ``ray_segments``."""
-    best = np.full(np.broadcast_shapes(np.shape(ox), np.shape(dx)), INF)
-    for k in range(len(ax)):
-        axk, ayk, exk, eyk = ax[k], ay[k], ex[k], ey[k]
-        denom = dx * eyk
-        denom -= dy * exk
+
+def _lead(v, lo: int, hi: int, ndim: int) -> np.ndarray:
+    """Shapes lo:hi of ``v`` with a leading shape axis, broadcastable against rays of ``ndim`` axes."""
+    v = np.asarray(v, dtype=float)[lo:hi]
+    return v.reshape(v.shape + (1,) * (1 + ndim - v.ndim))
+
+
+def ray_segments(ox, oy, dx, dy, ax, ay, ex, ey) -> np.ndarray:
+    """Distance along each ray to the nearest segment it hits (+inf for none), in the rays' shape."""
+    shape = np.broadcast_shapes(np.shape(ox), np.shape(dx))
+    best = np.full(shape, INF)
+    nd = len(shape)
+    for lo, hi in _chunks(len(ax), int(np.prod(shape))):
+        axk, ayk, exk, eyk = (_lead(v, lo, hi, nd) for v in (ax, ay, ex, ey))
+        denom = dx * eyk - dy * exk
         wx = axk - ox
         wy = ayk - oy
-        t = wx * eyk
-        t -= wy * exk
-        u = wx * dy
-        u -= wy * dx
         small = np.abs(denom) < 1e-12
-        np.copyto(denom, 1e-12, where=small)
-        t /= denom
-        u /= denom
-        hit = u >= 0.0
-        hit &= u <= 1.0
-        hit &= t >= 0.0
-        hit &= ~small
-        hit &= t < best
-        np.copyto(best, t, where=hit)
+        denom[small] = 1e-12
+        t = (wx * eyk - wy * exk) / denom
+        u = (wx * dy - wy * dx) / denom
+        t[small | (t < 0.0) | (u < 0.0) | (u > 1.0)] = INF
+        np.minimum(best, t.min(0), out=best)
     return best
 
 
-def ray_circles_xy(ox, oy, dx, dy, cx, cy, r) -> np.ndarray:
-    """Distance along each ray to the nearest circle it hits (0 from inside), as ``ray_circles``."""
-    best = np.full(np.broadcast_shapes(np.shape(ox), np.shape(dx)), INF)
-    for k in range(len(r)):
-        wx = ox - cx[k]
-        wy = oy - cy[k]
-        b = wx * dx
-        b += wy * dy
-        c = wx * wx
-        c += wy * wy
-        c -= r[k] * r[k]
-        disc = b * b
-        disc -= c
-        root = np.sqrt(np.maximum(disc, 0.0))
-        t = -b
-        t -= root
-        inside = c <= 0.0
-        np.copyto(t, 0.0, where=inside)
-        hit = disc >= 0.0
-        hit &= t >= 0.0
-        hit &= t < best
-        np.copyto(best, t, where=hit)
+def ray_circles(ox, oy, dx, dy, cx, cy, r) -> np.ndarray:
+    """Distance along each ray to the nearest circle it hits (0 from inside, +inf for none)."""
+    shape = np.broadcast_shapes(np.shape(ox), np.shape(dx))
+    best = np.full(shape, INF)
+    nd = len(shape)
+    for lo, hi in _chunks(len(r), int(np.prod(shape))):
+        cxk, cyk, rk = (_lead(v, lo, hi, nd) for v in (cx, cy, r))
+        wx = ox - cxk
+        wy = oy - cyk
+        b = wx * dx + wy * dy
+        c = wx * wx + wy * wy - rk * rk
+        disc = b * b - c
+        t = -b - np.sqrt(np.maximum(disc, 0.0))
+        t[c <= 0.0] = 0.0
+        t[(disc < 0.0) | (t < 0.0)] = INF
+        np.minimum(best, t.min(0), out=best)
     return best

@@ -91,10 +91,6 @@ def world_figure(run, out_png: str, robot: int = 0, title: str | None = None) ->
     plt.close(fig)
 
 
-def surface_figure(X, Y, Z, xlabel, ylabel, zlabel, title, out_png) -> None:
-    surfaces_figure([(X, Y, Z, title)], xlabel, ylabel, zlabel, out_png)
-
-
 def surfaces_figure(panels, xlabel, ylabel, zlabel, out_png) -> None:
     """One or more control surfaces side by side: panels of (X, Y, Z, title)."""
     plt = _pyplot()

@@ -79,26 +79,9 @@ def ray_offsets(half_angle_deg: float = np.degrees(CONE_HALF_ANGLE), rays: int =
     return np.radians(np.linspace(-half_angle_deg, half_angle_deg, rays)) if rays > 1 else np.zeros(1)
 
 
-def sensor_rays(pose: np.ndarray, offsets: np.ndarray = RAY_OFFSETS) -> tuple[np.ndarray, np.ndarray]:
-    """Ray origins and directions for poses (N, 3): (N, 8 * len(offsets), 2) each."""
-    theta = pose[:, 2:3]
-    mount = theta + SENSOR_ANGLES[None]                             # (N, 8)
-    origin = pose[:, None, :2] + RADIUS * np.stack([np.cos(mount), np.sin(mount)], -1)
-    ray = mount[:, :, None] + offsets[None, None]                   # (N, 8, R)
-    D = np.stack([np.cos(ray), np.sin(ray)], -1).reshape(len(pose), -1, 2)
-    O = np.repeat(origin, len(offsets), axis=1)
-    return O, D
-
-
-def wheels_from_speed_steer(speed, steer_deg, base: float = WHEEL_BASE, lever: float = 40.0):
-    """The paper's computation table, in float (Steer > 0 turns right: left wheel faster)."""
-    s = np.radians(steer_deg)
-    k = np.sin(s) * base / (2 * lever)
-    return speed * (np.cos(s) + k), speed * (np.cos(s) - k)
-
-
-def sensor_rays_xy(pose: np.ndarray, offsets: np.ndarray = RAY_OFFSETS):
-    """``sensor_rays`` as separate components: ox, oy, dx, dy, each (N, 8 * len(offsets))."""
+def sensor_rays(pose: np.ndarray, offsets: np.ndarray = RAY_OFFSETS):
+    """Ray origins and directions of the eight sensors' cones for poses (N, 3), as components
+    (see geometry.ray_segments): ox, oy, dx, dy, each (N, 8 * len(offsets))."""
     n, reps = len(pose), len(offsets)
     mount = pose[:, 2:3] + SENSOR_ANGLES[None]                      # (N, 8)
     ox = np.repeat(pose[:, 0:1] + RADIUS * np.cos(mount), reps, axis=1)

@@ -127,6 +127,7 @@ class Navigation:
         self.time = np.full(n, np.nan)
         self.replan_count = np.zeros(n, dtype=int)
         self.replan_run = np.zeros(n, dtype=int)
+        self.replan_max = np.zeros(n)                # the highest Replan the rules gave
         self.stall_time = np.zeros(n)
         self.uncovered: list[set] = [set() for _ in range(n)]
         self.last = {}
@@ -186,6 +187,8 @@ class Navigation:
         left = 0.0 if done else float(out["left"][0])
         right = 0.0 if done else float(out["right"][0])
         replan = float(out["Replan"][0])
+        if replan > self.replan_max[0]:
+            self.replan_max[0] = replan
         default = (out["K"][0] >= 0.9995 and out["Speed"][0] == 0 and out["Steer"][0] == 0 and replan == 0)
         stall = float(self.stall_time[0]) + dt if default and not done else 0.0
         self.stall_time[0] = stall
@@ -212,6 +215,7 @@ class Navigation:
                 values = [self.last_inputs[n][i] for n in kh.LOGICAL]
                 self.uncovered[i].add(_term_pattern(self.s.lca_rulebase, values))
         # replanning
+        np.maximum(self.replan_max, out["Replan"], out=self.replan_max)
         high = out["Replan"] > self.replan_threshold
         self.replan_run = np.where(high & ~self.done, self.replan_run + 1, 0)
         for i in np.flatnonzero(self.replan_run >= self.replan_steps):
@@ -282,6 +286,7 @@ class Navigation:
             "min_clearance_mm": _clearance(b.min_clearance[i]),
             "collisions": int(b.collisions[i]),
             "replans": int(self.replan_count[i]),
+            "max_replan": round(float(self.replan_max[i]), 3),
             "final_error_mm": round(float(np.hypot(*(b.pose[i, :2] - self.goal))), 1),
             "odometry_error_mm": round(float(np.hypot(*(b.pose[i, :2] - b.odometry[i, :2]))), 1),
             "uncovered_stalls": sorted(" ".join(p) for p in self.uncovered[i]),

@@ -193,24 +193,6 @@ class World:
         C = Tm[:, self.mov_circle]
         return A, B, C, self.mov_circle_r
 
-    def merged(self, T: np.ndarray, active: np.ndarray):
-        """All segments and circles, static and movable, for N robots: one array each."""
-        if not self.movable:
-            return self.static_A, self.static_B, self.static_C, self.static_r
-        A, B, C, r = self.movable_geometry(T, active)
-        n = len(T)
-        if len(self.mov_A):
-            A = np.concatenate([np.broadcast_to(self.static_A, (n,) + self.static_A.shape[1:]), A], axis=1)
-            B = np.concatenate([np.broadcast_to(self.static_B, (n,) + self.static_B.shape[1:]), B], axis=1)
-        else:
-            A, B = self.static_A, self.static_B
-        if len(self.mov_circle):
-            C = np.concatenate([np.broadcast_to(self.static_C, (n,) + self.static_C.shape[1:]), C], axis=1)
-            r = np.concatenate([self.static_r, r])
-        else:
-            C, r = self.static_C, self.static_r
-        return A, B, C, r
-
     def clearance(self, P: np.ndarray, T: np.ndarray, active: np.ndarray, walls: bool = True) -> np.ndarray:
         """Distance from points P (N, Q, 2) to the nearest obstacle or wall (to the nearest
         obstacle only without ``walls``): (N, Q).
@@ -245,18 +227,6 @@ class World:
             return g.circle_distance(P, np.asarray(offset, dtype=float).reshape(1, 1, 2), np.array([o.radius]))[0, :, 0]
         sel = self.mov_owner == j
         return g.segment_distance(P, (self.mov_A[sel] + offset)[None], (self.mov_B[sel] + offset)[None])[0].min(-1)
-
-    def raycast(self, O: np.ndarray, D: np.ndarray, T: np.ndarray, active: np.ndarray) -> np.ndarray:
-        t = g.ray_segments(O, D, self.static_A, self.static_B)
-        if len(self.static_r):
-            t = np.minimum(t, g.ray_circles(O, D, self.static_C, self.static_r))
-        if self.movable:
-            A, B, C, r = self.movable_geometry(T, active)
-            if len(self.mov_A):
-                t = np.minimum(t, g.ray_segments(O, D, A, B))
-            if len(r):
-                t = np.minimum(t, g.ray_circles(O, D, C, r))
-        return t
 
     def known_obstacles(self) -> list[Obstacle]:
         return [o for o in self.obstacles if o.known and not o.movable]
