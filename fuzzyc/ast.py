@@ -94,6 +94,7 @@ class IsTerm:
     term: Name
     negated: bool
     span: Span
+    hedges: tuple[Name, ...] = ()  # `d is very far`: the words between `is [not]` and the term
 
 
 @dataclass(frozen=True)

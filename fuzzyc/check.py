@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import math
 
-from . import ast, model, terms
+from . import ast, hedges, model, terms
 from .diagnostics import Diagnostics, Span, did_you_mean
 
 
@@ -409,7 +409,14 @@ class _RuleBaseChecker:
     def _expr(self, expr: ast.Expr) -> model.Expr | None:
         if isinstance(expr, ast.IsTerm):
             ok = self._resolve(expr.variable, expr.term, "input")
-            return model.Is(expr.variable.text, expr.term.text, expr.negated) if ok else None
+            for hedge in expr.hedges:
+                if hedge.text not in hedges.HEDGES:
+                    self.diag.error(f"'{hedge.text}' is not a hedge", hedge.span,
+                                    did_you_mean(hedge.text, hedges.HEDGES) or
+                                    f"the hedges are {', '.join(hedges.HEDGES)} (and 'not', first)")
+                    ok = False
+            return model.Is(expr.variable.text, expr.term.text, expr.negated,
+                            tuple(h.text for h in expr.hedges)) if ok else None
         if isinstance(expr, ast.Not):
             operand = self._expr(expr.operand)
             return None if operand is None else model.Not(operand)

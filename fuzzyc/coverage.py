@@ -51,6 +51,8 @@ def _truth(expr: model.Expr, combos: np.ndarray, columns: dict[str, int], rb: mo
     if isinstance(expr, model.Is):
         index = rb.input(expr.variable).term_index(expr.term)
         hit = combos[:, columns[expr.variable]] == index
+        if "any" in expr.hedges:  # true everywhere; the other hedges keep where a term is non-zero
+            hit = np.ones(len(combos), dtype=bool)
         return ~hit if expr.negated else hit
     if isinstance(expr, model.Not):
         return ~_truth(expr.operand, combos, columns, rb)

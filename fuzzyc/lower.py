@@ -119,6 +119,8 @@ def _input_common(var: model.Variable, index: int) -> dict:
 
 
 def _lower_rules(rb: model.RuleBase, path: str, sha: str) -> ir.Controller:
+    if rb.inference.and_ not in ("min", "product"):
+        raise Unsupported(f"'and = {rb.inference.and_}': the rules strategy folds strengths by min or product")
     inputs = tuple(_fuzzifier(v, i) for i, v in enumerate(rb.inputs))
     rules = tuple(_rules(rb))
     if not rules:
@@ -275,6 +277,8 @@ def _chain(var: model.Variable) -> ir.Chain:
 def _dnf(expr: model.Expr, negate: bool, inf: model.Inference) -> list[dict[str, tuple[str, bool]]]:
     """The antecedent as an OR of conjunctions of literals {input: (term, negated)}."""
     if isinstance(expr, model.Is):
+        if expr.hedges:
+            raise Unsupported(f"the hedge in '{model.expr_text(expr)}' is not tabulated by the rules strategy")
         return [{expr.variable: (expr.term, expr.negated != negate)}]
     if isinstance(expr, model.Not):
         return _dnf(expr.operand, not negate, inf)
@@ -345,6 +349,9 @@ def _output(rb: model.RuleBase, var: model.Variable, index: int) -> ir.Output:
                   step_den=step.denominator, unit=var.unit, terms=tuple(t.name for t in var.terms),
                   default_raw=round(Fraction(repr(var.fallback)) / step))
     inf = rb.inference
+    if var.terms[0].is_point and inf.aggregation not in ("max", "sum"):
+        raise Unsupported(f"point output '{var.name}' aggregates by {inf.aggregation}; the rules strategy "
+                          "takes max or sum")
     if var.terms[0].is_point and inf.defuzzify == "weighted_sum":
         raw = [round(Fraction(repr(t.params[0])) / step) for t in var.terms]
         # the strengths of distinct conjunctive rules over partitions of unity sum to

@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import terms
+from . import norms, terms
 
 
 @dataclass(frozen=True)
@@ -119,6 +119,7 @@ class Is:
     variable: str
     term: str
     negated: bool = False
+    hedges: tuple[str, ...] = ()  # applied to the term's degree before the negation (see `hedges`)
 
 
 @dataclass(frozen=True)
@@ -142,7 +143,8 @@ Expr = Is | Not | And | Or
 def expr_text(expr: Expr, top: bool = True) -> str:
     """The expression as .fuzzy source text (parenthesised where needed)."""
     if isinstance(expr, Is):
-        return f"{expr.variable} is {'not ' if expr.negated else ''}{expr.term}"
+        words = ["not"] * expr.negated + list(expr.hedges) + [expr.term]
+        return f"{expr.variable} is {' '.join(words)}"
     if isinstance(expr, Not):
         return f"not {expr_text(expr.operand, top=False)}"
     word = " and " if isinstance(expr, And) else " or "
@@ -176,7 +178,7 @@ class Rule:
         """{input: term} when the antecedent is a plain conjunction of
         `VAR is TERM` over distinct inputs (don't-cares omitted), else None."""
         atoms = self.antecedent.operands if isinstance(self.antecedent, And) else (self.antecedent,)
-        if not all(isinstance(a, Is) and not a.negated for a in atoms):
+        if not all(isinstance(a, Is) and not a.negated and not a.hedges for a in atoms):
             return None
         mapping = {a.variable: a.term for a in atoms}
         return mapping if len(mapping) == len(atoms) else None
@@ -193,10 +195,11 @@ class Rule:
 # setting -> the choices, the first being the default (the paper's Max-Min
 # inference with centroid defuzzification)
 INFERENCE_CHOICES: dict[str, tuple[str, ...]] = {
-    "and": ("min", "product"),
-    "or": ("max", "probabilistic_sum"),
-    "implication": ("min", "product"),
-    "aggregation": ("max", "sum"),
+    # the operators (see `norms`, fuzzylite's formulas); the first is the default
+    "and": tuple(norms.T_NORMS),
+    "or": tuple(norms.S_NORMS),
+    "implication": tuple(norms.T_NORMS),
+    "aggregation": tuple(norms.AGGREGATIONS),
     "defuzzify": ("centroid", "bisector", "mean_of_maxima", "weighted_average", "weighted_sum"),
     # declares the control surface C1 (or smoother): the checker then rejects
     # every choice that would break it

@@ -9,12 +9,14 @@ and integrates exactly between consecutive kinks, where the set is linear.
 Centroid, bisector and mean of maxima are therefore exact up to float rounding
 (about 1e-12 of the output range).
 
-Two cases are integrated by fuzzylite's discrete rule instead
-(`_discrete`, the midpoint rule of its Centroid, Bisector and MeanOfMaximum,
-copied from pyfuzzylite 8's fuzzylite/defuzzifier.py): a rule base with
-`resolution = N` (an imported `Centroid N`, so that it agrees with fuzzylite to
-the last digit), and outputs with curved terms (gaussian, bell, ...), which have
-no kinks to integrate between: they take DEFAULT_RESOLUTION points.
+Some cases are integrated by fuzzylite's discrete rule instead (`_discrete`,
+the midpoint rule of its Centroid, Bisector and MeanOfMaximum, copied from
+pyfuzzylite 8's fuzzylite/defuzzifier.py): a rule base with `resolution = N`
+(an imported `Centroid N`, so that it agrees with fuzzylite to the last digit);
+outputs with curved terms (gaussian, bell, ...), and implication or aggregation
+operators that curve the set (einstein_product, probabilistic_sum, ...: see
+`norms`), which leave no kinks to integrate between: they take
+DEFAULT_RESOLUTION points.
 
 Inputs outside a universe are clamped to it, as the compiled controllers do.
 Everything is vectorised over a batch of input rows.
@@ -27,7 +29,7 @@ from itertools import combinations
 
 import numpy as np
 
-from . import model, terms
+from . import hedges, model, norms, terms
 
 _CHUNK = 4096  # rows evaluated at once: bounds the memory of the kink arrays
 # points of the discrete rule for curved output terms without a `resolution`
@@ -50,8 +52,8 @@ class ReferenceEngine:
         self._lo = np.array([v.lo for v in rulebase.inputs])
         self._hi = np.array([v.hi for v in rulebase.inputs])
         inf = rulebase.inference
-        self._and = np.minimum if inf.and_ == "min" else np.multiply
-        self._or = np.maximum if inf.or_ == "max" else (lambda a, b: a + b - a * b)
+        self._and = norms.T_NORMS[inf.and_]
+        self._or = norms.S_NORMS[inf.or_]
 
     # ------------------------------------------------------------ public API
 
@@ -94,35 +96,33 @@ class ReferenceEngine:
     def _strength(self, expr: model.Expr, x: np.ndarray) -> np.ndarray:
         if isinstance(expr, model.Is):
             var = self.rulebase.input(expr.variable)
-            mu = var.term(expr.term).membership(x[:, self._column[expr.variable]])
+            mu = hedges.apply(expr.hedges, var.term(expr.term).membership(x[:, self._column[expr.variable]]))
             return 1.0 - mu if expr.negated else mu
         if isinstance(expr, model.Not):
             return 1.0 - self._strength(expr.operand, x)
         if not expr.operands:  # a table row with every input '-': always applies
             return np.ones(len(x))
         values = [self._strength(o, x) for o in expr.operands]
-        combine = self._and if isinstance(expr, model.And) else self._or
-        result = values[0]
-        for v in values[1:]:
-            result = combine(result, v)
-        return result
+        return norms.fold(self._and if isinstance(expr, model.And) else self._or, values)
 
     # ------------------------------------------------------------ consequents
 
     def _pieces(self, var: model.Variable, strengths: np.ndarray):
         """(term, level) pairs whose implied sets aggregate to the output set.
 
-        Under max aggregation only the strongest rule per term matters; under sum
-        every rule contributes its own implied set."""
+        Under max aggregation only the strongest rule per term matters, and a point
+        output (singleton, linear) weighs each term by its rules' strengths
+        aggregated (fuzzylite 8 groups them so); otherwise every rule contributes
+        its own implied set."""
         index = [(i, var.term_index(dict(r.then)[var.name]))
                  for i, r in enumerate(self.rulebase.rules) if var.name in dict(r.then)]
         n = len(strengths)
-        if self.rulebase.inference.aggregation == "max":
+        aggregation = self.rulebase.inference.aggregation
+        if aggregation == "max" or var.terms[0].is_point:
             pieces = []
             for t, term in enumerate(var.terms):
-                rules = [i for i, k in index if k == t]
-                level = strengths[:, rules].max(axis=1) if rules else np.zeros(n)
-                pieces.append((term, level))
+                rules = [strengths[:, i] for i, k in index if k == t]
+                pieces.append((term, norms.fold(norms.AGGREGATIONS[aggregation], rules) if rules else np.zeros(n)))
             return pieces
         return [(var.terms[k], strengths[:, i]) for i, k in index]
 
@@ -154,6 +154,8 @@ def discrete_resolution(var: model.Variable, inference: model.Inference) -> int 
         return inference.resolution
     if any(not terms.is_piecewise_linear(t.shape) for t in var.terms):
         return DEFAULT_RESOLUTION
+    if inference.implication not in norms.LINEAR_IMPLICATIONS or inference.aggregation not in norms.LINEAR_AGGREGATIONS:
+        return DEFAULT_RESOLUTION  # the implied or aggregated set is curved
     return None
 
 
@@ -177,15 +179,11 @@ def _discrete(pieces, var: model.Variable, inference, method: str, resolution: i
     n = len(pieces[0][1])
     out = np.empty(n)
     step = max(1, _SAMPLES // resolution)
+    implication, aggregation = norms.T_NORMS[inference.implication], norms.AGGREGATIONS[inference.aggregation]
     for start in range(0, n, step):
         rows = slice(start, start + step)
-        y = None
-        for term, level in pieces:
-            lv = level[rows, None]
-            implied = np.minimum(lv, mu[term.name]) if inference.implication == "min" else lv * mu[term.name]
-            y = implied if y is None else (np.maximum(y, implied) if inference.aggregation == "max"
-                                           else y + implied)
-        out[rows] = _discrete_rule(x[None, :], y, method)
+        implied = [implication(level[rows, None], mu[term.name]) for term, level in pieces]
+        out[rows] = _discrete_rule(x[None, :], norms.fold(aggregation, implied), method)
     return out
 
 

@@ -210,12 +210,19 @@ class _ToAst(Transformer):
         return value
 
     @v_args(meta=True, inline=True)
-    def is_term(self, meta, variable, _is, term):
-        return ast.IsTerm(self._name(variable), self._name(term), False, _span(self.path, meta))
+    def is_term(self, meta, variable, _is, *words):
+        *hedges, term = words
+        return ast.IsTerm(self._name(variable), self._name(term), False, _span(self.path, meta),
+                          tuple(self._hedge(h) for h in hedges))
 
     @v_args(meta=True, inline=True)
-    def is_not_term(self, meta, variable, _is, _not, term):
-        return ast.IsTerm(self._name(variable), self._name(term), True, _span(self.path, meta))
+    def is_not_term(self, meta, variable, _is, _not, *words):
+        *hedges, term = words
+        return ast.IsTerm(self._name(variable), self._name(term), True, _span(self.path, meta),
+                          tuple(self._hedge(h) for h in hedges))
+
+    def _hedge(self, token):
+        return ast.Name(str(token).lower(), _span(self.path, token))
 
     @v_args(meta=True, inline=True)
     def negated(self, meta, _not, operand):

@@ -319,10 +319,7 @@ RuleBlock:
     (X_Y.replace("METHOD : COG;", "METHOD : LM;"),
      "FCL METHOD LM is not supported by fuzzyc yet", (11, 14)),
     (X_Y.replace("METHOD : COG;", "METHOD : RM;"), "FCL METHOD RM is not supported by fuzzyc yet", (11, 14)),
-    (X_Y.replace("METHOD : COG;", "ACCU : BSUM;"),
-     "FCL ACCU BSUM (bounded sum) is not supported by fuzzyc yet", (11, 12)),
-    (X_Y.replace("METHOD : COG;", "ACCU : NSUM;"),
-     "FCL ACCU NSUM (normalized sum) is not supported by fuzzyc yet", (11, 12)),
+    (X_Y.replace("METHOD : COG;", "ACCU : BOUNDED;"), "FCL ACCU BOUNDED is unknown", (11, 12)),
     (X_Y.replace("TERM a := (0, 0) (5, 1) (10, 0);", "TERM a := (0, 0) (5, 0.5) (6, 1) (10, 0);"),
      "FCL term 'a': a point list with intermediate degrees", (6, 10)),
     (X_Y.replace("TERM a := (0, 0) (5, 1) (10, 0);", "TERM a := Triangle 0 5 10 0.5;"),
@@ -346,7 +343,7 @@ def test_fcl_errors(body, message, where):
     ("RULE 1 : IF x a THEN y IS b;", "FCL RULE 1: expected 'IS' after 'x'", (17, 19)),
     ("RULE 1 : IF x IS a y IS b;", "FCL RULE 1: expected 'THEN' after the condition", (17, 24)),
     ("RULE 1 : IF (x IS a THEN y IS b;", "FCL RULE 1: expected ')'", (17, 25)),
-    ("RULE 1 : IF x IS very a THEN y IS b;", "FCL RULE 1: the hedge 'very' is not supported", (17, 22)),
+    ("RULE 1 : IF x IS a THEN y IS very b;", "FCL RULE 1: fuzzyc has hedges in conditions only", (17, 34)),
     ("RULE 1 : IF x IS a THEN y IS b WITH 2;", "a rule weight lies in 0 .. 1, not 2 (in the imported model)",
      (17, 14)),
 ])
@@ -361,8 +358,8 @@ def test_fcl_structure_errors():
     assert got == "FCL: FUNCTION_BLOCK is not closed with END_FUNCTION_BLOCK" and at == (1, 1)
     got, at, _ = error_of(import_fcl, fcl(X_Y.replace("FUZZIFY x", "FUZZIFY q", 1)), "t.fcl")
     assert got == "FCL FUZZIFY 'q' names no VAR_INPUT variable" and at == (4, 9)
-    got, at, _ = error_of(import_fcl, fcl(X_Y, extra="    AND : HPROD;\n"), "t.fcl")
-    assert got.startswith("FCL AND HPROD is not supported by fuzzyc yet") and at == (17, 11)
+    got, at, _ = error_of(import_fcl, fcl(X_Y, extra="    AND : HPRODUCT;\n"), "t.fcl")
+    assert got.startswith("FCL AND HPRODUCT is unknown") and at == (17, 11)
     got, at, _ = error_of(import_fcl, fcl(X_Y, extra="    OR : MAX;\n    OR : ASUM;\n"), "t.fcl")
     assert "fuzzyc has one per rule base" in got and at == (18, 10)
     got, at, _ = error_of(import_fcl, "garbage", "t.fcl")
@@ -409,15 +406,13 @@ RuleBlock:
     ("Centroid 100", "Centroid many", "FLL Centroid resolution 'many' is not a whole number", (10, 25)),
     ("b Triangle 0 0.5 1", "b Constant 0.5", "FLL term 'b' is a Constant on an output whose defuzzifier is not",
      (12, 11)),
-    ("aggregation: Maximum", "aggregation: AlgebraicSum",
-     "FLL aggregation AlgebraicSum is not supported by fuzzyc yet", (9, 16)),
-    ("aggregation: Maximum", "aggregation: BoundedSum", "FLL aggregation BoundedSum is not supported", (9, 16)),
+    ("aggregation: Maximum", "aggregation: Sum", "FLL aggregation Sum is unknown", (9, 16)),
     ("Centroid 100", "LargestOfMaximum 100", "FLL defuzzifier LargestOfMaximum is not supported", (10, 16)),
-    ("conjunction: Minimum", "conjunction: EinsteinProduct", "FLL conjunction EinsteinProduct is not supported",
-     (15, 16)),
+    ("conjunction: Minimum", "conjunction: Einstein", "FLL conjunction Einstein is unknown", (15, 16)),
     ("activation: General", "activation: Highest 2", "FLL activation Highest is not supported", (18, 15)),
-    ("if x is a then", "if x is very a then", "FLL rule on line 19: the hedge 'very' is not supported", (19, 17)),
-    ("if x is a then", "if x is any then", "FLL rule on line 19: the hedge 'any' is not supported", (19, 17)),
+    ("if x is a then", "if x is rather a then", "FLL rule on line 19: the hedge 'rather' is not supported", (19, 17)),
+    ("if x is a then", "if x is any then", "FLL rule on line 19: the hedge 'any' needs a term after it", (19, 17)),
+    ("then y is b", "then y is very b", "FLL rule on line 19: fuzzyc has hedges in conditions only", (19, 29)),
     ("if x is a then", "if x is q then", "FLL rule on line 19: 'x' has no term 'q'", (19, 17)),
     ("then y is b", "then z is b", "FLL rule on line 19: unknown variable 'z'", (19, 24)),
     ("range: 0 10", "range: 0 ten", "FLL range: 'ten' is not a number", (4, 12)),

@@ -74,6 +74,9 @@ def _rules_view(c: ir.Controller) -> dict:
         chain_inputs=[i for i in c.inputs if i.chain is not None],
         table_inputs=[i for i in c.inputs if i.table is not None],
         first_term=_offsets(len(i.terms) for i in c.inputs), total_terms=sum(len(i.terms) for i in c.inputs),
+        # an input without terms starts at the end of degree[]; no rule reads it, but
+        # the compiler cannot see that, so the array gets a spare slot
+        degree_slots=sum(len(i.terms) for i in c.inputs) + any(not i.terms for i in c.inputs),
         out_first=_offsets(len(o.terms) for o in c.outputs),
         total_out_terms=sum(len(o.terms) for o in c.outputs),
         pair_first=_offsets(len(o.pairs) for o in c.outputs),

@@ -98,7 +98,7 @@ class IRule:
 NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
 # rule-language words that cannot be a variable or term name in .fuzzy
 # (case-insensitive, like the rule keywords themselves)
-RESERVED = {"if", "then", "is", "not", "and", "or", "weight"}
+RESERVED = {"if", "then", "is", "not", "and", "or", "weight", "very", "somewhat", "extremely", "seldom", "any"}
 
 
 def valid_name(name: str) -> str:
@@ -241,7 +241,7 @@ def clip(term: ITerm, lo: float, hi: float, src: Source, what: str) -> ITerm:
 
 def _rename_expr(expr: model.Expr, var_name, term_name) -> model.Expr:
     if isinstance(expr, model.Is):
-        return model.Is(var_name(expr.variable), term_name(expr.variable, expr.term), expr.negated)
+        return model.Is(var_name(expr.variable), term_name(expr.variable, expr.term), expr.negated, expr.hedges)
     if isinstance(expr, model.Not):
         return model.Not(_rename_expr(expr.operand, var_name, term_name))
     cls = type(expr)

@@ -32,7 +32,8 @@ def resolve_rulebase(obj, name: str | None = None) -> model.RuleBase:
 def expr_words(expr: model.Expr, is_: str, not_: str, and_: str, or_: str, top: bool = True) -> str:
     """The expression in FCL/FLL words, parenthesised where needed."""
     if isinstance(expr, model.Is):
-        return f"{expr.variable} {is_} {not_ + ' ' if expr.negated else ''}{expr.term}"
+        words = [not_] * expr.negated + list(expr.hedges) + [expr.term]
+        return f"{expr.variable} {is_} {' '.join(words)}"
     if isinstance(expr, model.Not):
         return f"{not_} ({expr_words(expr.operand, is_, not_, and_, or_)})"
     word = f" {and_} " if isinstance(expr, model.And) else f" {or_} "
@@ -45,7 +46,7 @@ def push_not(expr: model.Expr, negate: bool = False) -> model.Expr:
     pairs min/max and product/probabilistic_sum with NOT = 1 - x:
     1 - max(a, b) = min(1 - a, 1 - b) and 1 - (a + b - ab) = (1 - a)(1 - b)."""
     if isinstance(expr, model.Is):
-        return model.Is(expr.variable, expr.term, expr.negated != negate)
+        return model.Is(expr.variable, expr.term, expr.negated != negate, expr.hedges)
     if isinstance(expr, model.Not):
         return push_not(expr.operand, not negate)
     operands = tuple(push_not(o, negate) for o in expr.operands)

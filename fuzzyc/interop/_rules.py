@@ -14,6 +14,7 @@ from __future__ import annotations
 import re
 from dataclasses import dataclass
 
+from .. import hedges as fuzzy_hedges
 from .. import model
 from ._common import IRule, IVar, Source, Where
 
@@ -177,12 +178,23 @@ class RuleParser(TokenCursor):
             self.src.error(f"{self.what}: '{t.text}' is an {var.kind} and cannot appear in {role}", t.where)
         return t, var
 
+    def _hedges(self, var: IVar) -> tuple[str, ...]:
+        """fuzzylite's hedges before a term: `is very somewhat far` (each followed by a name)."""
+        found = []
+        while (self.tok.kind == "name" and self.tok.text.lower() in HEDGES
+               and self.tok.text not in {term.name for term in var.terms}):
+            following = self.tokens[self.pos + 1]
+            if following.kind != "name" or following.text.lower() in KEYWORDS:
+                self.src.error(f"{self.what}: the hedge '{self.tok.text}' needs a term after it", self.tok.where)
+            if self.tok.text.lower() not in fuzzy_hedges.HEDGES:
+                self.src.error(f"{self.what}: the hedge '{self.tok.text}' is not supported by fuzzyc (its hedges "
+                               f"are {', '.join(fuzzy_hedges.HEDGES)})", self.tok.where)
+            found.append(self.tok.text.lower())
+            self.next()
+        return tuple(found)
+
     def _term(self, var: IVar) -> Token:
         t = self._name("a term")
-        following = self.tok
-        if (t.text.lower() in HEDGES and following.kind == "name"
-                and following.text.lower() not in KEYWORDS) or t.text.lower() == "any":
-            self.src.error(f"{self.what}: the hedge '{t.text}' is not supported by fuzzyc yet", t.where)
         if t.text not in {term.name for term in var.terms}:
             self.src.error(f"{self.what}: '{var.name}' has no term '{t.text}'", t.where,
                            f"its terms are {' '.join(term.name for term in var.terms)}")
@@ -198,9 +210,10 @@ class RuleParser(TokenCursor):
                 break  # 'not' is the term's name
             self.next()
             negated = not negated
+        hedged = self._hedges(var)
         tt = self._term(var)
         self.names[(var.name, tt.text)] = tt.where
-        return model.Is(var.name, tt.text, negated)
+        return model.Is(var.name, tt.text, negated, hedged)
 
     def consequent(self) -> tuple[str, str]:
         paren = self.tok.kind == "op" and self.tok.text == "("
@@ -210,6 +223,10 @@ class RuleParser(TokenCursor):
         self.expect_word("is", f"after '{vt.text}'")
         if self.tok.is_("not"):
             self.src.error(f"{self.what}: a conclusion cannot be negated ('{vt.text} is not ...')", self.tok.where)
+        if (self.tok.kind == "name" and self.tok.text.lower() in HEDGES
+                and self.tok.text not in {term.name for term in var.terms}):
+            self.src.error(f"{self.what}: fuzzyc has hedges in conditions only, not in a conclusion "
+                           f"('{vt.text} is {self.tok.text} ...')", self.tok.where)
         tt = self._term(var)
         if paren:
             self.close()

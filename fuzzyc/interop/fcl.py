@@ -440,10 +440,10 @@ def import_fcl(text: str, path: str = "<input>") -> str:
 
 # ---------------------------------------------------------------- export
 
-_AND_OUT = {"min": "MIN", "product": "PROD"}
-_OR_OUT = {"max": "MAX", "probabilistic_sum": "ASUM"}
+_AND_OUT = {v: k for k, v in AND.items()}
+_OR_OUT = {v: k for k, v in OR.items() if k not in ("PROBOR", "SUM")}
 _ACT_OUT = {"min": "MIN", "product": "PROD"}
-_ACCU_OUT = {"max": "MAX", "sum": "SUM"}
+_ACCU_OUT = {v: k for k, v in ACCU.items() if k != "PROBOR"}
 _METHOD_OUT = {"centroid": "COG", "weighted_average": "COGS", "bisector": "COA", "mean_of_maxima": "MM"}
 
 

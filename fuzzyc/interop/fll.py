@@ -408,9 +408,9 @@ def import_fll(text: str, path: str = "<input>") -> str:
 
 # ---------------------------------------------------------------- export
 
-_AND_OUT = {"min": "Minimum", "product": "AlgebraicProduct"}
-_OR_OUT = {"max": "Maximum", "probabilistic_sum": "AlgebraicSum"}
-_AGG_OUT = {"max": "Maximum", "sum": "UnboundedSum"}
+_AND_OUT = {v: k for k, v in CONJUNCTION.items()}
+_OR_OUT = {v: k for k, v in DISJUNCTION.items() if v != "sum"}
+_AGG_OUT = {v: k for k, v in AGGREGATION.items()}
 _DEFUZZ_OUT = {"centroid": "Centroid", "bisector": "Bisector", "mean_of_maxima": "MeanOfMaximum"}
 _DUALS = {("min", "max"), ("product", "probabilistic_sum")}
 

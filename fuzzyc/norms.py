@@ -1,0 +1,62 @@
+"""Triangular norms and conorms: the AND, OR, implication and aggregation operators.
+
+The names are fuzzyc's (the .fuzzy `inference` settings); the formulas are
+fuzzylite's, read from pyfuzzylite 8 (``fuzzylite/norm.py``), so that imported
+engines mean the same here.  Each takes two arrays of degrees in 0 .. 1.
+
+Only min/product (t-norms) and max/sum (aggregation) keep the output set
+piecewise linear; the reference engine integrates the others by the midpoint
+rule (see `reference.discrete_resolution`), and the rules strategy of the
+compiler tabulates min and product only (others compile to a control surface).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def _hamacher_product(a, b):
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return np.where(a + b != 0.0, (a * b) / (a + b - a * b), 0.0)
+
+
+def _hamacher_sum(a, b):
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return np.where(a * b != 1.0, (a + b - 2.0 * a * b) / (1.0 - a * b), 1.0)
+
+
+T_NORMS = {
+    "min": np.minimum,
+    "product": np.multiply,
+    "bounded_difference": lambda a, b: np.maximum(0.0, a + b - 1.0),
+    "drastic_product": lambda a, b: np.where(np.maximum(a, b) == 1.0, np.minimum(a, b), 0.0),
+    "einstein_product": lambda a, b: (a * b) / (2.0 - (a + b - a * b)),
+    "hamacher_product": _hamacher_product,
+    "nilpotent_minimum": lambda a, b: np.where(a + b > 1.0, np.minimum(a, b), 0.0),
+}
+
+S_NORMS = {
+    "max": np.maximum,
+    "probabilistic_sum": lambda a, b: a + b - a * b,
+    "bounded_sum": lambda a, b: np.minimum(1.0, a + b),
+    "drastic_sum": lambda a, b: np.where(np.minimum(a, b) == 0.0, np.maximum(a, b), 1.0),
+    "einstein_sum": lambda a, b: (a + b) / (1.0 + a * b),
+    "hamacher_sum": _hamacher_sum,
+    "nilpotent_maximum": lambda a, b: np.where(a + b < 1.0, np.maximum(a, b), 1.0),
+    "normalized_sum": lambda a, b: (a + b) / np.maximum(1.0, a + b),
+}
+
+# aggregation: the conorms, and the unbounded sum (several rules add up)
+AGGREGATIONS = {**S_NORMS, "sum": np.add}
+
+# operators under which implied and aggregated sets of linear pieces stay linear
+LINEAR_IMPLICATIONS = ("min", "product")
+LINEAR_AGGREGATIONS = ("max", "sum")
+
+
+def fold(operator, values):
+    """operator(...operator(values[0], values[1])..., values[-1]), left to right."""
+    result = values[0]
+    for v in values[1:]:
+        result = operator(result, v)
+    return result
