@@ -41,12 +41,15 @@ SHAPES: dict[str, tuple[str, ...]] = {
     "cosine": ("center", "width"),
     "spike": ("center", "width"),
     "concave": ("inflection", "end"),
+    # fuzzylite's Discrete: x, degree pairs (any number), linear between them and
+    # constant beyond the first and the last (numpy's interp)
+    "discrete": ("x", "degree"),
 }
 
 # output terms that are points rather than sets (see model.Term.is_point)
 POINT_SHAPES = ("singleton", "linear")
 # shapes whose membership is a polyline (`polyline` gives it)
-PIECEWISE_LINEAR = frozenset({"triangle", "trapezoid", "rectangle", "ramp"})
+PIECEWISE_LINEAR = frozenset({"triangle", "trapezoid", "rectangle", "ramp", "discrete"})
 # shapes bounded by their parameters: those must lie in the universe, in order
 _ORDERED = ("triangle", "trapezoid", "singleton")
 # a ramp is constant beyond its ends: its polyline runs this far out
@@ -60,6 +63,8 @@ def is_piecewise_linear(shape: str) -> bool:
 def problems(shape: str, params: tuple[float, ...], lo: float, hi: float) -> list[tuple[int | None, str]]:
     """What is wrong with a shape's parameters: (index of the parameter or None, message)."""
     names = SHAPES[shape]
+    if shape == "discrete":
+        return _discrete_problems(params)
     if len(params) != len(names):
         return [(None, f"{shape} takes {len(names)} parameters ({', '.join(names)}), not {len(params)}")]
     found = []
@@ -76,6 +81,23 @@ def problems(shape: str, params: tuple[float, ...], lo: float, hi: float) -> lis
                              f"> {names[i]} = {params[i]:g}"))
     if len(params) > 1 and params[0] == params[-1]:
         found.append((None, f"{shape} has zero width: {names[0]} = {names[-1]} = {params[0]:g}"))
+    return found
+
+
+def _discrete_problems(params: tuple[float, ...]) -> list[tuple[int | None, str]]:
+    if not params or len(params) % 2:
+        return [(None, f"discrete takes x, degree pairs, not {len(params)} numbers")]
+    if any(not np.isfinite(p) for p in params):
+        return [(None, "discrete parameters must be finite numbers")]
+    found = []
+    for i in range(2, len(params), 2):
+        if params[i] < params[i - 2]:
+            found.append((i, f"discrete points must not decrease in x: {params[i - 2]:g} > {params[i]:g}"))
+    for i in range(1, len(params), 2):
+        if not 0.0 <= params[i] <= 1.0:
+            found.append((i, f"discrete degree {params[i]:g} is outside 0 .. 1"))
+    if not any(params[1::2]):
+        found.append((None, "discrete is zero everywhere"))
     return found
 
 
@@ -128,6 +150,12 @@ def polyline(shape: str, params: tuple[float, ...]) -> tuple[np.ndarray, np.ndar
         s, e = params
         points = [(s, 0.0), (e, 1.0), (e + _FAR, 1.0)] if s < e else [(e - _FAR, 1.0), (e, 1.0), (s, 0.0)]
         xs, ms = zip(*points)
+        return np.array(xs, dtype=float), np.array(ms, dtype=float)
+    if shape == "discrete":
+        pairs = list(zip(params[0::2], params[1::2]))
+        points = [(pairs[0][0] - _FAR, pairs[0][1])] + pairs + [(pairs[-1][0] + _FAR, pairs[-1][1])]
+        unique = [p for i, p in enumerate(points) if i == 0 or p != points[i - 1]]
+        xs, ms = zip(*unique)
         return np.array(xs, dtype=float), np.array(ms, dtype=float)
     if shape == "triangle":
         a, b, c = params
@@ -212,6 +240,12 @@ def _curve_peak(shape: str, params: tuple[float, ...], lo: float, hi: float) -> 
     p = params
     if shape in ("gaussian", "bell", "cosine", "spike"):
         return _clip(p[0], lo, hi)
+    if shape == "discrete":  # the middle of the highest run of points
+        xs, ms = np.array(p[0::2]), np.array(p[1::2])
+        top = xs[ms == ms.max()]
+        first = lo if top[0] == xs[0] else float(top[0])  # the degree is constant beyond the ends
+        last = hi if top[-1] == xs[-1] else float(top[-1])
+        return _core_middle(first, last, lo, hi)
     if shape in ("ramp", "concave"):  # full membership from `end` on, away from the other parameter
         return _clip(p[1], lo, hi)
     if shape == "s_shape":
@@ -421,6 +455,8 @@ def corners(shape: str, params: tuple[float, ...]) -> tuple[float, ...]:
     p = params
     if shape == "ramp":
         return (p[0], p[1])
+    if shape == "discrete":
+        return tuple(p[0::2])
     if shape in ("gaussian",):
         return (p[0] - 3 * p[1], p[0], p[0] + 3 * p[1])
     if shape == "gaussian_product":

@@ -167,7 +167,8 @@ def ramp(start: float, end: float, lo: float, hi: float, src: Source, where: Whe
 
 def points_shape(points: list[tuple[float, float]], lo: float, hi: float, src: Source, where: Where, what: str):
     """A point list (x, degree), constant beyond its ends as IEC 61131-7 says, as a
-    triangle or trapezoid (a ramp is a shoulder trapezoid)."""
+    triangle or trapezoid where it is one (a ramp is a shoulder trapezoid), else as
+    a discrete term."""
     xs = [x for x, _ in points]
     if any(b < a for a, b in zip(xs, xs[1:])):
         src.error(f"{what}: the points of a point list must not decrease in x", where)
@@ -188,10 +189,8 @@ def points_shape(points: list[tuple[float, float]], lo: float, hi: float, src: S
     while len(pts) >= 2 and pts[-1][1] == pts[-2][1]:
         pts = pts[:-1]
     degrees = [m for _, m in pts]
-    if any(m not in (0.0, 1.0) for m in degrees):
-        shown = ", ".join(f"{m:g}" for m in degrees[:8]) + (", ..." if len(degrees) > 8 else "")
-        src.error(f"{what}: a point list with intermediate degrees ({shown}) "
-                  "is not a triangle, trapezoid or ramp, and fuzzyc has no discrete shape yet", where)
+    if any(m not in (0.0, 1.0) for m in degrees):  # any other polyline
+        return "discrete", tuple(v for point in pts for v in point)
     pattern = "".join(str(int(m)) for m in degrees)
     x = [p for p, _ in pts]
     shapes = {
@@ -201,9 +200,8 @@ def points_shape(points: list[tuple[float, float]], lo: float, hi: float, src: S
         "01": lambda: ("trapezoid", (x[0], x[1], hi, hi)),
         "1": lambda: ("trapezoid", (lo, lo, hi, hi)),
     }
-    if pattern not in shapes:
-        src.error(f"{what}: the point list ({' '.join(f'({a:g}, {b:g})' for a, b in points)}) is not a "
-                  "triangle, trapezoid or ramp", where)
+    if pattern not in shapes:  # two humps, a notch: any other polyline
+        return "discrete", tuple(v for point in pts for v in point)
     return shapes[pattern]()
 
 

@@ -470,6 +470,8 @@ def _term_fcl(rb: model.RuleBase, var: model.Variable, t: model.Term) -> str:
     elif t.shape == "trapezoid":
         a, b, c, d = t.params
         points = [(a, 0), (b, 1), (c, 1), (d, 0)]
+    elif t.shape == "discrete":  # a point list is constant beyond its ends, as discrete is
+        points = list(zip(t.params[0::2], t.params[1::2]))
     else:
         export_error(rb, t.line, f"term '{t.name}' of '{var.name}' is a {t.shape}, which FCL export does not "
                                  "write yet")

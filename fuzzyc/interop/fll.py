@@ -6,7 +6,8 @@ it: `Engine:`, `InputVariable:`, `OutputVariable:` (`range`, `lock-range`,
 (`conjunction`, `disjunction`, `implication`, `activation`, `rule`), `enabled`,
 `description`, comments `#`.  Terms: Triangle, Trapezoid, Rectangle
 (= trapezoid(a, a, b, b)), Ramp (a shoulder, where it lies inside the range),
-Discrete point lists that form one of these, and Constant on outputs (a
+Discrete point lists (as these shapes where they form one, else `discrete`),
+Linear on outputs (Takagi-Sugeno), and Constant on outputs (a
 singleton, with WeightedAverage or WeightedSum).  A trailing height parameter
 must be 1.
 
@@ -425,6 +426,8 @@ _CLASS_OUT = {"triangle": "Triangle", "trapezoid": "Trapezoid", "rectangle": "Re
 def _term_fll(rb, var: model.Variable, t: model.Term) -> str:
     if t.shape == "singleton":
         return f"Constant {fmt.number(t.params[0])}"
+    if t.shape == "discrete":
+        return "Discrete " + " ".join(fmt.number(p) for p in t.params)
     if t.shape == "linear":
         c = dict(t.coefficients)
         return "Linear " + " ".join(fmt.number(x) for x in [c.get(v.name, 0.0) for v in rb.inputs] + [t.params[0]])
