@@ -71,6 +71,7 @@ class VariableDecl:
     defaults: tuple[Number, ...]
     steps: tuple[Number, ...]
     span: Span
+    settings: tuple["Setting", ...] = ()  # an output's own inference settings
 
 
 @dataclass(frozen=True)

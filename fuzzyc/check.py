@@ -9,6 +9,7 @@ variable, an output without a default, a duplicated rule) do not.
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 from . import ast, hedges, model, terms
 from .diagnostics import Diagnostics, Span, did_you_mean
@@ -121,8 +122,9 @@ class _RuleBaseChecker:
             {"and": "and_", "or": "or_"}.get(k, k): v for k, v in chosen.items()
         })
 
-    def _outputs_fit_inference(self, outputs, inference: model.Inference) -> None:
+    def _outputs_fit_inference(self, outputs, rulebase_inference: model.Inference) -> None:
         for var in outputs:
+            inference = replace(rulebase_inference, **dict(var.overrides))
             singletons = [t.is_point for t in var.terms]
             if any(singletons) and not all(singletons):
                 self.diag.error(
@@ -215,7 +217,27 @@ class _RuleBaseChecker:
         return model.Variable(
             name=decl.name.text, kind=decl.kind, lo=lo, hi=hi, terms=tuple(found), unit=decl.unit,
             description=decl.description, default=default, step=step, line=decl.span.line,
+            overrides=self._overrides(decl),
         )
+
+    def _overrides(self, decl: ast.VariableDecl) -> tuple[tuple[str, str], ...]:
+        """An output's own `defuzzify = ...` / `aggregation = ...` (model.OUTPUT_SETTINGS)."""
+        chosen: dict[str, str] = {}
+        for setting in decl.settings:
+            key, value = setting.key.text.lower(), setting.value.text
+            if decl.kind != "output" or key not in model.OUTPUT_SETTINGS:
+                self.diag.error(f"'{setting.key.text}' cannot be set in {decl.kind} '{decl.name.text}'",
+                                setting.key.span, f"an output may set {' and '.join(model.OUTPUT_SETTINGS)}; "
+                                "the other settings belong in the inference block")
+            elif key in chosen:
+                self.diag.error(f"output '{decl.name.text}' sets '{key}' twice", setting.key.span)
+            elif value not in model.INFERENCE_CHOICES[key]:
+                self.diag.error(f"'{value}' is not a choice for '{key}'", setting.value.span,
+                                did_you_mean(value, model.INFERENCE_CHOICES[key]) or
+                                f"the choices are {', '.join(model.INFERENCE_CHOICES[key])}")
+            else:
+                chosen[key] = value
+        return tuple(chosen.items())
 
     def _term(self, decl: ast.TermDecl, var: ast.VariableDecl, lo: float, hi: float) -> model.Term | None:
         shape = decl.shape.text
@@ -520,15 +542,17 @@ class _RuleBaseChecker:
     # -------------------------------------------------------------- whole base
 
     def _conflicts(self, rules: list[model.Rule]) -> None:
-        """The same antecedent twice: an error if the consequents differ."""
-        first: dict[object, model.Rule] = {}
+        """The same antecedent twice for one output: an error if the consequents
+        differ (rules with the same conditions for different outputs are fine)."""
+        seen: dict[object, list[model.Rule]] = {}
         for rule in rules:
             conditions = rule.conditions
             key = frozenset(conditions.items()) if conditions is not None else model.expr_text(rule.antecedent)
-            if key not in first:
-                first[key] = rule
+            outputs = {v for v, _ in rule.then}
+            earlier = next((e for e in seen.get(key, []) if outputs & {v for v, _ in e.then}), None)
+            seen.setdefault(key, []).append(rule)
+            if earlier is None:
                 continue
-            earlier = first[key]
             span = Span(self.decl.span.path, rule.line, rule.column)
             if set(earlier.then) == set(rule.then) and earlier.weight == rule.weight:
                 self.diag.warning("this rule repeats the rule on line "

@@ -39,6 +39,8 @@ def variable(var: model.Variable, indent: str = "    ") -> list[str]:
             break
         params = ", ".join([f"{name} = {number(c)}" for name, c in t.coefficients] + [number(p) for p in t.params])
         lines.append(f"{indent}    term {t.name}{_quote(t.description)} = {t.shape}({params})")
+    for key, value in var.overrides:
+        lines.append(f"{indent}    {key} = {value}")
     if var.default is not None:
         lines.append(f"{indent}    default {number(var.default)}")
     if var.step is not None:

@@ -119,6 +119,9 @@ def _input_common(var: model.Variable, index: int) -> dict:
 
 
 def _lower_rules(rb: model.RuleBase, path: str, sha: str) -> ir.Controller:
+    if any(dict(v.overrides).get("aggregation", rb.inference.aggregation) != rb.inference.aggregation
+           for v in rb.outputs):
+        raise Unsupported("its outputs aggregate differently; the rules strategy has one aggregation")
     if rb.inference.and_ not in ("min", "product"):
         raise Unsupported(f"'and = {rb.inference.and_}': the rules strategy folds strengths by min or product")
     inputs = tuple(_fuzzifier(v, i) for i, v in enumerate(rb.inputs))
@@ -348,7 +351,7 @@ def _output(rb: model.RuleBase, var: model.Variable, index: int) -> ir.Output:
     common = dict(name=var.name, index=index, raw_lo=lo, raw_hi=hi, step_num=step.numerator,
                   step_den=step.denominator, unit=var.unit, terms=tuple(t.name for t in var.terms),
                   default_raw=round(Fraction(repr(var.fallback)) / step))
-    inf = rb.inference
+    inf = rb.inference_for(var)
     if var.terms[0].is_point and inf.aggregation not in ("max", "sum"):
         raise Unsupported(f"point output '{var.name}' aggregates by {inf.aggregation}; the rules strategy "
                           "takes max or sum")

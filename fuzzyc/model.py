@@ -8,7 +8,7 @@ are resolved and validated; numbers are floats in the variables' own units.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -68,6 +68,8 @@ class Variable:
     default: float | None = None  # outputs: the value when no rule fires, if declared
     step: float | None = None  # declared fixed-point resolution (see `resolution`)
     line: int = 0
+    # an output's own choices, where they differ from its rule base's (OUTPUT_SETTINGS)
+    overrides: tuple[tuple[str, str], ...] = ()
 
     @property
     def resolution(self) -> float:
@@ -194,6 +196,10 @@ class Rule:
 
 # setting -> the choices, the first being the default (the paper's Max-Min
 # inference with centroid defuzzification)
+# the settings an output may choose for itself (a hybrid rule base: a Mamdani
+# output beside a Takagi-Sugeno one)
+OUTPUT_SETTINGS = ("defuzzify", "aggregation")
+
 INFERENCE_CHOICES: dict[str, tuple[str, ...]] = {
     # the operators (see `norms`, fuzzylite's formulas); the first is the default
     "and": tuple(norms.T_NORMS),
@@ -249,6 +255,11 @@ class RuleBase:
     description: str | None = None
     line: int = 0
     source_path: str = ""  # the file it is defined in
+
+    def inference_for(self, var: Variable) -> Inference:
+        """The inference of one output: the rule base's, with the output's own
+        `defuzzify` / `aggregation` where it declares them."""
+        return replace(self.inference, **dict(var.overrides)) if var.overrides else self.inference
 
     def input(self, name: str) -> Variable:
         return next(v for v in self.inputs if v.name == name)

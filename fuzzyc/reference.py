@@ -117,7 +117,7 @@ class ReferenceEngine:
         index = [(i, var.term_index(dict(r.then)[var.name]))
                  for i, r in enumerate(self.rulebase.rules) if var.name in dict(r.then)]
         n = len(strengths)
-        aggregation = self.rulebase.inference.aggregation
+        aggregation = self.rulebase.inference_for(var).aggregation
         if aggregation == "max" or var.terms[0].is_point:
             pieces = []
             for t, term in enumerate(var.terms):
@@ -128,11 +128,11 @@ class ReferenceEngine:
 
     def _defuzzify(self, var: model.Variable, strengths: np.ndarray, inputs: dict[str, np.ndarray]) -> np.ndarray:
         pieces = self._pieces(var, strengths)
-        method = self.rulebase.inference.defuzzify
+        inference = self.rulebase.inference_for(var)
+        method = inference.defuzzify
         n = len(strengths)
         if not pieces:
             return np.full(n, var.fallback)
-        inference = self.rulebase.inference
         if var.terms[0].is_point:
             result = _points(pieces, inputs, method)
         elif discrete_resolution(var, inference) is not None:

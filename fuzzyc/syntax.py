@@ -150,6 +150,7 @@ class _ToAst(Transformer):
             defaults=tuple(i[1] for i in items if isinstance(i, tuple) and i[0] == "default"),
             steps=tuple(i[1] for i in items if isinstance(i, tuple) and i[0] == "step"),
             span=_span(self.path, meta),
+            settings=tuple(i for i in items if isinstance(i, ast.Setting)),
         )
 
     @v_args(meta=True, inline=True)
@@ -187,6 +188,9 @@ class _ToAst(Transformer):
     @v_args(meta=True, inline=True)
     def inference(self, meta, *settings):
         return ast.InferenceDecl(tuple(settings), _span(self.path, meta))
+
+    def output_setting(self, key, value):
+        return ast.Setting(self._name(key), self._name(value))
 
     def setting(self, key, value):
         if isinstance(value, ast.Number):  # a numeric setting: its text, checked by the checker

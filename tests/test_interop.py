@@ -320,8 +320,8 @@ RuleBlock:
      "FCL METHOD LM is not supported by fuzzyc yet", (11, 14)),
     (X_Y.replace("METHOD : COG;", "METHOD : RM;"), "FCL METHOD RM is not supported by fuzzyc yet", (11, 14)),
     (X_Y.replace("METHOD : COG;", "ACCU : BOUNDED;"), "FCL ACCU BOUNDED is unknown", (11, 12)),
-    (X_Y.replace("TERM a := (0, 0) (5, 1) (10, 0);", "TERM a := (0, 0) (5, 0.5) (6, 1) (10, 0);"),
-     "FCL term 'a': a point list with intermediate degrees", (6, 10)),
+    (X_Y.replace("TERM a := (0, 0) (5, 1) (10, 0);", "TERM a := (0, 0) (6, 1) (5, 0.5) (10, 0);"),
+     "FCL term 'a': the points of a point list must not decrease in x", (6, 10)),
     (X_Y.replace("TERM a := (0, 0) (5, 1) (10, 0);", "TERM a := Triangle 0 5 10 0.5;"),
      "FCL term 'a' has height 0.5", (6, 31)),
     (X_Y.replace("TERM a := (0, 0) (5, 1) (10, 0);", "TERM a := Triangle -5 5 10;"),
@@ -368,10 +368,17 @@ def test_fcl_structure_errors():
     assert got == "FCL: a second FUNCTION_BLOCK; import takes one per file"
 
 
-def test_fcl_outputs_must_share_the_inference():
+def test_fcl_outputs_may_defuzzify_differently():
     two = X_Y + X_Y.split("END_FUZZIFY\n")[1].replace("DEFUZZIFY y", "DEFUZZIFY z").replace("COG", "COA")
-    got, at, _ = error_of(import_fcl, fcl(two, outputs="y : REAL; z"), "t.fcl")
-    assert got.startswith("output 'z' uses defuzzify = bisector, but centroid is used on line 11") and at == (17, 14)
+    source = import_fcl(fcl(two, outputs="y : REAL; z"), "t.fcl")
+    assert "        defuzzify = bisector\n" in source
+    rb = fuzzyc.loads(source, "t.fuzzy").rulebases[0]
+    assert rb.inference_for(rb.output("y")).defuzzify == "centroid"
+    assert rb.inference_for(rb.output("z")).defuzzify == "bisector"
+    engine = ReferenceEngine(rb)
+    y, z = engine.evaluate([[2.0]])[0]
+    single = fuzzyc.loads(source.replace("        defuzzify = bisector\n", ""), "t.fuzzy").rulebases[0]
+    assert ReferenceEngine(single).evaluate([[2.0]])[0][0] == y  # y is untouched by z's choice
 
 
 FLL = """Engine: e
@@ -581,6 +588,14 @@ def test_every_fll_example_imports_or_fails_with_a_compile_error():
 
 
 @needs_fuzzylite
+def test_point_lists_with_intermediate_degrees_import_as_discrete():
+    text = fcl(X_Y.replace("TERM a := (0, 0) (5, 1) (10, 0);", "TERM a := (0, 0) (5, 0.5) (6, 1) (10, 0);"))
+    rb = fuzzyc.loads(import_fcl(text, "d.fcl"), "d.fuzzy").rulebases[0]
+    term = rb.inputs[0].terms[0]
+    assert (term.shape, term.params) == ("discrete", (0, 0, 5, 0.5, 6, 1, 10, 0))
+    assert term.membership([2.5, 5.5, 8, 12]).tolist() == [0.25, 0.75, 0.5, 0.0]
+
+
 def test_conformance_bench_matches_what_it_imports():
     import importlib.util
 

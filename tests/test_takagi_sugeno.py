@@ -220,3 +220,52 @@ def test_rules_that_need_no_term_of_an_uncovered_input_still_fire(write):
     python = verify.load_python_module(build.render(controller, "python")["gap.py"], "gap")
     raw = [50, 100]  # a = 5: no term of a; b = 10: 'l' fires
     assert python.eval_raw(np.array(raw))[0] > 50 and python.eval_raw(np.array([raw]))[0, 0] > 50
+
+
+HYBRID = """rulebase hybrid {
+    inference {
+        and = product
+    }
+    input x 0 .. 10 {
+        partition low@0 high@10
+    }
+    output mamdani 0 .. 10 {
+        partition small@0 large@10
+        default 5
+    }
+    output sugeno 0 .. 20 {
+        defuzzify = weighted_average
+        term small = linear(x = 0.5, 1)
+        term large = singleton(18)
+        default 5
+    }
+    if x is low then mamdani is small, sugeno is small
+    if x is high then mamdani is large, sugeno is large
+}
+"""
+
+
+def test_an_output_may_choose_its_own_defuzzification(write):
+    program = fuzzyc.load(write("hybrid.fuzzy", HYBRID))
+    rb = program.rulebases[0]
+    assert rb.inference_for(rb.output("mamdani")).defuzzify == "centroid"
+    assert rb.inference_for(rb.output("sugeno")).defuzzify == "weighted_average"
+    low, high = 0.7, 0.3  # at x = 3
+    assert ReferenceEngine(rb)(x=3.0)["sugeno"] == pytest.approx(low * 2.5 + high * 18)
+    assert "        defuzzify = weighted_average\n" in fmt.rulebase(rb)
+    ((rb, controller),) = build.controllers(program, None)
+    assert controller.strategy == "rules"
+    assert [o.method for o in controller.outputs] == ["centroid", "singletons"]
+    report = verify.verify(program, rb, controller, samples=1000, seed=3)
+    assert report.mismatch_count == 0 and max(e.max_percent for e in report.errors) < 0.3, verify.render_report(report)
+
+
+@pytest.mark.parametrize("old, new, fragment, needle", [
+    ("        defuzzify = weighted_average\n", "        defuzzify = weighted_averge\n",
+     "'weighted_averge' is not a choice for 'defuzzify'", "weighted_averge"),
+    ("        partition low@0 high@10\n", "        partition low@0 high@10\n        defuzzify = centroid\n",
+     "'defuzzify' cannot be set in input 'x'", "defuzzify = centroid"),
+])
+def test_output_setting_diagnostics(old, new, fragment, needle):
+    text = HYBRID.replace(old, new, 1)
+    assert_error(text, fragment, loc(text, needle))

@@ -81,6 +81,7 @@ class IVar:
     description: str | None = None
     # output settings as fuzzyc names, with where they were written
     settings: dict[str, tuple[str, Where]] = field(default_factory=dict)
+    overrides: dict[str, str] = field(default_factory=dict)  # an output's own defuzzify / aggregation
 
 
 @dataclass
@@ -281,7 +282,8 @@ def build(src: Source, name: str, description: str | None, variables: list[IVar]
                                    coefficients=tuple((var_name(n), float(c)) for n, c in t.coefficients)))
             origin[("term", var_name(v.name), made[-1].name)] = t.where
         built_vars.append(model.Variable(var_name(v.name), v.kind, float(lo), float(hi), tuple(made),
-                                         default=v.default, description=_text(v.description)))
+                                         default=v.default, description=_text(v.description),
+                                         overrides=tuple(v.overrides.items())))
         origin[("var", var_name(v.name))] = v.where
         origin[("default", var_name(v.name))] = v.default_where or v.where
     built_rules = []
@@ -386,11 +388,15 @@ def _check(src: Source, text: str, origin: dict[tuple, Where], by_name) -> None:
 
 def merge_settings(src: Source, outputs: list[IVar], block: dict[str, tuple[str, Where]]) -> dict[str, str]:
     """One inference for the rule base from the rule block's settings and each
-    output's own (aggregation, defuzzify): fuzzyc has one per rule base, so the
-    outputs must agree."""
+    output's own (aggregation, defuzzify): the first output's choice becomes the
+    rule base's, and an output that chooses otherwise keeps its own (`overrides`);
+    the other settings must agree."""
     chosen: dict[str, tuple[str, Where | None]] = dict(block)
     for var in outputs:
         for key, (value, where) in var.settings.items():
+            if key in model.OUTPUT_SETTINGS and key in chosen and chosen[key][0] != value:
+                var.overrides[key] = value
+                continue
             if key in chosen and chosen[key][0] != value:
                 first = chosen[key][1]
                 src.error(f"output '{var.name}' uses {key} = {value}, but {chosen[key][0]} is used "

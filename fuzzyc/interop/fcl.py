@@ -496,7 +496,8 @@ def export_fcl(program_or_rulebase, rulebase: str | None = None) -> str:
 
     and_, or_ = choice(_AND_OUT, inf.and_, "and"), choice(_OR_OUT, inf.or_, "or")
     act, accu = choice(_ACT_OUT, inf.implication, "implication"), choice(_ACCU_OUT, inf.aggregation, "aggregation")
-    method = choice(_METHOD_OUT, inf.defuzzify, "defuzzify")
+    if any(rb.inference_for(v).aggregation != inf.aggregation for v in rb.outputs):
+        export_error(rb, rb.line, "its outputs aggregate differently, and FCL has one ACCU per rule block")
     out = [f"(* {rb.description} *)" if rb.description else f"(* rule base {rb.name} *)",
            f"(* exported by fuzzyc from {rb.source_path or 'a model'} *)", f"FUNCTION_BLOCK {rb.name}", ""]
     for kind, variables in (("VAR_INPUT", rb.inputs), ("VAR_OUTPUT", rb.outputs)):
@@ -512,7 +513,7 @@ def export_fcl(program_or_rulebase, rulebase: str | None = None) -> str:
         for t in v.terms:
             out.append(f"    TERM {t.name} := {_term_fcl(rb, v, t)};")
         if v.kind == "output":
-            out.append(f"    METHOD : {method};")
+            out.append(f"    METHOD : {choice(_METHOD_OUT, rb.inference_for(v).defuzzify, 'defuzzify')};")
             if inf.resolution is not None and not all(t.is_point for t in v.terms):
                 out.append(f"    (* fuzzyc: resolution = {inf.resolution} *)")
             out.append(f"    DEFAULT := {fmt.number(v.fallback)};")

@@ -455,27 +455,28 @@ def export_fll(program_or_rulebase, rulebase: str | None = None, resolution: int
         out += ["  enabled: true", f"  range: {fmt.number(v.lo)} {fmt.number(v.hi)}", "  lock-range: true"]
         out += [f"  term: {t.name} {_term_fll(rb, v, t)}" for t in v.terms]
     for v in rb.outputs:
+        own = rb.inference_for(v)  # an output may choose its defuzzify and aggregation
         singletons = all(t.is_point for t in v.terms)
         if singletons:
-            if inf.defuzzify in ("centroid", "weighted_average"):
+            if own.defuzzify in ("centroid", "weighted_average"):
                 defuzzifier = "WeightedAverage TakagiSugeno"
-            elif inf.defuzzify == "weighted_sum":
+            elif own.defuzzify == "weighted_sum":
                 defuzzifier = "WeightedSum TakagiSugeno"
             else:
-                export_error(rb, v.line, f"defuzzify = {inf.defuzzify} of singleton output '{v.name}' has no FLL "
+                export_error(rb, v.line, f"defuzzify = {own.defuzzify} of singleton output '{v.name}' has no FLL "
                                          "equivalent")
         else:
-            if inf.defuzzify not in _DEFUZZ_OUT:
-                export_error(rb, rb.line, f"defuzzify = {inf.defuzzify} has no FLL equivalent for area terms")
+            if own.defuzzify not in _DEFUZZ_OUT:
+                export_error(rb, rb.line, f"defuzzify = {own.defuzzify} has no FLL equivalent for area terms")
             points = inf.resolution if inf.resolution is not None else resolution
-            defuzzifier = f"{_DEFUZZ_OUT[inf.defuzzify]} {int(points)}"
+            defuzzifier = f"{_DEFUZZ_OUT[own.defuzzify]} {int(points)}"
             if inf.resolution is None:
                 defuzzifier += f"  # {EXACT_MARK}"
         out += [f"OutputVariable: {v.name}"]
         if v.description:
             out.append(f"  description: {_one_line(v.description)}")
         out += ["  enabled: true", f"  range: {fmt.number(v.lo)} {fmt.number(v.hi)}", "  lock-range: false",
-                f"  aggregation: {_AGG_OUT[inf.aggregation]}", f"  defuzzifier: {defuzzifier}",
+                f"  aggregation: {_AGG_OUT[own.aggregation]}", f"  defuzzifier: {defuzzifier}",
                 f"  default: {fmt.number(v.fallback)}", "  lock-previous: false"]
         out += [f"  term: {t.name} {_term_fll(rb, v, t)}" for t in v.terms]
     out += ["RuleBlock: rules", "  enabled: true", f"  conjunction: {_AND_OUT[inf.and_]}",
