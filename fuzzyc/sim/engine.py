@@ -109,8 +109,11 @@ class Batch:
             ox, oy, dx, dy = kh.sensor_rays(self.pose[near], self.ray_offsets)
             r[near] = kh.ir_response(self._raycast(near, ox, oy, dx, dy).reshape(len(near), 8, -1).min(-1))
         if self.noise.ir_sigma:
-            r = r + self.rng.normal(0.0, self.noise.ir_sigma, r.shape)
-        self.readings = np.clip(np.rint(r), 0, kh.IR_MAX).astype(np.int64)
+            r += self.rng.normal(0.0, self.noise.ir_sigma, r.shape)
+        np.rint(r, out=r)
+        np.maximum(r, 0.0, out=r)          # clip to 0 .. IR_MAX
+        np.minimum(r, kh.IR_MAX, out=r)
+        self.readings = r.astype(np.int64)
         return self.readings
 
     def _raycast(self, near: np.ndarray, ox, oy, dx, dy) -> np.ndarray:
@@ -286,13 +289,8 @@ class Batch:
         need = np.flatnonzero(self.clearance_now - travel < EXACT_RANGE)
         clear = np.full((n, K), np.inf)
         if len(need):
-            m = len(need)
             if w.movable:
-                frac = (np.arange(1, K + 1) / K)[None, :, None, None]
-                T0n = self.T[need]
-                Tk = (T0n[:, None] + (T1[need] - T0n)[:, None] * frac).reshape(m * K, -1, 2)
-                c = w.clearance(xy[need].reshape(m * K, 1, 2), Tk, np.repeat(self.active[need], K, axis=0))
-                clear[need] = c.reshape(m, K) - kh.RADIUS
+                clear[need] = self._substep_clearance(need, xy[need], T1) - kh.RADIUS
             else:
                 clear[need] = w.clearance(xy[need], self.T, self.active) - kh.RADIUS
         bound = self.clearance_now - travel
@@ -313,6 +311,38 @@ class Batch:
         self._odometry(delta)
         self.T = T1
         self.t += self.dt
+
+    def _substep_clearance(self, need: np.ndarray, P: np.ndarray, T1: np.ndarray) -> np.ndarray:
+        """Distances (m, K) from the substep centres P (m, K, 2) of robots ``need`` to the nearest
+        obstacle or wall, the movable obstacles at their positions interpolated to each substep
+        (from T to T1): ``World.clearance``'s numbers, computed object by object and only for the
+        robots an object could be nearest to (its bounding circle nearer than what is known)."""
+        w = self.world
+        m, K = P.shape[:2]
+        d = g.segment_distance(P, w.static_A, w.static_B, w.static_AB, w.static_inv).min(-1)
+        if len(w.static_r):
+            d = np.minimum(d, g.circle_distance(P, w.static_C, w.static_r).min(-1))
+        frac = (np.arange(1, K + 1) / K)[None, :, None]
+        T0n, T1n, act = self.T[need], T1[need], self.active[need]
+        for j, o in enumerate(w.movable):
+            Tk = T0n[:, None, j] + (T1n[:, j] - T0n[:, j])[:, None] * frac          # (m, K, 2)
+            gap = P - Tk
+            centre = np.sqrt((gap * gap).sum(-1))
+            if o.kind == "circle":
+                d = np.where(act[:, j, None], np.minimum(d, centre - o.radius), d)
+                continue
+            rows = np.flatnonzero(act[:, j] & (centre - w.extent[j] - 1e-6 < d).any(1))
+            if len(rows):
+                sel = w.mov_owner == j
+                Tr = Tk[rows].reshape(-1, 1, 2)
+                dj = g.segment_distance(P[rows].reshape(-1, 1, 2), w.mov_A[sel][None] + Tr,
+                                        w.mov_B[sel][None] + Tr).min(-1).reshape(len(rows), K)
+                d[rows] = np.minimum(d[rows], dj)
+        # a point strictly outside the arena is a collision too
+        if P.min() < 0 or P.max() > min(w.width, w.height):
+            x, y = P[..., 0], P[..., 1]
+            d = np.where((x < 0) | (x > w.width) | (y < 0) | (y > w.height), -d, d)
+        return d
 
     def _resolve(self, clear, bound, xy, th_end, chord, cmd, h):
         """Collisions, clearance and the new poses when some robot is near an obstacle."""
@@ -393,6 +423,15 @@ class Batch:
         self._o_ux = np.repeat(kh.RADIUS * np.cos(mount), reps)
         self._o_uy = np.repeat(kh.RADIUS * np.sin(mount), reps)
         self._d_ux, self._d_uy = np.cos(ray), np.sin(ray)
+        # stacked so that one rotation gives origins and directions: rows (origin, direction)
+        self._ray_u = np.stack([self._o_ux, self._d_ux])
+        self._ray_v = np.stack([self._o_uy, self._d_uy])
+        # bounding boxes of the static segments and circles, to cull the ones beyond the sensors'
+        # reach (their hits would be farther than IR_RANGE: readings 0 either way)
+        B = A + AB
+        self._s_boxes = list(zip(np.minimum(A[:, 0], B[:, 0]).tolist(), np.maximum(A[:, 0], B[:, 0]).tolist(),
+                                 np.minimum(A[:, 1], B[:, 1]).tolist(), np.maximum(A[:, 1], B[:, 1]).tolist()))
+        self._s_circles = list(zip(self._s_cx.tolist(), self._s_cy.tolist(), self._s_r.tolist()))
         self._reps = reps
         self._py_tables: dict[int, list] = {}
         self._ray_key, self._ray_geometry = None, None
@@ -412,44 +451,56 @@ class Batch:
         return table
 
     def _ray_merge(self, key: tuple) -> tuple:
-        """Static segments and circles merged with the movable ones in ``key`` ((j, x, y), ...)."""
-        seg = [(self._s_ax, self._s_ay, self._s_ex, self._s_ey)]
-        circ = [(self._s_cx, self._s_cy, self._s_r)]
-        for j, tx, ty in key:
+        """The static segments and circles in ``key`` (their indices) and the movable obstacles
+        ((j, x, y), ...), merged, each with a leading shape axis (geometry.ray_segments)."""
+        segs, circs, movable = key
+        segs, circs = list(segs), list(circs)
+        seg = [(self._s_ax[segs], self._s_ay[segs], self._s_ex[segs], self._s_ey[segs])]
+        circ = [(self._s_cx[circs], self._s_cy[circs], self._s_r[circs])]
+        for j, tx, ty in movable:
             rad = self._m_radius[j]
             if rad is None:
                 a0, a1, e0, e1, _ = self._m_edges[j]
                 seg.append((a0 + tx, a1 + ty, e0, e1))
             else:
                 circ.append((np.array([tx]), np.array([ty]), np.array([rad])))
-        return (*(np.concatenate(v) for v in zip(*seg)), *(np.concatenate(v) for v in zip(*circ)))
+        return tuple(np.concatenate(v)[:, None] for v in (*zip(*seg), *zip(*circ)))
 
     def _sense_one(self) -> np.ndarray:
         r = np.zeros((1, 8))
         if self.clearance_now[0] <= kh.IR_RANGE + 1.0:
             x, y, th = self.pose[0].tolist()
             c, s = math.cos(th), math.sin(th)
-            ox = x + (c * self._o_ux - s * self._o_uy)
-            oy = y + (s * self._o_ux + c * self._o_uy)
-            dx = c * self._d_ux - s * self._d_uy
-            dy = s * self._d_ux + c * self._d_uy
-            ax, ay, ex, ey = self._s_ax, self._s_ay, self._s_ex, self._s_ey
-            cx, cy, cr = self._s_cx, self._s_cy, self._s_r
+            u, v = self._ray_u, self._ray_v
+            px = c * u - s * v                   # (x offsets of the origins, x of the directions)
+            py = s * u + c * v
+            ox, dx = x + px[0], px[1]
+            oy, dy = y + py[0], py[1]
+            # the shapes within the sensors' reach: static ones by their bounding boxes, movable
+            # ones by their bounding circles
+            reach = kh.RADIUS + kh.IR_RANGE + 1.0
+            x0, x1, y0, y1 = x - reach, x + reach, y - reach, y + reach
+            segs = tuple(k for k, (a, b, c, d) in enumerate(self._s_boxes) if a <= x1 and b >= x0 and c <= y1 and d >= y0)
+            circs = tuple(k for k, (a, b, rad) in enumerate(self._s_circles) if abs(a - x) <= reach + rad
+                          and abs(b - y) <= reach + rad)
+            movable = ()
             if self.world.movable:
-                # the movable obstacles whose bounding circle is within the sensors' reach
-                reach = kh.RADIUS + kh.IR_RANGE + 1.0
-                key = tuple((j, tx, ty) for j, ((tx, ty), on) in enumerate(zip(self.T[0].tolist(), self.active[0].tolist()))
-                            if on and math.hypot(tx - x, ty - y) - self._m_extent[j] <= reach)
-                if key != self._ray_key:
-                    self._ray_key, self._ray_geometry = key, self._ray_merge(key)
-                ax, ay, ex, ey, cx, cy, cr = self._ray_geometry
+                movable = tuple((j, tx, ty) for j, ((tx, ty), on) in enumerate(zip(self.T[0].tolist(), self.active[0].tolist()))
+                                if on and math.hypot(tx - x, ty - y) - self._m_extent[j] <= reach)
+            key = (segs, circs, movable)
+            if key != self._ray_key:
+                self._ray_key, self._ray_geometry = key, self._ray_merge(key)
+            ax, ay, ex, ey, cx, cy, cr = self._ray_geometry
             dist = g.ray_segments(ox, oy, dx, dy, ax, ay, ex, ey)
             if len(cr):
                 np.minimum(dist, g.ray_circles(ox, oy, dx, dy, cx, cy, cr), out=dist)
             r[0] = kh.ir_response(dist.reshape(8, self._reps).min(1))
         if self.noise.ir_sigma:
-            r = r + self.rng.normal(0.0, self.noise.ir_sigma, r.shape)
-        self.readings = np.clip(np.rint(r), 0, kh.IR_MAX).astype(np.int64)
+            r += self.rng.normal(0.0, self.noise.ir_sigma, r.shape)
+        np.rint(r, out=r)
+        np.maximum(r, 0.0, out=r)          # clip to 0 .. IR_MAX
+        np.minimum(r, kh.IR_MAX, out=r)
+        self.readings = r.astype(np.int64)
         return self.readings
 
     def _advance_one(self, px: float, py: float) -> list | None:
@@ -487,39 +538,42 @@ class Batch:
         else:
             ground = [(bl, br)] * K
         x0, y0, th0 = self.pose[0].tolist()
-        xs, ys, ths, chords = [], [], [], []
+        xs, ys, ths, chords = [0.0] * K, [0.0] * K, [0.0] * K, [0.0] * K
         k_turn = h / kh.WHEEL_BASE
+        h2 = 0.5 * h
+        sin, cos = math.sin, math.cos
         cth = sx = sy = 0.0           # cumulative sums, then offset, as in the batch path
-        for gl, gr in ground:
+        for k, (gl, gr) in enumerate(ground):
             dth = (gr - gl) * k_turn
             cth += dth
             th = cth + th0
             half = 0.5 * dth
             mid = th - half
-            chord = (0.5 * h) * (gl + gr) * (1.0 if abs(half) < 1e-9 else math.sin(half) / half)
-            sx += chord * math.cos(mid)
-            sy += chord * math.sin(mid)
-            xs.append(sx + x0)
-            ys.append(sy + y0)
-            ths.append(th)
-            chords.append(chord)
+            chord = h2 * (gl + gr) * (1.0 if abs(half) < 1e-9 else sin(half) / half)
+            sx += chord * cos(mid)
+            sy += chord * sin(mid)
+            xs[k] = sx + x0
+            ys[k] = sy + y0
+            ths[k] = th
+            chords[k] = chord
         x, y = xs[-1], ys[-1]
+        plen = sum(map(abs, chords))
         moves = self._advance_one(x0, y0) if self.world.movable else []
         travel = (max(abs(cl), abs(cr)) * (1.0 + 6.0 * self.noise.slip_sigma + 6.0 * self.noise.slip_bias)
                   + self.obstacle_speed) * self.dt
         bound = float(self.clearance_now[0]) - travel
         turned_steps = K
         if bound >= EXACT_RANGE:   # far from everything: no collision possible, keep a lower bound
-            self.path_length[0] += sum(abs(c) for c in chords)
+            self.path_length[0] += plen
             self.in_contact[0] = False
             self.clearance_now[0] = bound
             self.pose[0] = (x, y, th)
             self._static_bound -= travel
         else:
-            clear, static = self._clear_one(xs, ys, moves, travel)
+            clear, static = self._clear_one(xs, ys, moves, travel, plen)
             hit = next((k for k, c in enumerate(clear) if c < 0.0), None)
             if hit is None:
-                self.path_length[0] += sum(abs(c) for c in chords)
+                self.path_length[0] += plen
                 m = min(clear)
                 if m < self.min_clearance[0]:
                     self.min_clearance[0] = m
@@ -528,7 +582,7 @@ class Batch:
                 self.clearance_now[0] = clear[-1]
                 self._static_bound = static[-1]
             else:
-                self.path_length[0] += sum(abs(c) for c in chords[:hit])
+                self.path_length[0] += sum(map(abs, chords[:hit]))
                 seen = min(min(clear[:hit], default=np.inf), 0.0)
                 if seen < self.min_clearance[0]:
                     self.min_clearance[0] = seen
@@ -560,11 +614,11 @@ class Batch:
                 self.T[0, j] = (x1, y1)
         self.t += self.dt
 
-    def _clear_one(self, xs: list, ys: list, moves: list, travel: float) -> tuple[list, list]:
-        """Body clearance at every substep pose, and its static part: exact against the static
-        geometry and the movable obstacles that could come within EXACT_RANGE, a lower bound from
-        the others (kept above EXACT_RANGE, so the collisions and the sensors' range test are
-        those of an exact check)."""
+    def _clear_one(self, xs: list, ys: list, moves: list, travel: float, span: float) -> tuple[list, list]:
+        """Body clearance at every substep pose (xs, ys; ``span`` the path's length over the
+        period), and its static part: exact against the static geometry and the movable obstacles
+        that could come within EXACT_RANGE, a lower bound from the others (kept above EXACT_RANGE,
+        so the collisions and the sensors' range test are those of an exact check)."""
         K = len(xs)
         X, Y = np.array(xs), np.array(ys)
         if self._static_bound - travel >= EXACT_RANGE:
@@ -572,7 +626,7 @@ class Batch:
         else:
             clear = self._static_clear(X, Y)
         static = clear
-        clear = self._movable_clear(xs, ys, X, Y, moves, clear)
+        clear = self._movable_clear(xs, ys, X, Y, moves, clear, span)
         # a point strictly outside the arena is a collision too
         W, H = self.world.width, self.world.height
         if min(xs) < 0 or min(ys) < 0 or max(xs) > W or max(ys) > H:
@@ -585,7 +639,8 @@ class Batch:
         py = Y[:, None] - self._s_ay
         ux, uy = self._s_ex, self._s_ey
         t = (px * ux + py * uy) * self._s_inv
-        np.clip(t, 0.0, 1.0, out=t)
+        np.maximum(t, 0.0, out=t)           # clip to 0 .. 1
+        np.minimum(t, 1.0, out=t)
         px -= t * ux
         py -= t * uy
         d2 = (px * px + py * py).min(1)
@@ -598,7 +653,7 @@ class Batch:
             d = np.sqrt(d2)
         return (d - kh.RADIUS).tolist()
 
-    def _movable_clear(self, xs, ys, X, Y, moves, clear) -> list:
+    def _movable_clear(self, xs, ys, X, Y, moves, clear, span) -> list:
         K = len(xs)
         active = self.active[0]
         for j, x0, y0, x1, y1 in moves:
@@ -606,24 +661,35 @@ class Batch:
                 continue
             ext = self._m_extent[j]
             shift = math.hypot(x1 - x0, y1 - y0)
-            lb = min(math.hypot(xs[k] - x0, ys[k] - y0) for k in range(K)) - ext - shift - kh.RADIUS
+            # every substep pose lies within the period's path length of the first: a cheap lower
+            # bound of lb below, enough to skip it where lb could change nothing
+            low = math.hypot(xs[0] - x0, ys[0] - y0) - span - 1e-6 - ext - shift - kh.RADIUS
+            if low >= EXACT_RANGE and low >= clear[0] and low >= clear[-1]:
+                continue
+            lb = min(map(math.hypot, [x - x0 for x in xs], [y - y0 for y in ys])) - ext - shift - kh.RADIUS
             if lb >= EXACT_RANGE:
                 if lb < clear[0] or lb < clear[-1]:
                     clear = [min(c, lb) for c in clear]
                 continue
             # exact, at the obstacle's position interpolated to each substep
-            fx = [(k + 1) / K for k in range(K)]
-            cxs = [x0 + (x1 - x0) * f for f in fx]
-            cys = [y0 + (y1 - y0) * f for f in fx]
             rad = self._m_radius[j]
             if rad is not None:
+                fx = [(k + 1) / K for k in range(K)]
+                cxs = [x0 + (x1 - x0) * f for f in fx]
+                cys = [y0 + (y1 - y0) * f for f in fx]
                 dj = [math.hypot(xs[k] - cxs[k], ys[k] - cys[k]) - rad - kh.RADIUS for k in range(K)]
             else:
                 a0, a1, e0, e1, inv = self._m_edges[j]
-                qx = (X - cxs)[:, None] - a0
-                qy = (Y - cys)[:, None] - a1
+                if x1 == x0 and y1 == y0:            # standing still: x0 + 0 * f is x0
+                    qx = (X - x0)[:, None] - a0
+                    qy = (Y - y0)[:, None] - a1
+                else:
+                    fx = np.arange(1, K + 1) / K
+                    qx = (X - (x0 + (x1 - x0) * fx))[:, None] - a0
+                    qy = (Y - (y0 + (y1 - y0) * fx))[:, None] - a1
                 tt = (qx * e0 + qy * e1) * inv
-                np.clip(tt, 0.0, 1.0, out=tt)
+                np.maximum(tt, 0.0, out=tt)      # clip to 0 .. 1
+                np.minimum(tt, 1.0, out=tt)
                 qx -= tt * e0
                 qy -= tt * e1
                 dj = (np.sqrt((qx * qx + qy * qy).min(1)) - kh.RADIUS).tolist()

@@ -34,7 +34,8 @@ def segment_distance(P: np.ndarray, A: np.ndarray, B: np.ndarray, AB=None, inv_l
     px = P[..., 0][:, :, None] - ax                              # (N, Q, S)
     py = P[..., 1][:, :, None] - ay
     t = (px * ux + py * uy) * inv_len2[:, None]
-    np.clip(t, 0.0, 1.0, out=t)
+    np.maximum(t, 0.0, out=t)           # clip to 0 .. 1
+    np.minimum(t, 1.0, out=t)
     px -= t * ux
     py -= t * uy
     return np.sqrt(px * px + py * py)
@@ -101,24 +102,24 @@ def point_in_convex(p: np.ndarray, poly: np.ndarray, eps: float = 1e-9) -> bool:
 CHUNK = 8192
 
 
-def _chunks(n_shapes: int, rays_size: int):
-    step = max(1, CHUNK // max(rays_size, 1))
-    return [(k, min(k + step, n_shapes)) for k in range(0, n_shapes, step)]
-
-
-def _lead(v, lo: int, hi: int, ndim: int) -> np.ndarray:
-    """Shapes lo:hi of ``v`` with a leading shape axis, broadcastable against rays of ``ndim`` axes."""
-    v = np.asarray(v, dtype=float)[lo:hi]
-    return v.reshape(v.shape + (1,) * (1 + ndim - v.ndim))
+def _lead(v, lo: int, hi: int, nd: int) -> np.ndarray:
+    """Shapes lo:hi of ``v`` with a leading shape axis, broadcastable against rays of ``nd`` axes."""
+    if not isinstance(v, np.ndarray):
+        v = np.asarray(v, dtype=float)
+    if v.ndim != nd + 1:
+        v = v.reshape(v.shape + (1,) * (nd + 1 - v.ndim))
+    return v if lo == 0 and hi == len(v) else v[lo:hi]
 
 
 def ray_segments(ox, oy, dx, dy, ax, ay, ex, ey) -> np.ndarray:
-    """Distance along each ray to the nearest segment it hits (+inf for none), in the rays' shape."""
-    shape = np.broadcast_shapes(np.shape(ox), np.shape(dx))
-    best = np.full(shape, INF)
-    nd = len(shape)
-    for lo, hi in _chunks(len(ax), int(np.prod(shape))):
-        axk, ayk, exk, eyk = (_lead(v, lo, hi, nd) for v in (ax, ay, ex, ey))
+    """Distance along each ray to the nearest segment it hits (+inf for none), in the rays' shape
+    (ox, oy, dx, dy: arrays of one shape)."""
+    n, nd = len(ax), ox.ndim
+    step = max(1, CHUNK // max(ox.size, 1))
+    best = None
+    for lo in range(0, n, step):
+        hi = min(lo + step, n)
+        axk, ayk, exk, eyk = _lead(ax, lo, hi, nd), _lead(ay, lo, hi, nd), _lead(ex, lo, hi, nd), _lead(ey, lo, hi, nd)
         denom = dx * eyk - dy * exk
         wx = axk - ox
         wy = ayk - oy
@@ -127,17 +128,18 @@ def ray_segments(ox, oy, dx, dy, ax, ay, ex, ey) -> np.ndarray:
         t = (wx * eyk - wy * exk) / denom
         u = (wx * dy - wy * dx) / denom
         t[small | (t < 0.0) | (u < 0.0) | (u > 1.0)] = INF
-        np.minimum(best, t.min(0), out=best)
-    return best
+        best = t.min(0) if best is None else np.minimum(best, t.min(0), out=best)
+    return np.full(ox.shape, INF) if best is None else best
 
 
 def ray_circles(ox, oy, dx, dy, cx, cy, r) -> np.ndarray:
     """Distance along each ray to the nearest circle it hits (0 from inside, +inf for none)."""
-    shape = np.broadcast_shapes(np.shape(ox), np.shape(dx))
-    best = np.full(shape, INF)
-    nd = len(shape)
-    for lo, hi in _chunks(len(r), int(np.prod(shape))):
-        cxk, cyk, rk = (_lead(v, lo, hi, nd) for v in (cx, cy, r))
+    n, nd = len(r), ox.ndim
+    step = max(1, CHUNK // max(ox.size, 1))
+    best = None
+    for lo in range(0, n, step):
+        hi = min(lo + step, n)
+        cxk, cyk, rk = _lead(cx, lo, hi, nd), _lead(cy, lo, hi, nd), _lead(r, lo, hi, nd)
         wx = ox - cxk
         wy = oy - cyk
         b = wx * dx + wy * dy
@@ -146,5 +148,5 @@ def ray_circles(ox, oy, dx, dy, cx, cy, r) -> np.ndarray:
         t = -b - np.sqrt(np.maximum(disc, 0.0))
         t[c <= 0.0] = 0.0
         t[(disc < 0.0) | (t < 0.0)] = INF
-        np.minimum(best, t.min(0), out=best)
-    return best
+        best = t.min(0) if best is None else np.minimum(best, t.min(0), out=best)
+    return np.full(ox.shape, INF) if best is None else best

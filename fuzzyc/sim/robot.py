@@ -59,7 +59,10 @@ def ir_response(x: np.ndarray) -> np.ndarray:
     """Noise-free reading (float) for distance x from the sensor (mm)."""
     x = np.asarray(x, dtype=float)
     r = IR_MAX * np.exp(-(np.maximum(x, IR_SATURATION) - IR_SATURATION) / IR_DECAY)
-    return np.where(x > IR_RANGE, 0.0, r)
+    if x.ndim == 0:
+        return np.where(x > IR_RANGE, 0.0, r)
+    r[x > IR_RANGE] = 0.0
+    return r
 
 
 def ir_distance(reading: np.ndarray) -> np.ndarray:
@@ -70,6 +73,9 @@ def ir_distance(reading: np.ndarray) -> np.ndarray:
 
 def logical_inputs(readings: np.ndarray) -> np.ndarray:
     """(N, 8) sensor readings -> (N, 5) SL85 SL45 SLR0 SR45 SR85."""
+    if len(readings) == 1:          # one robot: cheaper in Python
+        r = readings[0].tolist()
+        return np.array([[r[0], r[1], max(r[2], r[3]), r[4], r[5]]], dtype=readings.dtype)
     out = readings[:, [0, 1, 2, 4, 5]]
     np.maximum(out[:, 2], readings[:, 3], out=out[:, 2])
     return out

@@ -70,6 +70,7 @@ and phi the corner's turn.  So L = travel - rho * (phi1 + phi2) / 2.
 
 from __future__ import annotations
 
+import functools
 import math
 
 import numpy as np
@@ -294,6 +295,14 @@ class Navigation:
         }
 
 
+@functools.lru_cache(maxsize=None)
+def _rho_table() -> list[float]:
+    """The outer wheel's distance from the side for every right-sensor reading 0 .. 1023, as
+    ``_follow`` computes it (one reading at a time, so the very same numbers)."""
+    return [float(kh.RADIUS + kh.WHEEL_BASE / 2 + np.minimum(kh.ir_distance(np.array([r])), kh.IR_RANGE)[0])
+            for r in range(kh.IR_MAX + 1)]
+
+
 SEARCH, FOLLOW, LEAVE, CARRY, BACK, TURN = range(6)      # state codes (int8)
 STATE_NAMES = ("search", "follow", "leave", "carry", "back off", "turn away")
 
@@ -453,6 +462,13 @@ class _Sides:
         first = np.where(self.count[idx] > 0, self.S[idx, 0], s)
         return np.where(np.isnan(mid), s - first, s - mid)
 
+    def current_one(self, i: int, s: float) -> float:
+        """``current`` for robot i alone."""
+        mid = float(self.last_mid[i])
+        if mid != mid:          # nan: no corner yet
+            return s - (float(self.S[i, 0]) if self.count[i] > 0 else s)
+        return s - mid
+
 
 class Exploration:
     def __init__(self, scenario, batch, spec: dict):
@@ -486,6 +502,7 @@ class Exploration:
         self.enter_front = float(spec.get("enter_front", 110.0))
         self.stop_when_done = bool(spec.get("stop_when_done", True))
         self.state = np.full(n, SEARCH, dtype=np.int8)      # SEARCH .. TURN (STATE_NAMES)
+        self._extent = [float(v) for v in scenario.world.extent]
         self.turn_dir = np.zeros(n)
         self.turn_from = np.zeros(n)
         self.turn_goal = np.zeros(n)
@@ -519,7 +536,10 @@ class Exploration:
 
     def inputs(self, logical: np.ndarray) -> dict:
         ins = {name: logical[:, k] for k, name in enumerate(kh.LOGICAL)}
-        self.mode = (self.state != FOLLOW).astype(float)
+        if self.b.one:
+            self.mode = np.array([0.0 if self.state[0] == FOLLOW else 1.0])
+        else:
+            self.mode = (self.state != FOLLOW).astype(float)
         ins["mode"] = self.mode
         self.last_inputs = ins
         self.logical = logical
@@ -532,14 +552,23 @@ class Exploration:
             return None, np.inf
         p = self.b.pose[i]
         probe = p[:2] + kh.RADIUS * np.array([np.cos(p[2] + side_angle), np.sin(p[2] + side_angle)])
+        px, py = probe.tolist()
         best, dist = None, np.inf
-        for j in range(len(w.movable)):
-            if not self.b.active[i, j]:
+        far, far_j = np.inf, None
+        for j, ((tx, ty), on) in enumerate(zip(self.b.T[i].tolist(), self.b.active[i].tolist())):
+            if not on:
+                continue
+            # the callers only ask whether it is within 60 mm: beyond that by the bounding
+            # circle, the exact distance is not needed
+            bound = math.hypot(px - tx, py - ty) - self._extent[j]
+            if bound > 60.0 + 1e-6:
+                if bound < far:
+                    far, far_j = bound, j
                 continue
             d = float(w.object_distance(probe[None], j, self.b.T[i, j])[0])
             if d < dist:
                 best, dist = j, d
-        return best, dist
+        return (best, dist) if best is not None else (far_j, far)
 
     def _near_drop_spot(self, i: int) -> bool:
         if not self.skip_dropped or not self.dropped[i]:
@@ -591,7 +620,7 @@ class Exploration:
             self._enter(0, FOLLOW)
         if state[0] == FOLLOW:
             self.lost[0] = 0.0 if contact else self.lost[0] + dt
-            self._follow(np.zeros(1, dtype=np.int64))
+            self._follow_one()
         if state[0] == LEAVE and self.since[0] >= self.leave_time:
             state[0] = SEARCH
             self._finish(0)
@@ -750,20 +779,42 @@ class Exploration:
         lost = ~too_long & (self.lost[idx] > self.lost_time)
         grasp = ~too_long & ~lost & (self.since[idx] >= self.follow_time) & sides.has_loop[idx]
         for k in np.flatnonzero(too_long | lost | grasp):
-            i = int(idx[k])
-            if grasp[k]:
-                self._grasp(i)
-                continue
-            event = "reject" if too_long[k] else "lost"
-            self.rejected[i] += event == "reject"
-            j, dist = self._nearest_object(i)
-            what = self.s.world.movable[j].name if j is not None and dist < 60 else None
-            self.log[i].append({"t": b.t, "event": event, "object": what, "sides": sides.sides[i]})
-            if event == "reject":
-                self._enter(i, LEAVE)
-                self._start_turn(i, self.reject_turn)
-            else:
-                self._enter(i, SEARCH)
+            self._decide(int(idx[k]), bool(too_long[k]), bool(grasp[k]))
+
+    def _follow_one(self) -> None:
+        """``_follow`` for one robot, in Python scalars."""
+        b = self.b
+        sides = self.sides
+        el, er = b.encoders[0].tolist()
+        sl = el / kh.PULSES_PER_MM
+        heading = (er - el) / kh.PULSES_PER_MM / kh.WHEEL_BASE
+        sides._add_one(0, sl, heading, _rho_table()[int(b.readings[0, 5])], b.t)
+        if sides.pending[0]:
+            side = sides.sides[0][-1]
+            self._identify(0, side)
+            sides.pending[0] = side["true_mm"] is None
+        too_long = bool(sides.long_side[0]) or sides.current_one(0, sl) > self.give_up
+        lost = not too_long and self.lost[0] > self.lost_time
+        grasp = not too_long and not lost and self.since[0] >= self.follow_time and bool(sides.has_loop[0])
+        if too_long or lost or grasp:
+            self._decide(0, too_long, grasp)
+
+    def _decide(self, i: int, too_long: bool, grasp: bool) -> None:
+        """Robot i stops following: the outline was too long (reject), lost, or followed long
+        enough (grasp)."""
+        if grasp:
+            self._grasp(i)
+            return
+        event = "reject" if too_long else "lost"
+        self.rejected[i] += event == "reject"
+        j, dist = self._nearest_object(i)
+        what = self.s.world.movable[j].name if j is not None and dist < 60 else None
+        self.log[i].append({"t": self.b.t, "event": event, "object": what, "sides": self.sides.sides[i]})
+        if event == "reject":
+            self._enter(i, LEAVE)
+            self._start_turn(i, self.reject_turn)
+        else:
+            self._enter(i, SEARCH)
 
     def _identify(self, i, side):
         """Attach the true length of the object edge the robot was beside (for the metrics)."""
@@ -851,9 +902,12 @@ class Exploration:
         ang = p[2] + self._drop_angles
         spots = p[:2] + reach * np.stack([np.cos(ang), np.sin(ang)], -1)
         w = self.s.world
-        clear = w.clearance(spots[None], b.T[i:i + 1], b.active[i:i + 1], walls=False)[0]
         wall = np.minimum(np.minimum(spots[:, 0], w.width - spots[:, 0]), np.minimum(spots[:, 1], w.height - spots[:, 1]))
-        room = np.flatnonzero((clear >= extent + self.drop_room) & (wall >= extent + self.drop_wall_room))
+        room = np.flatnonzero(wall >= extent + self.drop_wall_room)       # the cheap test first
+        if not len(room):
+            return False
+        clear = w.clearance(spots[room][None], b.T[i:i + 1], b.active[i:i + 1], walls=False)[0]
+        room = room[clear >= extent + self.drop_room]
         if not len(room):
             return False
         if room[0] != 0:
