@@ -41,6 +41,9 @@ SHAPES: dict[str, tuple[str, ...]] = {
     "cosine": ("center", "width"),
     "spike": ("center", "width"),
     "concave": ("inflection", "end"),
+    "arc": ("start", "end"),  # a quarter circle from 0 at start to 1 at end, 1 beyond
+    "semi_ellipse": ("start", "end"),  # a half circle over start .. end
+    "binary": ("start", "direction"),  # 1 from start on (direction +1) or up to it (-1), else 0
     # fuzzylite's Discrete: x, degree pairs (any number), linear between them and
     # constant beyond the first and the last (numpy's interp)
     "discrete": ("x", "degree"),
@@ -49,7 +52,7 @@ SHAPES: dict[str, tuple[str, ...]] = {
 # output terms that are points rather than sets (see model.Term.is_point)
 POINT_SHAPES = ("singleton", "linear")
 # shapes whose membership is a polyline (`polyline` gives it)
-PIECEWISE_LINEAR = frozenset({"triangle", "trapezoid", "rectangle", "ramp", "discrete"})
+PIECEWISE_LINEAR = frozenset({"triangle", "trapezoid", "rectangle", "ramp", "discrete", "binary"})
 # shapes bounded by their parameters: those must lie in the universe, in order
 _ORDERED = ("triangle", "trapezoid", "singleton")
 # a ramp is constant beyond its ends: its polyline runs this far out
@@ -121,6 +124,10 @@ def _curve_problems(shape: str, params: tuple[float, ...]) -> list[tuple[int | N
 
     if shape in ("rectangle", "s_shape", "z_shape"):
         increasing(0, 1)
+    elif shape in ("arc", "semi_ellipse") and params[0] == params[1]:
+        found.append((1, f"{shape} has zero width: {names[0]} = {names[1]} = {params[0]:g}"))
+    elif shape == "binary" and params[1] not in (1.0, -1.0):
+        found.append((1, f"binary direction is +1 (from start up) or -1 (up to start), not {params[1]:g}"))
     elif shape in ("ramp", "concave"):
         if params[0] == params[1]:
             found.append((1, f"{shape} has zero width: {names[0]} = {names[1]} = {params[0]:g}"))
@@ -149,6 +156,11 @@ def polyline(shape: str, params: tuple[float, ...]) -> tuple[np.ndarray, np.ndar
     if shape == "ramp":
         s, e = params
         points = [(s, 0.0), (e, 1.0), (e + _FAR, 1.0)] if s < e else [(e - _FAR, 1.0), (e, 1.0), (s, 0.0)]
+        xs, ms = zip(*points)
+        return np.array(xs, dtype=float), np.array(ms, dtype=float)
+    if shape == "binary":
+        s = params[0]
+        points = [(s, 1.0), (s + _FAR, 1.0)] if params[1] > 0 else [(s - _FAR, 1.0), (s, 1.0)]
         xs, ms = zip(*points)
         return np.array(xs, dtype=float), np.array(ms, dtype=float)
     if shape == "discrete":
@@ -240,6 +252,12 @@ def _curve_peak(shape: str, params: tuple[float, ...], lo: float, hi: float) -> 
     p = params
     if shape in ("gaussian", "bell", "cosine", "spike"):
         return _clip(p[0], lo, hi)
+    if shape == "arc":
+        return _clip(p[1], lo, hi) if p[0] < p[1] else _clip(p[1], lo, hi)
+    if shape == "semi_ellipse":
+        return _clip((p[0] + p[1]) / 2, lo, hi)
+    if shape == "binary":
+        return _core_middle(p[0], hi, lo, hi) if p[1] > 0 else _core_middle(lo, p[0], lo, hi)
     if shape == "discrete":  # the middle of the highest run of points
         xs, ms = np.array(p[0::2]), np.array(p[1::2])
         top = xs[ms == ms.max()]
@@ -360,10 +378,29 @@ def concave(x, inflection, end):
                         np.where(decreasing, (i - e) / (i - 2.0 * e + x), 1.0))
 
 
+def arc(x, start, end):
+    """fuzzylite's Arc: sqrt(r^2 - (x - end)^2) / |r| between start and end (r = end - start),
+    1 beyond end, 0 before start."""
+    r = end - start
+    inside = (start <= x) & (x <= end) if start < end else (end <= x) & (x <= start)
+    beyond = (x > end) if start < end else (x < end)
+    with np.errstate(invalid="ignore"):
+        return np.where(inside, np.sqrt(np.maximum(r * r - (x - end) ** 2, 0.0)) / abs(r), beyond.astype(float))
+
+
+def semi_ellipse(x, start, end):
+    """fuzzylite's SemiEllipse: a half circle of radius (end - start) / 2 scaled to height 1."""
+    s, e = min(start, end), max(start, end)
+    r, c = (e - s) / 2, (s + e) / 2
+    with np.errstate(invalid="ignore"):
+        return np.where((x >= s) & (x <= e), np.sqrt(np.maximum(r * r - (x - c) ** 2, 0.0)) / r, 0.0)
+
+
 _CURVES = {
     "gaussian": gaussian, "gaussian_product": gaussian_product, "bell": bell, "sigmoid": sigmoid,
     "sigmoid_difference": sigmoid_difference, "sigmoid_product": sigmoid_product, "s_shape": s_shape,
     "z_shape": z_shape, "pi_shape": pi_shape, "cosine": cosine, "spike": spike, "concave": concave,
+    "arc": arc, "semi_ellipse": semi_ellipse,
 }
 
 
@@ -457,6 +494,10 @@ def corners(shape: str, params: tuple[float, ...]) -> tuple[float, ...]:
         return (p[0], p[1])
     if shape == "discrete":
         return tuple(p[0::2])
+    if shape in ("arc", "semi_ellipse"):
+        return (p[0], p[1])
+    if shape == "binary":
+        return (p[0],)
     if shape in ("gaussian",):
         return (p[0] - 3 * p[1], p[0], p[0] + 3 * p[1])
     if shape == "gaussian_product":

@@ -60,12 +60,13 @@ DEFUZZIFIER = {"Centroid": "centroid", "Bisector": "bisector", "MeanOfMaximum": 
                "SmallestOfMaximum": "smallest_of_maxima", "LargestOfMaximum": "largest_of_maxima",
                "WeightedAverage": "weighted_average", "WeightedSum": "weighted_sum"}
 INTEGRAL = {"Centroid", "Bisector", "MeanOfMaximum", "SmallestOfMaximum", "LargestOfMaximum"}
-UNSUPPORTED_TERMS = {"Function", "Binary", "Arc", "SemiEllipse", "Activated", "Aggregated"}
+UNSUPPORTED_TERMS = {"Function", "Activated", "Aggregated"}
 # FLL term class -> fuzzyc shape, with the same parameters in the same order
 CURVES = {"Gaussian": "gaussian", "GaussianProduct": "gaussian_product", "Bell": "bell", "Sigmoid": "sigmoid",
           "SigmoidDifference": "sigmoid_difference", "SigmoidProduct": "sigmoid_product", "SShape": "s_shape",
-          "ZShape": "z_shape", "PiShape": "pi_shape", "Cosine": "cosine", "Spike": "spike", "Concave": "concave"}
-COUNTS = {"Triangle": 3, "Trapezoid": 4, "Rectangle": 2, "Ramp": 2, **{c: len(terms.SHAPES[s]) for c, s in CURVES.items()}}
+          "ZShape": "z_shape", "PiShape": "pi_shape", "Cosine": "cosine", "Spike": "spike", "Concave": "concave",
+          "Arc": "arc", "SemiEllipse": "semi_ellipse"}
+COUNTS = {"Triangle": 3, "Trapezoid": 4, "Rectangle": 2, "Ramp": 2, "Binary": 2, **{c: len(terms.SHAPES[s]) for c, s in CURVES.items()}}
 # pyfuzzylite 8's IntegralDefuzzifier.default_resolution: the points of `Centroid` written without a number
 # (fuzzylite 6/7 always write the number)
 DEFAULT_RESOLUTION = 1000
@@ -293,6 +294,14 @@ class _Importer:
             return ITerm(name, "singleton", (value,), name_at)
         if cls == "Linear":
             return self.linear(var, name, name_at, cls_at, params)
+        if cls == "Binary":  # `Binary start direction`: on from start towards direction (often inf or -inf)
+            if len(params) not in (2, 3):
+                self.error(f"{what}: Binary takes a start and a direction (and an optional height)", cls_at)
+            start = finite(self._number(*params[0], what), self.src, params[0][1], f"{what}: the start")
+            direction = self._number(*params[1], what)
+            if direction == start or direction != direction:
+                self.error(f"{what}: Binary's direction must differ from its start", params[1][1])
+            return ITerm(name, "binary", (start, 1.0 if direction > start else -1.0), name_at)
         if cls not in COUNTS:
             self.error(f"{what} uses the unknown term class '{cls}'", cls_at)
         n = COUNTS[cls]
@@ -428,6 +437,8 @@ def _term_fll(rb, var: model.Variable, t: model.Term) -> str:
         return f"Constant {fmt.number(t.params[0])}"
     if t.shape == "discrete":
         return "Discrete " + " ".join(fmt.number(p) for p in t.params)
+    if t.shape == "binary":
+        return f"Binary {fmt.number(t.params[0])} {'inf' if t.params[1] > 0 else '-inf'}"
     if t.shape == "linear":
         c = dict(t.coefficients)
         return "Linear " + " ".join(fmt.number(x) for x in [c.get(v.name, 0.0) for v in rb.inputs] + [t.params[0]])
