@@ -238,7 +238,9 @@ def test_curved_rule_base_compiles_by_surface_and_verifies():
     assert all(e.max_percent < 1.0 for e in report.errors)
 
 
-def test_a_resolution_setting_is_surface_only():
+def test_a_resolution_setting_compiles_to_the_exact_centroid():
+    """The rules strategy computes the exact centroid; against the midpoint rule at
+    the declared resolution it differs by that rule's own error, which verify measures."""
     text = """rulebase t {
         inference { resolution = 100 }
         input x 0 .. 1 { partition lo@0 hi@1 }
@@ -248,11 +250,10 @@ def test_a_resolution_setting_is_surface_only():
     }"""
     program = fuzzyc.loads(text, "t.fuzzy")
     rb = program.rulebase()
-    with pytest.raises(lower.Unsupported, match="resolution = 100"):
-        lower._lower_rules(rb, "t.fuzzy", "")
     controller = lower.lower(rb, "t.fuzzy", text)
-    assert controller.strategy == "surface"
-    assert verify.verify(program, rb, controller, samples=1000, seed=0).mismatch_count == 0
+    assert controller.strategy == "rules"
+    report = verify.verify(program, rb, controller, samples=1000, seed=0)
+    assert report.mismatch_count == 0 and report.errors[0].max_percent < 0.2, verify.render_report(report)
 
 
 def test_curved_inputs_use_the_interpolated_table_in_the_rules_strategy():
