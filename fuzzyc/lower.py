@@ -394,7 +394,7 @@ def _level_shift(rb: model.RuleBase, var: model.Variable) -> int:
     """Under sum aggregation a term's level is a sum of up to n strengths; shifted
     right by ceil(log2 n) it stays within ONE, as the weighted average's int32
     sums need (max aggregation: no shift)."""
-    if rb.inference.aggregation == "max":
+    if rb.inference_for(var).aggregation == "max":
         return 0
     concluding = [sum(dict(r.then).get(var.name) == t.name for r in rb.rules) for t in var.terms]
     return max(0, math.ceil(math.log2(max(concluding + [1]))))

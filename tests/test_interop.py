@@ -404,7 +404,8 @@ RuleBlock:
 
 
 @pytest.mark.parametrize("old, new, message, where", [
-    ("a Triangle 0 5 10", "a Arc 5 1", "FLL term 'a' uses Arc, which fuzzyc does not support yet", (5, 11)),
+    ("a Triangle 0 5 10", "a Function 5*x", "FLL term 'a' uses Function, which fuzzyc does not support yet",
+     (5, 11)),
     ("a Triangle 0 5 10", "a Bell 5 0 2", "term 'a': bell parameter width must be positive, not 0 (in the "
                                           "imported model)", (5, 9)),
     ("a Triangle 0 5 10", "a Gaussian 5 1 2", "FLL term 'a' has height 2", (5, 24)),
