@@ -64,17 +64,28 @@ def world_figure(run, out_png: str, robot: int = 0, title: str | None = None) ->
         ax.plot(*task.goal, "*", color="tab:blue", ms=14, label="goal")
     ax.plot(traj[:, 0], traj[:, 1], "-", color="k", lw=1.2, label="trajectory")
     every = max(1, int(round(1.0 / sc.control_period)))
+    every *= max(1, int(len(traj) * sc.control_period // 150) + 1)     # long runs: every 2 s, 3 s ...
     for p in traj[::every]:
         ax.add_patch(Circle(p[:2], kh.RADIUS, facecolor="none", edgecolor="0.3", lw=0.4))
         ax.plot([p[0], p[0] + kh.RADIUS * np.cos(p[2])], [p[1], p[1] + kh.RADIUS * np.sin(p[2])], "-",
                 color="0.3", lw=0.4)
     ax.plot(*sc.start[:2], "o", color="tab:green", ms=6, label="start")
     if hasattr(task, "log"):
+        style = {"grasp": ("^", "tab:green"), "drop": ("v", "tab:orange"), "reject": ("x", "tab:red"),
+                 "known": ("x", "tab:purple")}
+        labels = {"reject": "too big: left", "known": "put down before: left"}
+        cycle = 0
         for e in task.log[robot]:
-            if e["event"] in ("grasp", "drop"):
-                k = min(int(round(e["t"] / sc.control_period)) - 1, len(traj) - 1)
-                ax.plot(*traj[k, :2], "^" if e["event"] == "grasp" else "v", ms=10,
-                        color="tab:green" if e["event"] == "grasp" else "tab:orange", label=e["event"])
+            if e["event"] not in style or (e["event"] == "reject" and not e.get("object")):
+                continue
+            k = min(int(round(e["t"] / sc.control_period)) - 1, len(traj) - 1)
+            marker, color = style[e["event"]]
+            ax.plot(*traj[k, :2], marker, ms=10, mew=2, color=color, label=labels.get(e["event"], e["event"]))
+            cycle += e["event"] == "grasp"
+            what = (e.get("object") or "").split()[-1:] or [""]      # "octagon A" -> "A"
+            text = f"{cycle}: {what[0]}" if e["event"] in ("grasp", "drop") else what[0]
+            ax.annotate(f"{text}, {e['t']:.0f} s", traj[k, :2], xytext=(6, 6), textcoords="offset points",
+                        fontsize=7, color=color)
     handles, labels = ax.get_legend_handles_labels()
     seen = {}
     for h, l in zip(handles, labels):
