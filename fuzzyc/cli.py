@@ -208,10 +208,13 @@ def _eval_csv(rb, engine, path: str) -> int:
 def _json_model(program: Program) -> dict:
     def variable(v):
         data = {"name": v.name, "range": [v.lo, v.hi], "unit": v.unit, "description": v.description,
-                "terms": [{"name": t.name, "shape": t.shape, "params": list(t.params)} for t in v.terms]}
+                "terms": [{"name": t.name, "shape": t.shape, "params": list(t.params),
+                           **({"coefficients": dict(t.coefficients)} if t.coefficients else {})} for t in v.terms]}
         data["step"] = v.resolution
         if v.kind == "output":
             data["default"] = v.default
+            if v.overrides:  # the output's own defuzzify / aggregation
+                data["inference"] = dict(v.overrides)
             data["fallback"] = v.fallback
         return data
 
