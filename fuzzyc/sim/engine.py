@@ -467,8 +467,9 @@ class Batch:
         return tuple(np.concatenate(v)[:, None] for v in (*zip(*seg), *zip(*circ)))
 
     def _sense_one(self) -> np.ndarray:
-        r = np.zeros((1, 8))
-        if self.clearance_now[0] <= kh.IR_RANGE + 1.0:
+        if self.clearance_now[0] > kh.IR_RANGE + 1.0:
+            r = np.zeros((1, 8))
+        else:
             x, y, th = self.pose[0].tolist()
             c, s = math.cos(th), math.sin(th)
             u, v = self._ray_u, self._ray_v
@@ -494,7 +495,7 @@ class Batch:
             dist = g.ray_segments(ox, oy, dx, dy, ax, ay, ex, ey)
             if len(cr):
                 np.minimum(dist, g.ray_circles(ox, oy, dx, dy, cx, cy, cr), out=dist)
-            r[0] = kh.ir_response(dist.reshape(8, self._reps).min(1))
+            r = kh.ir_response(dist.reshape(8, self._reps).min(1)).reshape(1, 8)
         if self.noise.ir_sigma:
             r += self.rng.normal(0.0, self.noise.ir_sigma, r.shape)
         np.rint(r, out=r)
@@ -571,10 +572,9 @@ class Batch:
             self._static_bound -= travel
         else:
             clear, static = self._clear_one(xs, ys, moves, travel, plen)
-            hit = next((k for k, c in enumerate(clear) if c < 0.0), None)
-            if hit is None:
+            m = min(clear)
+            if m >= 0.0:                    # no collision at any substep
                 self.path_length[0] += plen
-                m = min(clear)
                 if m < self.min_clearance[0]:
                     self.min_clearance[0] = m
                 self.in_contact[0] = False
@@ -582,6 +582,7 @@ class Batch:
                 self.clearance_now[0] = clear[-1]
                 self._static_bound = static[-1]
             else:
+                hit = next(k for k, c in enumerate(clear) if c < 0.0)
                 self.path_length[0] += sum(map(abs, chords[:hit]))
                 seen = min(min(clear[:hit], default=np.inf), 0.0)
                 if seen < self.min_clearance[0]:

@@ -120,14 +120,22 @@ def ray_segments(ox, oy, dx, dy, ax, ay, ex, ey) -> np.ndarray:
     for lo in range(0, n, step):
         hi = min(lo + step, n)
         axk, ayk, exk, eyk = _lead(ax, lo, hi, nd), _lead(ay, lo, hi, nd), _lead(ex, lo, hi, nd), _lead(ey, lo, hi, nd)
-        denom = dx * eyk - dy * exk
+        denom = dx * eyk
+        denom -= dy * exk
         wx = axk - ox
         wy = ayk - oy
         small = np.abs(denom) < 1e-12
         denom[small] = 1e-12
-        t = (wx * eyk - wy * exk) / denom
-        u = (wx * dy - wy * dx) / denom
-        t[small | (t < 0.0) | (u < 0.0) | (u > 1.0)] = INF
+        t = wx * eyk
+        t -= wy * exk
+        t /= denom
+        u = wx * dy
+        u -= wy * dx
+        u /= denom
+        small |= t < 0.0
+        small |= u < 0.0
+        small |= u > 1.0
+        t[small] = INF
         best = t.min(0) if best is None else np.minimum(best, t.min(0), out=best)
     return np.full(ox.shape, INF) if best is None else best
 

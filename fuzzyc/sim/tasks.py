@@ -612,31 +612,36 @@ class Exploration:
         dt = b.dt
         left, right = float(out["left"][0]), float(out["right"][0])
         self.since[0] += dt
-        contact = out["InContact"][0] > 0.5
+        contact = float(out["InContact"][0]) > 0.5
         stop = False
         state = self.state
-        if (state[0] == SEARCH and contact and self.logical[0, 2] < self.enter_front
+        st = int(state[0])                  # (re-read after every call that may change it)
+        if (st == SEARCH and contact and self.logical[0, 2] < self.enter_front
                 and not self._near_drop_spot(0)):
             self._enter(0, FOLLOW)
-        if state[0] == FOLLOW:
+            st = FOLLOW
+        if st == FOLLOW:
             self.lost[0] = 0.0 if contact else self.lost[0] + dt
             self._follow_one()
-        if state[0] == LEAVE and self.since[0] >= self.leave_time:
-            state[0] = SEARCH
+            st = int(state[0])
+        if st == LEAVE and self.since[0] >= self.leave_time:
+            state[0] = st = SEARCH
             self._finish(0)
-        elif state[0] == BACK and self.since[0] >= self.backoff_time:
+        elif st == BACK and self.since[0] >= self.backoff_time:
             self._start_turn(0, self.turn_angle)
-        elif state[0] == TURN and abs(float(self._heading(0)) - self.turn_from[0]) >= self.turn_goal[0]:
+            st = TURN
+        elif st == TURN and abs(float(self._heading(0)) - self.turn_from[0]) >= self.turn_goal[0]:
             self.since[0] = 0.0
             state[0] = self.turn_then[0]
-        k = int(self.commands_done[0])
-        if state[0] == CARRY and (b.t >= self.drop_due[0] or k < len(self.drop_commands)
-                                  and b.t >= self.drop_commands[k]):
-            stop = self._drop(0)         # the robot stands still while it puts the object down
-        if state[0] != CARRY and self.carrying[0] < 0 and len(self.drop_commands):
+            st = int(state[0])
+        if st == CARRY:
+            k = int(self.commands_done[0])
+            if b.t >= self.drop_due[0] or k < len(self.drop_commands) and b.t >= self.drop_commands[k]:
+                stop = self._drop(0)     # the robot stands still while it puts the object down
+                st = int(state[0])
+        if len(self.drop_commands) and st != CARRY and self.carrying[0] < 0:
             passed = int(np.searchsorted(self.drop_commands, b.t, side="right"))
             self.commands_done[0] = max(int(self.commands_done[0]), passed)
-        st = state[0]
         if st == BACK:
             speed = 0.0 if b.readings[0, 6:8].max() >= 380 else -self.backoff_speed
             left = right = speed
@@ -950,6 +955,7 @@ class Exploration:
         errors = [abs(s["measured_mm"] - s["true_mm"]) / s["true_mm"] for s in measured if s.get("true_mm")]
         return {
             "objects_found": sorted(self.found[i]),
+            "time": float(self.time_done[i]) if self.done[i] else None,
             "grasps": int(self.grasps[i]),
             "drops": int(self.drops[i]),
             "rejected_outlines": int(self.rejected[i]),
