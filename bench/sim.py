@@ -1,11 +1,12 @@
 """Simulator speed: control steps per second (one step = 50 ms of robot time, 10 physics steps).
 
-    python bench/sim.py [--seconds S] [--repeat R] [--robots 1,100,1000]
+    python bench/sim.py [--seconds S] [--repeat R] [--robots 1,100,1000] [--cpu]
 
 Only stepping is timed (a scenario that finishes is set up again, untimed).  Targets: one robot
 >= 2000 steps/s (100x real time); a batch of robots stepped together
 >= 20,000 robot-steps/s.  With --repeat R each figure is measured R times and the median is shown
-with the spread (min .. max): the machine may be shared.
+with the spread (min .. max): the machine may be shared.  --cpu times with the process's CPU time
+instead of the wall clock, which other processes and a hypervisor's steal time do not inflate.
 """
 
 from __future__ import annotations
@@ -19,15 +20,15 @@ from fuzzyc.sim.scenario import Run, load_scenario
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def measure(name: str, n: int, seconds: float) -> float:
+def measure(name: str, n: int, seconds: float, clock=time.perf_counter) -> float:
     sc = load_scenario(ROOT / "scenarios" / f"{name}.toml")
     run = Run(sc, n, seed=0, record=False)
     steps, busy = 0, 0.0
     while busy < seconds:       # stepping time only; a finished run is replaced (not timed)
-        t0 = time.perf_counter()
+        t0 = clock()
         for _ in range(20):
             run.step()
-        busy += time.perf_counter() - t0
+        busy += clock() - t0
         steps += 20
         if run.task.finished():
             run = Run(sc, n, seed=steps, record=False)
@@ -39,11 +40,13 @@ def main() -> None:
     ap.add_argument("--seconds", type=float, default=3.0)
     ap.add_argument("--repeat", type=int, default=1)
     ap.add_argument("--robots", default="1,100,1000")
+    ap.add_argument("--cpu", action="store_true", help="time with CPU time, not the wall clock")
     args = ap.parse_args()
     print(f"{'scenario':16s} {'robots':>7s} {'steps/s':>10s} {'x real time':>12s}  {'spread':>17s}")
     for name in ("path_tracking", "avoid_obstacle", "integrated", "exploration"):
         for n in (int(v) for v in args.robots.split(",")):
-            rates = sorted(measure(name, n, args.seconds) for _ in range(args.repeat))
+            clock = time.process_time if args.cpu else time.perf_counter
+            rates = sorted(measure(name, n, args.seconds, clock) for _ in range(args.repeat))
             rate = rates[len(rates) // 2]
             spread = f"{rates[0]:8.0f} .. {rates[-1]:.0f}" if len(rates) > 1 else ""
             print(f"{name:16s} {n:7d} {rate:10.0f} {rate * 0.05 / n if n == 1 else rate * 0.05:12.0f}  {spread:>17s}"

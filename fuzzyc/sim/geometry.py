@@ -116,45 +116,68 @@ def ray_segments(ox, oy, dx, dy, ax, ay, ex, ey) -> np.ndarray:
     (ox, oy, dx, dy: arrays of one shape)."""
     n, nd = len(ax), ox.ndim
     step = max(1, CHUNK // max(ox.size, 1))
+    if step == 1:                        # many rays: one segment at a time against all of them
+        best = np.full(ox.shape, INF)
+        for k in range(n):
+            t = _ray_segment(ox, oy, dx, dy, ax[k], ay[k], ex[k], ey[k])
+            np.minimum(best, t, out=best)
+        return best
     best = None
     for lo in range(0, n, step):
         hi = min(lo + step, n)
-        axk, ayk, exk, eyk = _lead(ax, lo, hi, nd), _lead(ay, lo, hi, nd), _lead(ex, lo, hi, nd), _lead(ey, lo, hi, nd)
-        denom = dx * eyk
-        denom -= dy * exk
-        wx = axk - ox
-        wy = ayk - oy
-        small = np.abs(denom) < 1e-12
-        denom[small] = 1e-12
-        t = wx * eyk
-        t -= wy * exk
-        t /= denom
-        u = wx * dy
-        u -= wy * dx
-        u /= denom
-        small |= t < 0.0
-        small |= u < 0.0
-        small |= u > 1.0
-        t[small] = INF
+        t = _ray_segment(ox, oy, dx, dy, _lead(ax, lo, hi, nd), _lead(ay, lo, hi, nd), _lead(ex, lo, hi, nd),
+                         _lead(ey, lo, hi, nd))
         best = t.min(0) if best is None else np.minimum(best, t.min(0), out=best)
     return np.full(ox.shape, INF) if best is None else best
+
+
+def _ray_segment(ox, oy, dx, dy, ax, ay, ex, ey) -> np.ndarray:
+    """Distance along the rays to the segments (broadcast against the rays), +inf where missed."""
+    denom = dx * ey
+    denom -= dy * ex
+    wx = ax - ox
+    wy = ay - oy
+    small = np.abs(denom) < 1e-12
+    denom[small] = 1e-12
+    t = wx * ey
+    t -= wy * ex
+    t /= denom
+    u = wx * dy
+    u -= wy * dx
+    u /= denom
+    small |= t < 0.0
+    small |= u < 0.0
+    small |= u > 1.0
+    t[small] = INF
+    return t
 
 
 def ray_circles(ox, oy, dx, dy, cx, cy, r) -> np.ndarray:
     """Distance along each ray to the nearest circle it hits (0 from inside, +inf for none)."""
     n, nd = len(r), ox.ndim
     step = max(1, CHUNK // max(ox.size, 1))
+    if step == 1:                        # many rays: one circle at a time against all of them
+        best = np.full(ox.shape, INF)
+        for k in range(n):
+            np.minimum(best, _ray_circle(ox, oy, dx, dy, cx[k], cy[k], r[k]), out=best)
+        return best
     best = None
     for lo in range(0, n, step):
         hi = min(lo + step, n)
-        cxk, cyk, rk = _lead(cx, lo, hi, nd), _lead(cy, lo, hi, nd), _lead(r, lo, hi, nd)
-        wx = ox - cxk
-        wy = oy - cyk
-        b = wx * dx + wy * dy
-        c = wx * wx + wy * wy - rk * rk
-        disc = b * b - c
-        t = -b - np.sqrt(np.maximum(disc, 0.0))
-        t[c <= 0.0] = 0.0
-        t[(disc < 0.0) | (t < 0.0)] = INF
+        t = _ray_circle(ox, oy, dx, dy, _lead(cx, lo, hi, nd), _lead(cy, lo, hi, nd), _lead(r, lo, hi, nd))
         best = t.min(0) if best is None else np.minimum(best, t.min(0), out=best)
     return np.full(ox.shape, INF) if best is None else best
+
+
+def _ray_circle(ox, oy, dx, dy, cx, cy, r) -> np.ndarray:
+    """Distance along the rays to the circles (broadcast against the rays), 0 from inside, +inf
+    where missed."""
+    wx = ox - cx
+    wy = oy - cy
+    b = wx * dx + wy * dy
+    c = wx * wx + wy * wy - r * r
+    disc = b * b - c
+    t = -b - np.sqrt(np.maximum(disc, 0.0))
+    t[c <= 0.0] = 0.0
+    t[(disc < 0.0) | (t < 0.0)] = INF
+    return t
