@@ -9,7 +9,6 @@ variable, an output without a default, a duplicated rule) do not.
 from __future__ import annotations
 
 import math
-from dataclasses import replace
 
 from . import ast, hedges, model, terms
 from .diagnostics import Diagnostics, Span, did_you_mean
@@ -124,7 +123,7 @@ class _RuleBaseChecker:
 
     def _outputs_fit_inference(self, outputs, rulebase_inference: model.Inference) -> None:
         for var in outputs:
-            inference = replace(rulebase_inference, **dict(var.overrides))
+            inference = rulebase_inference.for_output(var)
             singletons = [t.is_point for t in var.terms]
             if any(singletons) and not all(singletons):
                 self.diag.error(

@@ -119,8 +119,7 @@ def _input_common(var: model.Variable, index: int) -> dict:
 
 
 def _lower_rules(rb: model.RuleBase, path: str, sha: str) -> ir.Controller:
-    if any(dict(v.overrides).get("aggregation", rb.inference.aggregation) != rb.inference.aggregation
-           for v in rb.outputs):
+    if any(rb.inference_for(v).aggregation != rb.inference.aggregation for v in rb.outputs):
         raise Unsupported("its outputs aggregate differently; the rules strategy has one aggregation")
     if rb.inference.and_ not in ("min", "product"):
         raise Unsupported(f"'and = {rb.inference.and_}': the rules strategy folds strengths by min or product")

@@ -230,6 +230,10 @@ class Inference:
     smooth: str = "false"
     resolution: int | None = None  # None: exact (see INFERENCE_CHOICES)
 
+    def for_output(self, var: "Variable") -> "Inference":
+        """This inference with an output's own `defuzzify` / `aggregation` where it declares them."""
+        return replace(self, **dict(var.overrides)) if var.overrides else self
+
     def as_dict(self) -> dict[str, str]:
         """The settings as written in .fuzzy; `resolution` only when it is a number."""
         settings = {
@@ -259,7 +263,7 @@ class RuleBase:
     def inference_for(self, var: Variable) -> Inference:
         """The inference of one output: the rule base's, with the output's own
         `defuzzify` / `aggregation` where it declares them."""
-        return replace(self.inference, **dict(var.overrides)) if var.overrides else self.inference
+        return self.inference.for_output(var)
 
     def input(self, name: str) -> Variable:
         return next(v for v in self.inputs if v.name == name)
