@@ -108,13 +108,7 @@ class Batch:
         if len(near):
             ox, oy, dx, dy = kh.sensor_rays(self.pose[near], self.ray_offsets)
             r[near] = kh.ir_response(self._raycast(near, ox, oy, dx, dy).reshape(len(near), 8, -1).min(-1))
-        if self.noise.ir_sigma:
-            r += self.rng.normal(0.0, self.noise.ir_sigma, r.shape)
-        np.rint(r, out=r)
-        np.maximum(r, 0.0, out=r)          # clip to 0 .. IR_MAX
-        np.minimum(r, kh.IR_MAX, out=r)
-        self.readings = r.astype(np.int64)
-        return self.readings
+        return self._readings(r)
 
     def _raycast(self, near: np.ndarray, ox, oy, dx, dy) -> np.ndarray:
         """Ray distances (m, R) for robots ``near`` from ray components (m, R) each.
@@ -466,6 +460,17 @@ class Batch:
                 circ.append((np.array([tx]), np.array([ty]), np.array([rad])))
         return tuple(np.concatenate(v)[:, None] for v in (*zip(*seg), *zip(*circ)))
 
+    def _readings(self, r: np.ndarray) -> np.ndarray:
+        """Noise-free responses r (N, 8) as the sensors report them: noise, then
+        rounded and clipped to integers 0 .. IR_MAX (both sensing paths end here)."""
+        if self.noise.ir_sigma:
+            r += self.rng.normal(0.0, self.noise.ir_sigma, r.shape)
+        np.rint(r, out=r)
+        np.maximum(r, 0.0, out=r)
+        np.minimum(r, kh.IR_MAX, out=r)
+        self.readings = r.astype(np.int64)
+        return self.readings
+
     def _sense_one(self) -> np.ndarray:
         if self.clearance_now[0] > kh.IR_RANGE + 1.0:
             r = np.zeros((1, 8))
@@ -496,13 +501,7 @@ class Batch:
             if len(cr):
                 np.minimum(dist, g.ray_circles(ox, oy, dx, dy, cx, cy, cr), out=dist)
             r = kh.ir_response(dist.reshape(8, self._reps).min(1)).reshape(1, 8)
-        if self.noise.ir_sigma:
-            r += self.rng.normal(0.0, self.noise.ir_sigma, r.shape)
-        np.rint(r, out=r)
-        np.maximum(r, 0.0, out=r)          # clip to 0 .. IR_MAX
-        np.minimum(r, kh.IR_MAX, out=r)
-        self.readings = r.astype(np.int64)
-        return self.readings
+        return self._readings(r)
 
     def _advance_one(self, px: float, py: float) -> list | None:
         """The scripted obstacles' next positions for one robot (Python floats), yielding to it;
