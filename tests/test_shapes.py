@@ -182,14 +182,18 @@ def test_midpoints_are_fuzzylites():
     assert np.array_equal(midpoints(-3.0, 7.0, 137), fl.Op.midpoints(-3.0, 7.0, 137))
 
 
-def test_resolution_applies_to_piecewise_linear_outputs_too():
-    text = """rulebase t {
-        inference { resolution = 10 }
-        input x 0 .. 1 { partition lo@0 hi@1 }
-        output y 0 .. 1 { partition a@0 b@1 default 0 }
+# one input, one output, two rules: a base to try the resolution setting on
+TWO_TRIANGLES = """rulebase t {{
+        inference {{ resolution = {resolution} }}
+        input x 0 .. 1 {{ partition lo@0 hi@1 }}
+        output y 0 .. 1 {{ partition a@0 b@1 default 0 }}
         if x is lo then y is a
         if x is hi then y is b
-    }"""
+    }}"""
+
+
+def test_resolution_applies_to_piecewise_linear_outputs_too():
+    text = TWO_TRIANGLES.format(resolution=10)
     rb = fuzzyc.loads(text).rulebase()
     exact = fuzzyc.loads(text.replace("resolution = 10", "resolution = exact")).rulebase()
     assert exact.inference.resolution is None
@@ -241,13 +245,7 @@ def test_curved_rule_base_compiles_by_surface_and_verifies():
 def test_a_resolution_setting_compiles_to_the_exact_centroid():
     """The rules strategy computes the exact centroid; against the midpoint rule at
     the declared resolution it differs by that rule's own error, which verify measures."""
-    text = """rulebase t {
-        inference { resolution = 100 }
-        input x 0 .. 1 { partition lo@0 hi@1 }
-        output y 0 .. 1 { partition a@0 b@1 default 0 }
-        if x is lo then y is a
-        if x is hi then y is b
-    }"""
+    text = TWO_TRIANGLES.format(resolution=100)
     program = fuzzyc.loads(text, "t.fuzzy")
     rb = program.rulebase()
     controller = lower.lower(rb, "t.fuzzy", text)
