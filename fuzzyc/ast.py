@@ -92,7 +92,7 @@ class InferenceDecl:
 @dataclass(frozen=True)
 class IsTerm:
     variable: Name
-    term: Name
+    term: Name | None  # None: `d is any` (the hedges end in `any`)
     negated: bool
     span: Span
     hedges: tuple[Name, ...] = ()  # `d is very far`: the words between `is [not]` and the term
@@ -123,6 +123,7 @@ Expr = IsTerm | Not | AllOf | AnyOf
 class Consequent:
     variable: Name
     term: Name
+    hedges: tuple[Name, ...] = ()  # `Tip is very high`: applied to the rule's degree for this output
 
 
 @dataclass(frozen=True)

@@ -67,6 +67,7 @@ class _RuleBaseChecker:
         if not self.decl.rules:
             self.diag.warning(f"rule base '{self.decl.name.text}' has no rules", self.decl.name.span)
         self._conflicts(rules)
+        self._chains(rules)
         self._unused(rules)
         if len(self.diag.errors) > self.errors_before:
             return None
@@ -405,8 +406,9 @@ class _RuleBaseChecker:
 
     # -------------------------------------------------------------- rules
 
-    def _resolve(self, name: ast.Name, term: ast.Name, kind: str) -> bool:
-        """Whether `name is term` refers to a term of a variable of the given kind."""
+    def _resolve(self, name: ast.Name, term: ast.Name | None, kind: str) -> bool:
+        """Whether `name is term` refers to a term of a variable of the given kind
+        (conditions: "any", an input or an output; consequents: "output")."""
         var = self.variables.get(name.text)
         if var is None:
             if any(d.name.text == name.text for d in self.decl.variables):
@@ -414,10 +416,12 @@ class _RuleBaseChecker:
             self.diag.error(f"unknown variable '{name.text}'", name.span,
                             did_you_mean(name.text, self.variables))
             return False
-        if var.kind != kind:
-            role = "conditions test inputs" if kind == "input" else "consequents set outputs"
+        if kind != "any" and var.kind != kind:
+            role = "the left of '->' names inputs" if kind == "input" else "consequents set outputs"
             self.diag.error(f"'{name.text}' is an {var.kind}; {role}", name.span)
             return False
+        if term is None:
+            return True
         if (name.text, term.text) in self.broken_terms:
             return False
         if not any(t.name == term.text for t in var.terms):
@@ -429,15 +433,16 @@ class _RuleBaseChecker:
 
     def _expr(self, expr: ast.Expr) -> model.Expr | None:
         if isinstance(expr, ast.IsTerm):
-            ok = self._resolve(expr.variable, expr.term, "input")
-            for hedge in expr.hedges:
-                if hedge.text not in hedges.HEDGES:
-                    self.diag.error(f"'{hedge.text}' is not a hedge", hedge.span,
-                                    did_you_mean(hedge.text, hedges.HEDGES) or
-                                    f"the hedges are {', '.join(hedges.HEDGES)} (and 'not', first)")
-                    ok = False
-            return model.Is(expr.variable.text, expr.term.text, expr.negated,
-                            tuple(h.text for h in expr.hedges)) if ok else None
+            ok = self._resolve(expr.variable, expr.term, "any") and self._hedges(expr.hedges)
+            if expr.term is None and expr.hedges[-1].text != "any":
+                self.diag.error(f"the hedge '{expr.hedges[-1].text}' needs a term after it "
+                                "(only 'any' stands alone)", expr.hedges[-1].span)
+                ok = False
+            if not ok:
+                return None
+            var = self.variables[expr.variable.text]
+            return model.Is(var.name, None if expr.term is None else expr.term.text, expr.negated,
+                            tuple(h.text for h in expr.hedges), output=var.kind == "output")
         if isinstance(expr, ast.Not):
             operand = self._expr(expr.operand)
             return None if operand is None else model.Not(operand)
@@ -445,6 +450,16 @@ class _RuleBaseChecker:
         if any(o is None for o in operands):
             return None
         return (model.And if isinstance(expr, ast.AllOf) else model.Or)(tuple(operands))
+
+    def _hedges(self, words: tuple[ast.Name, ...]) -> bool:
+        ok = True
+        for hedge in words:
+            if hedge.text not in hedges.HEDGES:
+                self.diag.error(f"'{hedge.text}' is not a hedge", hedge.span,
+                                did_you_mean(hedge.text, hedges.HEDGES) or
+                                f"the hedges are {', '.join(hedges.HEDGES)} (and 'not', first)")
+                ok = False
+        return ok
 
     def _consequents(self, pairs) -> tuple[tuple[str, str], ...] | None:
         ok, seen = True, {}
@@ -468,9 +483,12 @@ class _RuleBaseChecker:
         antecedent = self._expr(decl.antecedent)
         then = self._consequents((c.variable, c.term) for c in decl.consequents)
         weight = self._weight(decl.weight)
-        if antecedent is None or then is None:
+        hedged = all([self._hedges(c.hedges) for c in decl.consequents])
+        if antecedent is None or then is None or not hedged:
             return None
-        return model.Rule(antecedent, then, weight, decl.description, decl.span.line, decl.span.column)
+        then_hedges = tuple((c.variable.text, tuple(h.text for h in c.hedges)) for c in decl.consequents if c.hedges)
+        return model.Rule(antecedent, then, weight, decl.description, decl.span.line, decl.span.column,
+                          then_hedges)
 
     def _table(self, table: ast.TableDecl) -> list[model.Rule | None]:
         header_ok = True
@@ -562,6 +580,35 @@ class _RuleBaseChecker:
                     "but different consequents", span,
                     f"line {earlier.line}: {earlier.text}",
                 )
+
+    def _chains(self, rules: list[model.Rule]) -> None:
+        """A condition on an output reads the degrees its rules give; an output
+        whose rules read, directly or through others, that output itself has no
+        such degrees: an error at the rule that closes the loop."""
+        reads: dict[str, list[tuple[str, model.Rule]]] = {}
+        for rule in rules:
+            for atom in model.expr_atoms(rule.antecedent):
+                if atom.output:
+                    for output, _ in rule.then:
+                        reads.setdefault(output, []).append((atom.variable, rule))
+        state: dict[str, str] = {}
+
+        def visit(output: str, path: list[str]) -> None:
+            state[output] = "open"
+            for read, rule in reads.get(output, []):
+                if state.get(read) == "open":
+                    stack = path + [output]
+                    loop = " -> ".join(stack[stack.index(read):] + [read])
+                    self.diag.error(f"output '{read}' depends on itself ({loop}): a condition on an output "
+                                    "reads the degrees its rules give, so they may not read it back",
+                                    Span(self.decl.span.path, rule.line, rule.column))
+                elif read not in state:
+                    visit(read, path + [output])
+            state[output] = "done"
+
+        for output in list(reads):
+            if output not in state:
+                visit(output, [])
 
     def _unused(self, rules: list[model.Rule]) -> None:
         tested = set().union(*(model.expr_variables(r.antecedent) for r in rules)) if rules else set()

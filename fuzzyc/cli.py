@@ -225,6 +225,8 @@ def _json_model(program: Program) -> dict:
         else:
             data["expr"] = fmt.model.expr_text(r.antecedent)
         data.update({"then": r.consequents, "weight": r.weight, "line": r.line, "description": r.description})
+        if r.then_hedges:  # `then Tip is very high`
+            data["then_hedges"] = {o: list(h) for o, h in r.then_hedges}
         return data
 
     def controller(c):

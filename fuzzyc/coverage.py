@@ -49,10 +49,15 @@ class Coverage:
 def _truth(expr: model.Expr, combos: np.ndarray, columns: dict[str, int], rb: model.RuleBase) -> np.ndarray:
     """Crisp truth of an antecedent for each combination (rows of term indices)."""
     if isinstance(expr, model.Is):
-        index = rb.input(expr.variable).term_index(expr.term)
-        hit = combos[:, columns[expr.variable]] == index
         if "any" in expr.hedges:  # true everywhere; the other hedges keep where a term is non-zero
             hit = np.ones(len(combos), dtype=bool)
+        elif expr.output:  # where a rule concluding that term is true (the checker rules out loops)
+            hit = np.zeros(len(combos), dtype=bool)
+            for rule in rb.rules:
+                if rule.consequents.get(expr.variable) == expr.term:
+                    hit |= _truth(rule.antecedent, combos, columns, rb)
+        else:
+            hit = combos[:, columns[expr.variable]] == rb.input(expr.variable).term_index(expr.term)
         return ~hit if expr.negated else hit
     if isinstance(expr, model.Not):
         return ~_truth(expr.operand, combos, columns, rb)

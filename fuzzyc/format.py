@@ -50,7 +50,7 @@ def variable(var: model.Variable, indent: str = "    ") -> list[str]:
 
 
 def _tabular(rules: tuple[model.Rule, ...]) -> bool:
-    return bool(rules) and all(r.conditions is not None and r.weight == 1.0 for r in rules)
+    return bool(rules) and all(r.conditions is not None and r.weight == 1.0 and not r.then_hedges for r in rules)
 
 
 def _table(rb: model.RuleBase, indent: str) -> list[str]:

@@ -123,6 +123,11 @@ def _lower_rules(rb: model.RuleBase, path: str, sha: str) -> ir.Controller:
         raise Unsupported("its outputs aggregate differently; the rules strategy has one aggregation")
     if rb.inference.and_ not in ("min", "product"):
         raise Unsupported(f"'and = {rb.inference.and_}': the rules strategy folds strengths by min or product")
+    for rule in rb.rules:
+        if rule.reads_outputs:
+            raise Unsupported(f"the rule on line {rule.line} reads an output's degrees (a chained rule)")
+        if rule.then_hedges:
+            raise Unsupported(f"the rule on line {rule.line} has a hedge in a conclusion")
     inputs = tuple(_fuzzifier(v, i) for i, v in enumerate(rb.inputs))
     rules = tuple(_rules(rb))
     if not rules:

@@ -118,10 +118,18 @@ def default_step(lo: float, hi: float) -> float:
 
 @dataclass(frozen=True)
 class Is:
+    """`variable is [not] [hedges] term`.  On an input, the term's membership of
+    the input's value; on an output (`output=True`), the degree the rules that
+    conclude `variable is term` gave that term, aggregated by the output's
+    aggregation (fuzzylite's chained rules: `if Power is low then ...`).  The
+    checker makes sure no output depends on itself, so the order of rules does
+    not matter."""
+
     variable: str
-    term: str
+    term: str | None  # None: `variable is any` (always true; hedges end in "any")
     negated: bool = False
     hedges: tuple[str, ...] = ()  # applied to the term's degree before the negation (see `hedges`)
+    output: bool = False
 
 
 @dataclass(frozen=True)
@@ -145,13 +153,21 @@ Expr = Is | Not | And | Or
 def expr_text(expr: Expr, top: bool = True) -> str:
     """The expression as .fuzzy source text (parenthesised where needed)."""
     if isinstance(expr, Is):
-        words = ["not"] * expr.negated + list(expr.hedges) + [expr.term]
+        words = ["not"] * expr.negated + list(expr.hedges) + [expr.term] * (expr.term is not None)
         return f"{expr.variable} is {' '.join(words)}"
     if isinstance(expr, Not):
         return f"not {expr_text(expr.operand, top=False)}"
     word = " and " if isinstance(expr, And) else " or "
     text = word.join(expr_text(o, top=False) for o in expr.operands)
     return text if top else f"({text})"
+
+
+def expr_atoms(expr: Expr) -> list[Is]:
+    if isinstance(expr, Is):
+        return [expr]
+    if isinstance(expr, Not):
+        return expr_atoms(expr.operand)
+    return [a for o in expr.operands for a in expr_atoms(o)]
 
 
 def expr_variables(expr: Expr) -> set[str]:
@@ -170,24 +186,34 @@ class Rule:
     description: str | None = None
     line: int = 0
     column: int = 0
+    # (output, hedges) for conclusions with hedges: `then Tip is very high` gives
+    # Tip the degree very(strength) (fuzzylite's hedges in a consequent)
+    then_hedges: tuple[tuple[str, tuple[str, ...]], ...] = ()
 
     @property
     def consequents(self) -> dict[str, str]:
         return dict(self.then)
+
+    def hedges_for(self, output: str) -> tuple[str, ...]:
+        return dict(self.then_hedges).get(output, ())
+
+    @property
+    def reads_outputs(self) -> bool:
+        return any(a.output for a in expr_atoms(self.antecedent))
 
     @property
     def conditions(self) -> dict[str, str] | None:
         """{input: term} when the antecedent is a plain conjunction of
         `VAR is TERM` over distinct inputs (don't-cares omitted), else None."""
         atoms = self.antecedent.operands if isinstance(self.antecedent, And) else (self.antecedent,)
-        if not all(isinstance(a, Is) and not a.negated and not a.hedges for a in atoms):
+        if not all(isinstance(a, Is) and not a.negated and not a.hedges and not a.output for a in atoms):
             return None
         mapping = {a.variable: a.term for a in atoms}
         return mapping if len(mapping) == len(atoms) else None
 
     @property
     def text(self) -> str:
-        then = ", ".join(f"{v} is {t}" for v, t in self.then)
+        then = ", ".join(f"{v} is {' '.join(self.hedges_for(v) + (t,))}" for v, t in self.then)
         weight = f" weight {self.weight:g}" if self.weight != 1.0 else ""
         return f"if {expr_text(self.antecedent)} then {then}{weight}"
 

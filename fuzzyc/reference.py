@@ -64,11 +64,28 @@ class ReferenceEngine:
         return np.clip(x, self._lo, self._hi)
 
     def firing(self, x) -> np.ndarray:
-        """Firing strength of every rule (weight applied): shape (N, rules)."""
+        """Firing strength of every rule (weight applied, before its conclusions'
+        hedges): shape (N, rules).  A rule whose conditions read an output's
+        degrees is evaluated after the rules that give them (the checker rules
+        out loops)."""
         x = self.clamp(x)
-        if not self.rulebase.rules:
+        rules = self.rulebase.rules
+        if not rules:
             return np.zeros((len(x), 0))
-        return np.stack([r.weight * self._strength(r.antecedent, x) for r in self.rulebase.rules], axis=1)
+        strengths: dict[int, np.ndarray] = {}
+
+        def strength(i: int) -> np.ndarray:
+            if i not in strengths:
+                strengths[i] = rules[i].weight * self._strength(rules[i].antecedent, x, degree)
+            return strengths[i]
+
+        def degree(output: str, term: str) -> np.ndarray:
+            levels = [hedges.apply(r.hedges_for(output), strength(i))
+                      for i, r in enumerate(rules) if r.consequents.get(output) == term]
+            aggregation = self.rulebase.inference_for(self.rulebase.output(output)).aggregation
+            return norms.fold(norms.AGGREGATIONS[aggregation], levels) if levels else np.zeros(len(x))
+
+        return np.stack([strength(i) for i in range(len(rules))], axis=1)
 
     def evaluate(self, x) -> np.ndarray:
         """Crisp outputs for each input row: shape (N, outputs)."""
@@ -93,16 +110,22 @@ class ReferenceEngine:
 
     # ------------------------------------------------------------ antecedents
 
-    def _strength(self, expr: model.Expr, x: np.ndarray) -> np.ndarray:
+    def _strength(self, expr: model.Expr, x: np.ndarray, degree) -> np.ndarray:
+        """The degree of a condition; `degree(output, term)` gives an output's."""
         if isinstance(expr, model.Is):
-            var = self.rulebase.input(expr.variable)
-            mu = hedges.apply(expr.hedges, var.term(expr.term).membership(x[:, self._column[expr.variable]]))
+            if expr.term is None:  # `is any`
+                mu = np.ones(len(x))
+            elif expr.output:
+                mu = degree(expr.variable, expr.term)
+            else:
+                mu = self.rulebase.input(expr.variable).term(expr.term).membership(x[:, self._column[expr.variable]])
+            mu = hedges.apply(expr.hedges, mu)
             return 1.0 - mu if expr.negated else mu
         if isinstance(expr, model.Not):
-            return 1.0 - self._strength(expr.operand, x)
+            return 1.0 - self._strength(expr.operand, x, degree)
         if not expr.operands:  # a table row with every input '-': always applies
             return np.ones(len(x))
-        values = [self._strength(o, x) for o in expr.operands]
+        values = [self._strength(o, x, degree) for o in expr.operands]
         return norms.fold(self._and if isinstance(expr, model.And) else self._or, values)
 
     # ------------------------------------------------------------ consequents
@@ -114,17 +137,17 @@ class ReferenceEngine:
         output (singleton, linear) weighs each term by its rules' strengths
         aggregated (fuzzylite 8 groups them so); otherwise every rule contributes
         its own implied set."""
-        index = [(i, var.term_index(dict(r.then)[var.name]))
-                 for i, r in enumerate(self.rulebase.rules) if var.name in dict(r.then)]
+        index = [(var.term_index(r.consequents[var.name]), hedges.apply(r.hedges_for(var.name), strengths[:, i]))
+                 for i, r in enumerate(self.rulebase.rules) if var.name in r.consequents]
         n = len(strengths)
         aggregation = self.rulebase.inference_for(var).aggregation
         if aggregation == "max" or var.terms[0].is_point:
             pieces = []
             for t, term in enumerate(var.terms):
-                rules = [strengths[:, i] for i, k in index if k == t]
+                rules = [level for k, level in index if k == t]
                 pieces.append((term, norms.fold(norms.AGGREGATIONS[aggregation], rules) if rules else np.zeros(n)))
             return pieces
-        return [(var.terms[k], strengths[:, i]) for i, k in index]
+        return [(var.terms[k], level) for k, level in index]
 
     def _defuzzify(self, var: model.Variable, strengths: np.ndarray, inputs: dict[str, np.ndarray]) -> np.ndarray:
         pieces = self._pieces(var, strengths)

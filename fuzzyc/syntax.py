@@ -207,8 +207,9 @@ class _ToAst(Transformer):
             _unquote(description), antecedent, consequents, weight, _span(self.path, meta)
         )
 
-    def consequent(self, variable, _is, term):
-        return ast.Consequent(self._name(variable), self._name(term))
+    def consequent(self, variable, _is, *words):
+        *hedges, term = words
+        return ast.Consequent(self._name(variable), self._name(term), tuple(self._hedge(h) for h in hedges))
 
     def weight(self, value):
         return value
@@ -223,6 +224,11 @@ class _ToAst(Transformer):
     def is_not_term(self, meta, variable, _is, _not, *words):
         *hedges, term = words
         return ast.IsTerm(self._name(variable), self._name(term), True, _span(self.path, meta),
+                          tuple(self._hedge(h) for h in hedges))
+
+    @v_args(meta=True, inline=True)
+    def is_any(self, meta, variable, _is, *hedges):
+        return ast.IsTerm(self._name(variable), None, False, _span(self.path, meta),
                           tuple(self._hedge(h) for h in hedges))
 
     def _hedge(self, token):

@@ -411,9 +411,20 @@ def test_input_used_as_consequent():
     assert_error(text, "'z' is an input; consequents set outputs", loc(text, "z is Low\n"))
 
 
-def test_output_used_as_condition():
+def test_output_condition_reading_itself():
     text = base("    if y is Left then y is Right\n" + RULES)
-    assert_error(text, "'y' is an output; conditions test inputs", loc(text, "y is Left then"))
+    assert_error(text, "output 'y' depends on itself (y -> y)", loc(text, "if y is Left then"))
+
+
+def test_hedge_without_term():
+    text = base("    if x is very then y is Right\n" + RULES)
+    assert_error(text, "the hedge 'very' needs a term after it", loc(text, "very then"))
+
+
+def test_hedge_in_conclusion_is_kept():
+    text = base("    if x is Low then y is very Left\n" + RULES)
+    rb = fuzzyc.loads(text, "t.fuzzy").rulebase()
+    assert rb.rules[0].hedges_for("y") == ("very",)
 
 
 def test_rule_sets_the_same_output_twice():

@@ -12,7 +12,7 @@ line and column in the imported file, not in the generated text.
 from __future__ import annotations
 
 import re
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 from .. import format as fmt
 from .. import model, terms
@@ -92,6 +92,7 @@ class IRule:
     where: Where
     # where each name of the rule was written: (variable, term) -> Where, for error messages
     names: dict[tuple[str, str | None], Where] = field(default_factory=dict)
+    then_hedges: list[tuple[str, tuple[str, ...]]] = field(default_factory=list)  # as model.Rule's
 
 
 # ---------------------------------------------------------------- names
@@ -240,17 +241,40 @@ def clip(term: ITerm, lo: float, hi: float, src: Source, what: str) -> ITerm:
 
 def _rename_expr(expr: model.Expr, var_name, term_name) -> model.Expr:
     if isinstance(expr, model.Is):
-        return model.Is(var_name(expr.variable), term_name(expr.variable, expr.term), expr.negated, expr.hedges)
+        term = None if expr.term is None else term_name(expr.variable, expr.term)
+        return replace(expr, variable=var_name(expr.variable), term=term)
     if isinstance(expr, model.Not):
         return model.Not(_rename_expr(expr.operand, var_name, term_name))
     cls = type(expr)
     return cls(tuple(_rename_expr(o, var_name, term_name) for o in expr.operands))
 
 
+def _chain_order(src: Source, rules: list[IRule]) -> None:
+    """fuzzylite fires rules in order, so a condition on an output reads the
+    degrees the rules before it gave; fuzzyc reads those of all the output's
+    rules.  The two agree when every rule reading an output comes after the
+    rules that conclude it, as in fuzzylite's chained examples."""
+    last: dict[str, IRule] = {}
+    for r in rules:
+        for o, _ in r.then:
+            last[o] = r
+    for i, r in enumerate(rules):
+        for atom in model.expr_atoms(r.antecedent):
+            later = last.get(atom.variable) if atom.output else None
+            if later is r:
+                src.error(f"{src.language} rule reads output '{atom.variable}', which it concludes itself",
+                          r.where)
+            if later is not None and rules.index(later) > i:
+                src.error(f"{src.language} rule reads output '{atom.variable}' before the rule on line "
+                          f"{later.where.line} concludes it: fuzzylite reads the degrees given so far, fuzzyc "
+                          "those of all the output's rules; move this rule after the ones it reads", r.where)
+
+
 def build(src: Source, name: str, description: str | None, variables: list[IVar], rules: list[IRule],
           inference: dict[str, str], where: Where | None) -> str:
     """The imported rule base as checked .fuzzy text (CompileError at the imported
     construct if the checker rejects it)."""
+    _chain_order(src, rules)
     renamed: list[str] = []
     rb_name = Renamer("rule base", renamed)(name)
     var_names = Renamer("variable", renamed)
@@ -290,7 +314,8 @@ def build(src: Source, name: str, description: str | None, variables: list[IVar]
     for i, r in enumerate(rules):
         antecedent = _rename_expr(r.antecedent, var_name, lambda var, term: term_name(var, term))
         then = tuple((var_name(o), term_name(o, t)) for o, t in r.then)
-        built_rules.append(model.Rule(antecedent, then, r.weight))
+        then_hedges = tuple((var_name(o), h) for o, h in r.then_hedges)
+        built_rules.append(model.Rule(antecedent, then, r.weight, then_hedges=then_hedges))
         origin[("rule", i)] = r.where
     inputs = tuple(v for v in built_vars if v.kind == "input")
     outputs = tuple(v for v in built_vars if v.kind == "output")

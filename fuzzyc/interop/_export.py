@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 from .. import model
 from ..diagnostics import ERROR, CompileError, Diagnostic, Span
 
@@ -29,10 +31,32 @@ def resolve_rulebase(obj, name: str | None = None) -> model.RuleBase:
     raise TypeError(f"expected a fuzzyc Program or RuleBase, not {type(obj).__name__}")
 
 
+def exported_rules(rb: model.RuleBase) -> list[tuple[model.Rule, list[str]]]:
+    """The rules as fuzzylite fires them: in order, except that a rule reading an
+    output comes after the rules concluding it (fuzzylite reads the degrees given
+    so far); each with its conclusions as `output is [hedges] term` texts.  A rule
+    with a hedge in one of several conclusions becomes one rule per conclusion,
+    since fuzzylite would apply that hedge to the conclusions after it too."""
+    pending, ordered = list(rb.rules), []
+    while pending:
+        concluding = {o for r in pending for o, _ in r.then}
+        ready = next((r for r in pending
+                      if not any(a.output and a.variable in concluding for a in model.expr_atoms(r.antecedent))),
+                     pending[0])  # the checker rules out loops, so one is always ready
+        pending.remove(ready)
+        ordered.append(ready)
+    result = []
+    for r in ordered:
+        texts = [" ".join((o, "{is_}") + r.hedges_for(o) + (t,)) for o, t in r.then]
+        groups = [[t] for t in texts] if r.then_hedges and len(texts) > 1 else [texts]
+        result.extend((r, group) for group in groups)
+    return result
+
+
 def expr_words(expr: model.Expr, is_: str, not_: str, and_: str, or_: str, top: bool = True) -> str:
     """The expression in FCL/FLL words, parenthesised where needed."""
     if isinstance(expr, model.Is):
-        words = [not_] * expr.negated + list(expr.hedges) + [expr.term]
+        words = [not_] * expr.negated + list(expr.hedges) + [expr.term] * (expr.term is not None)
         return f"{expr.variable} {is_} {' '.join(words)}"
     if isinstance(expr, model.Not):
         return f"{not_} ({expr_words(expr.operand, is_, not_, and_, or_)})"
@@ -46,7 +70,7 @@ def push_not(expr: model.Expr, negate: bool = False) -> model.Expr:
     pairs min/max and product/probabilistic_sum with NOT = 1 - x:
     1 - max(a, b) = min(1 - a, 1 - b) and 1 - (a + b - ab) = (1 - a)(1 - b)."""
     if isinstance(expr, model.Is):
-        return model.Is(expr.variable, expr.term, expr.negated != negate, expr.hedges)
+        return replace(expr, negated=expr.negated != negate)
     if isinstance(expr, model.Not):
         return push_not(expr.operand, not negate)
     operands = tuple(push_not(o, negate) for o in expr.operands)

@@ -116,10 +116,11 @@ class RuleParser(TokenCursor):
         self.expect_word("if", "to start the rule")
         antecedent = self.disjunction()
         self.expect_word("then", "after the condition")
-        then = [self.consequent()]
+        conclusions = [self.consequent()]
         while self.tok.is_("and") or (self.tok.kind == "op" and self.tok.text == ","):
             self.next()
-            then.append(self.consequent())
+            conclusions.append(self.consequent())
+        then, then_hedges = self._carried(conclusions)
         weight = 1.0
         if self.tok.is_("with"):
             self.next()
@@ -129,7 +130,23 @@ class RuleParser(TokenCursor):
             weight = float(t.text)
         if self.tok.kind not in end and not (self.tok.kind == "op" and self.tok.text in end):
             self.src.error(f"{self.what}: unexpected {describe(self.tok)} after the rule", self.tok.where)
-        return IRule(antecedent, then, weight, start, self.names)
+        return IRule(antecedent, then, weight, start, self.names, then_hedges)
+
+    def _carried(self, conclusions):
+        """fuzzylite applies a conclusion's hedges to the degree it then passes on
+        to the conclusions after it (Consequent.modify), so `then a is very x and
+        b is y` gives b very(degree) too; fuzzyc's hedges belong to their own
+        conclusion, so each gets the hedges written before it as well."""
+        then, then_hedges, carried = [], [], ()
+        for name, term, own, where in conclusions:
+            if carried and own + carried != own:
+                self.src.warn(f"{self.what}: fuzzylite applies the hedges of earlier conclusions to "
+                              f"'{name}' too; imported as '{name} is {' '.join(own + carried)} {term}'", where)
+            carried = own + carried
+            then.append((name, term))
+            if carried:
+                then_hedges.append((name, carried))
+        return then, then_hedges
 
     def disjunction(self) -> model.Expr:
         parts = [self.conjunction()]
@@ -167,13 +184,14 @@ class RuleParser(TokenCursor):
             self.src.error(f"{self.what}: expected {role}, found {describe(t)}", t.where)
         return t
 
-    def _variable(self, kind: str) -> tuple[Token, IVar]:
+    def _variable(self, kind: str | None) -> tuple[Token, IVar]:
+        """A variable name; of the given kind unless None (a condition may read an output)."""
         t = self._name("a variable")
         var = self.vars.get(t.text)
         if var is None:
             self.src.error(f"{self.what}: unknown variable '{t.text}'", t.where,
                            f"the variables are {', '.join(self.vars)}")
-        if var.kind != kind:
+        if kind is not None and var.kind != kind:
             role = "a condition" if kind == "input" else "a conclusion"
             self.src.error(f"{self.what}: '{t.text}' is an {var.kind} and cannot appear in {role}", t.where)
         return t, var
@@ -184,7 +202,12 @@ class RuleParser(TokenCursor):
         while (self.tok.kind == "name" and self.tok.text.lower() in HEDGES
                and self.tok.text not in {term.name for term in var.terms}):
             following = self.tokens[self.pos + 1]
-            if following.kind != "name" or following.text.lower() in KEYWORDS:
+            alone = following.kind != "name" or following.text.lower() in KEYWORDS
+            if alone and self.tok.text.lower() == "any":  # `x is any`: true whatever x is
+                found.append("any")
+                self.next()
+                break
+            if alone:
                 self.src.error(f"{self.what}: the hedge '{self.tok.text}' needs a term after it", self.tok.where)
             if self.tok.text.lower() not in fuzzy_hedges.HEDGES:
                 self.src.error(f"{self.what}: the hedge '{self.tok.text}' is not supported by fuzzyc (its hedges "
@@ -201,7 +224,7 @@ class RuleParser(TokenCursor):
         return t
 
     def condition(self) -> model.Expr:
-        vt, var = self._variable("input")
+        vt, var = self._variable(None)
         self.expect_word("is", f"after '{vt.text}'")
         negated = False
         while self.tok.is_("not"):
@@ -211,11 +234,13 @@ class RuleParser(TokenCursor):
             self.next()
             negated = not negated
         hedged = self._hedges(var)
+        if hedged[-1:] == ("any",) and not (self.tok.kind == "name" and self.tok.text in {t.name for t in var.terms}):
+            return model.Is(var.name, None, negated, hedged, output=var.kind == "output")
         tt = self._term(var)
         self.names[(var.name, tt.text)] = tt.where
-        return model.Is(var.name, tt.text, negated, hedged)
+        return model.Is(var.name, tt.text, negated, hedged, output=var.kind == "output")
 
-    def consequent(self) -> tuple[str, str]:
+    def consequent(self) -> tuple[str, str, tuple[str, ...], Where]:
         paren = self.tok.kind == "op" and self.tok.text == "("
         if paren:
             self.next()
@@ -223,11 +248,11 @@ class RuleParser(TokenCursor):
         self.expect_word("is", f"after '{vt.text}'")
         if self.tok.is_("not"):
             self.src.error(f"{self.what}: a conclusion cannot be negated ('{vt.text} is not ...')", self.tok.where)
-        if (self.tok.kind == "name" and self.tok.text.lower() in HEDGES
-                and self.tok.text not in {term.name for term in var.terms}):
-            self.src.error(f"{self.what}: fuzzyc has hedges in conditions only, not in a conclusion "
-                           f"('{vt.text} is {self.tok.text} ...')", self.tok.where)
+        hedged = self._hedges(var)
+        if hedged[-1:] == ("any",):
+            self.src.error(f"{self.what}: a conclusion needs a term ('{vt.text} is any' concludes nothing)",
+                           vt.where)
         tt = self._term(var)
         if paren:
             self.close()
-        return var.name, tt.text
+        return var.name, tt.text, hedged, vt.where

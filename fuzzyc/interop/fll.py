@@ -44,7 +44,7 @@ from .. import model, terms
 from ..diagnostics import Diagnostic
 from ._common import (IRule, ITerm, IVar, Source, Where, build, check_term_shape, clip, finite, merge_settings,
                       points_shape, ramp, require_choice)
-from ._export import export_error, expr_words, has_not, push_not, resolve_rulebase
+from ._export import export_error, exported_rules, expr_words, has_not, push_not, resolve_rulebase
 from ._rules import RuleParser, tokenize
 
 CONJUNCTION = {"Minimum": "min", "AlgebraicProduct": "product", "BoundedDifference": "bounded_difference",
@@ -493,7 +493,7 @@ def export_fll(program_or_rulebase, rulebase: str | None = None, resolution: int
     out += ["RuleBlock: rules", "  enabled: true", f"  conjunction: {_AND_OUT[inf.and_]}",
             f"  disjunction: {_OR_OUT[inf.or_]}", f"  implication: {_AND_OUT[inf.implication]}",
             "  activation: General"]
-    for r in rb.rules:
+    for r, conclusions in exported_rules(rb):
         antecedent = r.antecedent
         if has_not(antecedent):  # FLL has 'not' only as a hedge on a term
             if (inf.and_, inf.or_) not in _DUALS:
@@ -501,7 +501,7 @@ def export_fll(program_or_rulebase, rulebase: str | None = None, resolution: int
                                          f"product/probabilistic_sum) to be rewritten for FLL, not "
                                          f"{inf.and_}/{inf.or_}")
             antecedent = push_not(antecedent)
-        then = " and ".join(f"{o} is {t}" for o, t in r.then)
+        then = " and ".join(c.format(is_="is") for c in conclusions)
         weight = f" with {fmt.number(r.weight)}" if r.weight != 1.0 else ""
         out.append(f"  rule: if {expr_words(antecedent, 'is', 'not', 'and', 'or')} then {then}{weight}")
     return "\n".join(out) + "\n"
