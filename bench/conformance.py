@@ -14,7 +14,15 @@ outputs are compared with the `.fld` output columns (the values fuzzylite
 computed): the max abs error relative to each output's range, over all outputs.
 Rows where fuzzylite's output is NaN (no rule fired and the example's default is
 nan, which fuzzyc cannot represent: it uses the output's fallback) are left out
-and counted.  Tolerance: 1e-4 of the output range ("within 1e-4").
+and counted ("nan"), and so are rows where an output with `lock-previous: true`
+held the previous row's value because none of its rules fired (also in "nan":
+fuzzyc's controllers keep no state; found by running pyfuzzylite with
+lock-previous off, where those rows give NaN).  fuzzyc holds every output in its
+universe; where fuzzylite's value lies beyond it (the inverse of a Tsukamoto
+term reaches beyond the range, as may a formula), the row is compared with that
+value clamped into the universe, which is what fuzzylite computes with
+`lock-range: true`, and counted ("N rows beyond the range").  Tolerance: 1e-4 of
+the output range ("within 1e-4").
 
 fuzzylite's Centroid, Bisector and MeanOfMaximum sample the output set at N
 midpoints (N = 1000, pyfuzzylite 8's default, unless the .fll says otherwise;
@@ -73,6 +81,8 @@ class Row:
     error: float | None = None  # max |fuzzyc - fld| / range
     rows: int = 0
     nan_rows: int = 0
+    held_rows: int = 0  # fuzzylite's lock-previous held the row before's value (no rule fired)
+    clamped_rows: int = 0  # fuzzylite's value beyond the output's universe: compared clamped into it
     resolution: str = "-"
     error_high: float | None = None  # max |fuzzyc - pyfuzzylite at HIGH_RESOLUTION| / range
     crash: str | None = None  # anything but a CompileError: a bug
@@ -122,13 +132,18 @@ def read_fld(path: Path) -> tuple[list[str], np.ndarray]:
     return header, data
 
 
-def pyfuzzylite_outputs(fll: str, names_in, names_out, x: np.ndarray, resolution: int) -> np.ndarray:
+def pyfuzzylite_outputs(fll: str, names_in, names_out, x: np.ndarray, resolution: int | None,
+                        unlock: bool = False) -> np.ndarray:
+    """pyfuzzylite's outputs on the rows of x, at `resolution` (None: the file's);
+    `unlock`: without lock-previous (an output with no rule firing is then nan)."""
     import fuzzylite as fl
 
     engine = fl.FllImporter().from_string(fll)
     for ov in engine.output_variables:
-        if hasattr(ov.defuzzifier, "resolution"):
+        if resolution is not None and hasattr(ov.defuzzifier, "resolution"):
             ov.defuzzifier.resolution = resolution
+        if unlock:
+            ov.lock_previous = False
     out = np.empty((len(x), len(names_out)))
     for start in range(0, len(x), 256):
         for i, name in enumerate(names_in):
@@ -198,9 +213,20 @@ def check(path: Path, base: Path, max_rows: int | None = None, samples: int | No
     x = data[:, [col[n] for n in names_in]]
     expected = data[:, [col[n] for n in names_out]]
     got = ReferenceEngine(rb).evaluate(x)
+    # fuzzyc holds every output in its universe (fuzzylite's lock-range); where fuzzylite's
+    # value lies beyond it (a Tsukamoto inverse, a formula), compare with it clamped
+    lo, hi = np.array([v.lo for v in rb.outputs]), np.array([v.hi for v in rb.outputs])
+    beyond = np.isfinite(expected) & ((expected < lo) | (expected > hi))
+    row.clamped_rows = int(beyond.any(axis=1).sum())
+    expected = np.where(beyond, np.clip(expected, lo, hi), expected)
     span = declared_spans(text, names_out, np.array([v.hi - v.lo for v in rb.outputs]))
     finite = np.all(np.isfinite(expected), axis=1)
-    row.rows, row.nan_rows = int(finite.sum()), int((~finite).sum())
+    if re.search(r"lock-previous:\s*true", text):  # rows holding an earlier row's value are left out
+        own = pyfuzzylite_outputs(text, [fll_names[n] for n in names_in], [fll_names[n] for n in names_out], x,
+                                  None, unlock=True)
+        row.held_rows = int((finite & ~np.all(np.isfinite(own), axis=1)).sum())
+        finite &= np.all(np.isfinite(own), axis=1)
+    row.rows, row.nan_rows = int(finite.sum()), int((~finite).sum()) - row.held_rows
     if finite.any():
         row.error = float(np.max(np.abs(got[finite] - expected[finite]) / span))
     if resolutions:
@@ -237,8 +263,9 @@ def table(rows: list[Row]) -> str:
         same = "-" if r.mismatches is None else ("yes" if r.mismatches == 0 else f"{r.mismatches}")
         fixed = f"{r.fixed_error:.3f}" if r.fixed_error is not None else "-"
         out.append(f"{r.example:44} {status:10} {err:>13} {'yes' if r.matched else 'no':6} {r.resolution:>6} "
-                   f"{high:>9} {r.rows:>5} {r.nan_rows:>4}  {compiled:8} {same:>5} {fixed:>11}  "
-                   f"{r.reason or r.compile_reason or ''}")
+                   f"{high:>9} {r.rows:>5} {r.nan_rows + r.held_rows:>4}  {compiled:8} {same:>5} {fixed:>11}  "
+                   f"{r.reason or r.compile_reason or ''}"
+                   + (f"{r.clamped_rows} rows beyond the range, compared clamped" if r.clamped_rows else ""))
     return "\n".join(out)
 
 
@@ -267,74 +294,6 @@ def summary(rows: list[Row]) -> str:
     return "\n".join(out)
 
 
-SUPPORTED_TERMS = {"Triangle", "Trapezoid", "Rectangle", "Ramp", "Constant", "Linear", "Discrete", "Gaussian",
-                   "GaussianProduct", "Bell", "Sigmoid", "SigmoidDifference", "SigmoidProduct", "SShape", "ZShape",
-                   "PiShape", "Cosine", "Spike", "Concave"}
-SUPPORTED_NORMS = {"Minimum", "Maximum", "AlgebraicProduct", "AlgebraicSum", "none"}
-SUPPORTED_AGGREGATION = {"Maximum", "UnboundedSum", "none"}
-
-
-def blockers(text: str) -> set[str]:
-    """Every construct of an example that fuzzyc lacks, read from the text (a coarse
-    scan for planning, not the importer): term classes, norms, hedges, defuzzifiers."""
-    found = set()
-    for cls in re.findall(r"^\s*term:\s*\S+\s+(\w+)", text, re.M):
-        if cls not in SUPPORTED_TERMS:
-            found.add(f"term {cls}")
-    for key, name in re.findall(r"^\s*(conjunction|disjunction|implication|aggregation):\s*(\w+)", text, re.M):
-        allowed = SUPPORTED_AGGREGATION if key == "aggregation" else SUPPORTED_NORMS
-        if name not in allowed or (key != "disjunction" and key != "aggregation" and name == "AlgebraicSum"):
-            found.add(f"{key} {name}")
-    for name in re.findall(r"^\s*activation:\s*(\w+)", text, re.M):
-        if name not in ("General", "none"):
-            found.add(f"activation {name}")
-    for hedge in re.findall(r"\bis\s+(very|somewhat|extremely|seldom|any)\b", text):
-        found.add(f"hedge {hedge}")
-    defuzz = set(re.findall(r"^\s*defuzzifier:\s*(\w+)(?:\s+(Tsukamoto))?", text, re.M))
-    if any(t for _, t in defuzz):
-        found.add("Tsukamoto defuzzification")
-    kinds = {"weighted" if d.startswith("Weighted") else "integral" for d, _ in defuzz}
-    if len(kinds) > 1 or len({d for d, _ in defuzz}) > 1:
-        found.add("per-output defuzzifier (hybrid engine)")
-    for d, _ in defuzz:
-        if d in ("SmallestOfMaximum", "LargestOfMaximum"):
-            found.add(f"defuzzifier {d}")
-    groups = {"term SShape": "term SShape/ZShape", "term ZShape": "term SShape/ZShape",
-              "hedge very": "hedges", "hedge extremely": "hedges", "hedge somewhat": "hedges",
-              "hedge seldom": "hedges", "hedge any": "hedges"}
-    grouped = set()
-    for f in found:
-        if re.search(r"Einstein", f):
-            grouped.add("Einstein norms")
-        else:
-            grouped.add(groups.get(f, f))
-    return grouped
-
-
-def unlock_order(rows: list[Row], base: Path) -> list[tuple[str, int, int]]:
-    """Greedy: the core feature that, added next, lets the most not-imported examples
-    import (by the coarse scan), with how many examples use it at all."""
-    need = {r.example: blockers((base / r.example).read_text())
-            | ({"discrete point lists"} if "point list with intermediate" in (r.reason or "") else set())
-            for r in rows if not r.imported}
-    need = {k: v for k, v in need.items() if v}
-    uses = collections.Counter(f for v in need.values() for f in v)
-    order = []
-    have: set[str] = set()
-    while need:
-        def gain(feature):
-            return sum(1 for v in need.values() if v - have - {feature} == set())
-        best = max(uses, key=lambda f: (gain(f), uses[f]) if f not in have else (-1, -1))
-        if best in have:
-            break
-        have.add(best)
-        done = [k for k, v in need.items() if not v - have]
-        order.append((best, len(done), uses[best]))
-        for k in done:
-            del need[k]
-    return order
-
-
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--quick", action="store_true", help="at most 200 .fld rows an example")
@@ -343,12 +302,6 @@ def main() -> int:
     print(table(rows))
     print()
     print(summary(rows))
-    print()
-    print("core features in the order that unlocks the most examples (coarse scan of the .fll text):")
-    total = 0
-    for feature, unlocked, used in unlock_order(rows, examples_dir()):
-        total += unlocked
-        print(f"  {feature:45} +{unlocked:2} examples import (cumulative {total:2}); used by {used}")
     crashes = [r for r in rows if r.crash]
     return 1 if crashes else 0
 

@@ -32,6 +32,7 @@ class TermDecl:
     params: tuple[Number, ...]
     span: Span
     coefficients: tuple[tuple[Name, Number], ...] = ()  # linear(NAME = c, ...): per input
+    formulas: tuple[Name, ...] = ()  # function("...") / formula("..."): the text inside the quotes
 
 
 @dataclass(frozen=True)

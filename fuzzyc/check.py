@@ -10,7 +10,9 @@ from __future__ import annotations
 
 import math
 
-from . import ast, hedges, model, terms
+import numpy as np
+
+from . import ast, expression, hedges, model, terms
 from .diagnostics import Diagnostics, Span, did_you_mean
 
 
@@ -140,8 +142,17 @@ class _RuleBaseChecker:
             elif not all(singletons) and inference.defuzzify in ("weighted_average", "weighted_sum"):
                 self.diag.error(
                     f"{inference.defuzzify} needs singleton terms, but output '{var.name}' has area terms",
-                    self._decl_of(var).name.span, "use centroid, or declare the terms as singleton(x)",
+                    self._decl_of(var).name.span, "use centroid, or declare the terms as singleton(x), or use "
+                                                  "tsukamoto for terms that only rise or only fall",
                 )
+            elif inference.defuzzify == "tsukamoto":
+                bent = [t.name for t in var.terms if t.is_point or not terms.is_monotonic(t.shape, t.params)]
+                if bent:
+                    self.diag.error(
+                        f"tsukamoto needs terms that only rise or only fall, but term '{bent[0]}' of output "
+                        f"'{var.name}' does not", self._decl_of(var).name.span,
+                        "monotonic terms: ramp, sigmoid, s_shape, z_shape, concave, arc and shoulders",
+                    )
 
     def _smoothness(self, inputs, outputs, inference: model.Inference) -> None:
         """A rule base declared smooth must be a B-spline controller (Zhang and Knoll):
@@ -210,7 +221,7 @@ class _RuleBaseChecker:
                     self.broken_terms.update((decl.name.text, p.name.text) for p in term_decl.peaks)
         if not decl.terms and not decl.partitions and not (decl.kind == "input" and self._weighed(decl.name.text)):
             self.diag.error(f"variable '{decl.name.text}' has no terms", decl.name.span,
-                            "an input may go without terms only if a linear output term weighs it"
+                            "an input may go without terms only if a linear or formula output term reads it"
                             if decl.kind == "input" else None)
         default = self._default(decl, lo, hi)
         step = check_step(decl, lo, hi, self.diag)
@@ -254,6 +265,12 @@ class _RuleBaseChecker:
                 decl.shape.span,
             )
             return None
+        if shape in terms.FORMULA_SHAPES:
+            return self._formula_term(decl, var, lo, hi)
+        if decl.formulas:
+            self.diag.error(f"{shape} takes numbers; a formula in quotes is for function(...) and formula(...)",
+                            decl.formulas[0].span)
+            return None
         if decl.coefficients and shape != "linear":
             self.diag.error(f"{shape} takes numbers only; named coefficients (NAME = c) are for linear(...)",
                             decl.coefficients[0][0].span)
@@ -278,10 +295,64 @@ class _RuleBaseChecker:
             return None
         return term
 
+    def _formula_term(self, decl: ast.TermDecl, var: ast.VariableDecl, lo: float, hi: float) -> model.Term | None:
+        """function("...") is a membership function of x, bounded to 0 .. 1 on the
+        universe; formula("...") a point term of an output, reading inputs and the
+        outputs declared before it (their crisp values, as fuzzylite's Function does)."""
+        shape, name = decl.shape.text, decl.name.text
+        if len(decl.formulas) != 1 or decl.params or decl.coefficients:
+            self.diag.error(f"term '{name}': {shape} takes one formula in quotes: {shape}(\"...\")", decl.shape.span)
+            return None
+        text = decl.formulas[0]
+        try:
+            formula = expression.parse(text.text)
+        except expression.ExpressionError as error:
+            at = Span(text.span.path, text.span.line, text.span.column + error.column)
+            self.diag.error(f"term '{name}': {error.message}", at)
+            return None
+        if shape == "function":
+            readable, role = {"x"}, "a function term is a membership function of x alone"
+        else:
+            earlier = [d.name.text for d in self.decl.variables if d.kind == "output"]
+            readable = {d.name.text for d in self.decl.variables if d.kind == "input"}
+            readable |= set(earlier[:earlier.index(var.name.text)] if var.name.text in earlier else ())
+            role = "a formula term reads the inputs and the outputs declared before its own"
+        unknown = sorted(formula.variables - readable)
+        if unknown:
+            hint = "in formula(...) of a Takagi-Sugeno output, fuzzylite's x would be the rule's degree" \
+                if "x" in unknown and shape == "formula" else did_you_mean(unknown[0], readable)
+            self.diag.error(f"term '{name}': the formula reads '{unknown[0]}'; {role}", text.span, hint)
+            return None
+        if shape == "formula" and var.kind == "input":
+            self.diag.error(f"formula terms are for outputs; input '{var.name.text}' takes function(...) "
+                            "for a membership formula", decl.shape.span)
+            return None
+        peak = (lo + hi) / 2  # a formula term's point moves with the inputs; no prototype value
+        if shape == "function":
+            x = np.linspace(lo, hi, 2001)
+            with np.errstate(all="ignore"):
+                mu = np.broadcast_to(formula.evaluate({"x": x}), x.shape)
+            finite = mu[np.isfinite(mu)]
+            if finite.size == 0 or finite.min() < -1e-9 or finite.max() > 1 + 1e-9:
+                found = f"{finite.min():g} .. {finite.max():g}" if finite.size else "no finite value"
+                self.diag.error(f"term '{name}': the formula gives {found} on the universe {lo:g} .. {hi:g}; a "
+                                "membership degree lies in 0 .. 1", text.span)
+                return None
+            peak = float(x[np.nanargmax(np.where(np.isfinite(mu), mu, -1.0))])
+        return model.Term(name, shape, (), peak, decl.description, decl.span.line, formula=formula.text)
+
     def _weighed(self, name: str) -> bool:
-        """Whether a linear output term has a coefficient for input `name`."""
-        return any(t.shape.text == "linear" and any(n.text == name for n, _ in t.coefficients)
-                   for d in self.decl.variables if d.kind == "output" for t in d.terms)
+        """Whether a linear or formula output term reads input `name`."""
+        def reads(t: ast.TermDecl) -> bool:
+            if t.shape.text == "linear":
+                return any(n.text == name for n, _ in t.coefficients)
+            if t.shape.text == "formula" and len(t.formulas) == 1:
+                try:
+                    return name in expression.parse(t.formulas[0].text).variables
+                except expression.ExpressionError:
+                    return True  # reported with the term
+            return False
+        return any(reads(t) for d in self.decl.variables if d.kind == "output" for t in d.terms)
 
     def _input_universes(self) -> dict[str, tuple[float, float]]:
         return {d.name.text: (d.lo.value, d.hi.value) for d in self.decl.variables

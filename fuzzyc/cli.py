@@ -209,7 +209,8 @@ def _json_model(program: Program) -> dict:
     def variable(v):
         data = {"name": v.name, "range": [v.lo, v.hi], "unit": v.unit, "description": v.description,
                 "terms": [{"name": t.name, "shape": t.shape, "params": list(t.params),
-                           **({"coefficients": dict(t.coefficients)} if t.coefficients else {})} for t in v.terms]}
+                           **({"coefficients": dict(t.coefficients)} if t.coefficients else {}),
+                           **({"formula": t.formula} if t.formula is not None else {})} for t in v.terms]}
         data["step"] = v.resolution
         if v.kind == "output":
             data["default"] = v.default

@@ -37,7 +37,8 @@ def variable(var: model.Variable, indent: str = "    ") -> list[str]:
                 continue
         if t is None:
             break
-        params = ", ".join([f"{name} = {number(c)}" for name, c in t.coefficients] + [number(p) for p in t.params])
+        params = ", ".join([f"{name} = {number(c)}" for name, c in t.coefficients] + [number(p) for p in t.params]
+                           + [f'"{t.formula}"'] * (t.formula is not None))
         lines.append(f"{indent}    term {t.name}{_quote(t.description)} = {t.shape}({params})")
     for key, value in var.overrides:
         lines.append(f"{indent}    {key} = {value}")

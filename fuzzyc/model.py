@@ -9,10 +9,13 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, replace
+from functools import lru_cache
 
 import numpy as np
 
-from . import norms, terms
+from . import expression, norms, terms
+
+_parsed = lru_cache(maxsize=None)(expression.parse)
 
 
 @dataclass(frozen=True)
@@ -26,8 +29,14 @@ class Term:
     # linear (a Takagi-Sugeno output term): the value is params[0] plus the sum of
     # coefficient * input over these (input name, coefficient) pairs
     coefficients: tuple[tuple[str, float], ...] = ()
+    # function / formula terms: the formula's canonical text (fuzzyc.expression)
+    formula: str | None = None
 
     def membership(self, x) -> np.ndarray:
+        if self.shape == "function":  # NaN (0/0 at a point) is no membership; the checker bounds the rest
+            x = np.asarray(x, dtype=float)
+            mu = np.broadcast_to(_parsed(self.formula).evaluate({"x": x}), x.shape)
+            return np.nan_to_num(np.clip(mu, 0.0, 1.0), nan=0.0)
         return terms.membership(self.shape, self.params, x)
 
     @property
@@ -41,7 +50,10 @@ class Term:
         return self.shape in terms.POINT_SHAPES
 
     def position(self, inputs: dict[str, np.ndarray]):
-        """The point of a point term, given the (clamped) input values by name."""
+        """The point of a point term, given the (clamped) input values by name
+        (and, for a formula, the values of the outputs declared before its own)."""
+        if self.shape == "formula":
+            return _parsed(self.formula).evaluate(inputs)
         value = self.params[0]
         for name, c in self.coefficients:
             value = value + c * inputs[name]
@@ -232,7 +244,8 @@ INFERENCE_CHOICES: dict[str, tuple[str, ...]] = {
     "or": tuple(norms.S_NORMS),
     "implication": tuple(norms.T_NORMS),
     "aggregation": tuple(norms.AGGREGATIONS),
-    "defuzzify": ("centroid", "bisector", "mean_of_maxima", "weighted_average", "weighted_sum"),
+    # tsukamoto: the weighted average of each monotonic term's inverse at its level
+    "defuzzify": ("centroid", "bisector", "mean_of_maxima", "weighted_average", "weighted_sum", "tsukamoto"),
     # declares the control surface C1 (or smoother): the checker then rejects
     # every choice that would break it
     "smooth": ("false", "true"),

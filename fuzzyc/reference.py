@@ -96,7 +96,7 @@ class ReferenceEngine:
             strengths = self.firing(rows)
             columns = {name: rows[:, i] for i, name in enumerate(self.input_names)}
             for j, var in enumerate(self.rulebase.outputs):
-                out[start:start + _CHUNK, j] = self._defuzzify(var, strengths, columns)
+                out[start:start + _CHUNK, j] = columns[var.name] = self._defuzzify(var, strengths, columns)
         return out
 
     def __call__(self, **values: float) -> dict[str, float]:
@@ -140,8 +140,9 @@ class ReferenceEngine:
         index = [(var.term_index(r.consequents[var.name]), hedges.apply(r.hedges_for(var.name), strengths[:, i]))
                  for i, r in enumerate(self.rulebase.rules) if var.name in r.consequents]
         n = len(strengths)
-        aggregation = self.rulebase.inference_for(var).aggregation
-        if aggregation == "max" or var.terms[0].is_point:
+        inference = self.rulebase.inference_for(var)
+        aggregation = inference.aggregation
+        if aggregation == "max" or var.terms[0].is_point or inference.defuzzify == "tsukamoto":
             pieces = []
             for t, term in enumerate(var.terms):
                 rules = [level for k, level in index if k == t]
@@ -156,8 +157,12 @@ class ReferenceEngine:
         n = len(strengths)
         if not pieces:
             return np.full(n, var.fallback)
-        if var.terms[0].is_point:
+        if method == "tsukamoto":
+            result = np.clip(_tsukamoto(pieces), var.lo, var.hi)
+        elif var.terms[0].is_point:
             result = _points(pieces, inputs, method)
+            if any(t.shape == "formula" for t in var.terms):  # a formula may leave the universe: held in it
+                result = np.clip(result, var.lo, var.hi)
         elif discrete_resolution(var, inference) is not None:
             result = _discrete(pieces, var, inference, method, discrete_resolution(var, inference))
         elif not self.general and _pairwise_applies(var, inference):
@@ -171,7 +176,7 @@ def discrete_resolution(var: model.Variable, inference: model.Inference) -> int 
     """The points of the discrete rule for an area output, or None when it is
     integrated exactly: the declared resolution, else DEFAULT_RESOLUTION if a
     term is curved."""
-    if var.terms and var.terms[0].is_point:
+    if (var.terms and var.terms[0].is_point) or inference.defuzzify == "tsukamoto":
         return None
     if inference.resolution is not None:
         return inference.resolution
@@ -249,6 +254,20 @@ def _points(pieces, inputs: dict[str, np.ndarray], method: str) -> np.ndarray:
     total = heights.sum(axis=1)
     with np.errstate(invalid="ignore", divide="ignore"):
         return np.where(total > 0, (heights * positions).sum(axis=1) / total, np.nan)
+
+
+def _tsukamoto(pieces) -> np.ndarray:
+    """Tsukamoto: each term's inverse at its level (the point where it reaches the
+    level), weighted by the level (fuzzylite's WeightedAverage of monotonic terms).
+    An inverse may lie beyond the universe (a sigmoid reaches 0 at infinity); the
+    caller clamps the average into it, as the compiled controllers do."""
+    heights = np.stack([level for _, level in pieces], axis=1)
+    positions = np.stack([terms.inverse(t.shape, t.params, level) for t, level in pieces], axis=1)
+    active = heights > 0
+    total = heights.sum(axis=1)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        moment = np.where(active, heights * np.where(active, positions, 0.0), 0.0).sum(axis=1)
+        return np.where(total > 0, moment / total, np.nan)
 
 
 # ---------------------------------------------------------------- closed form

@@ -162,7 +162,13 @@ class _ToAst(Transformer):
             params=tuple(p for p in params if isinstance(p, ast.Number)),
             span=_span(self.path, meta),
             coefficients=tuple(p for p in params if isinstance(p, tuple)),
+            formulas=tuple(p for p in params if isinstance(p, ast.Name)),
         )
+
+    def formula(self, token):
+        """The text inside the quotes, its span starting after the opening quote."""
+        span = _span(self.path, token)
+        return ast.Name(str(token)[1:-1], Span(span.path, span.line, span.column + 1, max(1, len(token) - 2)))
 
     @v_args(meta=True, inline=True)
     def partition(self, meta, *peaks):

@@ -47,10 +47,17 @@ SHAPES: dict[str, tuple[str, ...]] = {
     # fuzzylite's Discrete: x, degree pairs (any number), linear between them and
     # constant beyond the first and the last (numpy's interp)
     "discrete": ("x", "degree"),
+    # a formula (fuzzyc.expression, fuzzylite's Function) in a string, model.Term.formula:
+    # function("...") is a membership function of x; formula("...") a Takagi-Sugeno
+    # output term, a point computed from the inputs and the outputs declared before
+    "function": (),
+    "formula": (),
 }
 
 # output terms that are points rather than sets (see model.Term.is_point)
-POINT_SHAPES = ("singleton", "linear")
+POINT_SHAPES = ("singleton", "linear", "formula")
+# shapes given by a formula string instead of numbers
+FORMULA_SHAPES = ("function", "formula")
 # shapes whose membership is a polyline (`polyline` gives it)
 PIECEWISE_LINEAR = frozenset({"triangle", "trapezoid", "rectangle", "ramp", "discrete", "binary"})
 # shapes bounded by their parameters: those must lie in the universe, in order
@@ -63,9 +70,61 @@ def is_piecewise_linear(shape: str) -> bool:
     return shape in PIECEWISE_LINEAR
 
 
+# curves that only rise or only fall, with fuzzylite's inverse (Term.tsukamoto)
+_MONOTONIC_CURVES = ("sigmoid", "s_shape", "z_shape", "concave", "arc")
+
+
+def _slope(shape: str, params: tuple[float, ...]) -> tuple[np.ndarray, np.ndarray]:
+    """The polyline of a piecewise-linear term without vertical edges at its ends
+    (a shoulder triangle(0, 0, 5) rises at 0 only in the drawing)."""
+    xs, ms = polyline(shape, params)
+    while len(xs) > 2 and xs[0] == xs[1]:
+        xs, ms = xs[1:], ms[1:]
+    while len(xs) > 2 and xs[-1] == xs[-2]:
+        xs, ms = xs[:-1], ms[:-1]
+    return xs, ms
+
+
+def is_monotonic(shape: str, params: tuple[float, ...]) -> bool:
+    """Whether a term's membership only rises or only falls: a Tsukamoto output term."""
+    if shape in _MONOTONIC_CURVES:
+        return True
+    if shape not in PIECEWISE_LINEAR:
+        return False
+    steps = np.diff(_slope(shape, params)[1])
+    return bool((steps >= 0).all() or (steps <= 0).all())
+
+
+def inverse(shape: str, params: tuple[float, ...], y) -> np.ndarray:
+    """The x where a monotonic term's membership is y (fuzzylite's Term.tsukamoto,
+    with its formulas for the curves); a piecewise-linear term answers on its
+    sloped part.  Curves that reach 0 or 1 only at infinity give +-inf there."""
+    y = np.asarray(y, dtype=float)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        if shape == "sigmoid":
+            inflection, slope = params
+            return inflection + np.log(1.0 / y - 1.0) / -slope
+        if shape in ("s_shape", "z_shape"):
+            s, e = params if shape == "s_shape" else params[::-1]
+            return np.where(y <= 0.5, s + (e - s) * np.sqrt(y / 2), e - (e - s) * np.sqrt((1 - y) / 2))
+        if shape == "concave":
+            i, e = params
+            return (i - e) / y + 2 * e - i
+        if shape == "arc":
+            start, end = params
+            return end - (end - start) * np.sqrt(1 - y * y)
+    xs, ms = _slope(shape, params)
+    if ms[-1] < ms[0]:
+        xs, ms = xs[::-1], ms[::-1]
+    first, last = np.nonzero(ms == ms.min())[0][-1], np.nonzero(ms == ms.max())[0][0]
+    return np.interp(y, ms[first:last + 1], xs[first:last + 1])
+
+
 def problems(shape: str, params: tuple[float, ...], lo: float, hi: float) -> list[tuple[int | None, str]]:
     """What is wrong with a shape's parameters: (index of the parameter or None, message)."""
     names = SHAPES[shape]
+    if shape in FORMULA_SHAPES:  # checked by the checker, on the formula
+        return []
     if shape == "discrete":
         return _discrete_problems(params)
     if len(params) != len(names):
@@ -208,8 +267,10 @@ def membership(shape: str, params: tuple[float, ...], x) -> np.ndarray:
     x = np.asarray(x, dtype=float)
     if shape == "singleton":
         return (x == params[0]).astype(float)
-    if shape == "linear":
-        raise ValueError("a linear term is a point that moves with the inputs, not a membership function")
+    if shape in ("linear", "formula"):
+        raise ValueError(f"a {shape} term is a point that moves with the inputs, not a membership function")
+    if shape == "function":
+        raise ValueError("a function term's membership needs its formula: model.Term.membership")
     if shape == "bspline":
         return bspline(params, x)
     if shape in _CURVES:
@@ -525,4 +586,6 @@ def corners(shape: str, params: tuple[float, ...]) -> tuple[float, ...]:
         return tuple(params[2 + index: 2 + index + order + 1])
     if shape == "singleton":
         return (params[0],)
+    if shape in FORMULA_SHAPES:  # nothing known about a formula's shape
+        return ()
     return tuple(polyline(shape, params)[0])

@@ -404,8 +404,9 @@ RuleBlock:
 
 
 @pytest.mark.parametrize("old, new, message, where", [
-    ("a Triangle 0 5 10", "a Function 5*x", "FLL term 'a' uses Function, which fuzzyc does not support yet",
-     (5, 11)),
+    ("a Triangle 0 5 10", "a Function 5 * (x", "FLL term 'a': unexpected end of formula", (5, 26)),
+    ("a Triangle 0 5 10", "a Function x / 5", "term 'a': the formula gives 0 .. 2 on the universe 0 .. 10; a "
+                                              "membership degree lies in 0 .. 1 (in the imported model)", (5, 9)),
     ("a Triangle 0 5 10", "a Bell 5 0 2", "term 'a': bell parameter width must be positive, not 0 (in the "
                                           "imported model)", (5, 9)),
     ("a Triangle 0 5 10", "a Gaussian 5 1 2", "FLL term 'a' has height 2", (5, 24)),
@@ -611,7 +612,7 @@ def test_conformance_bench_matches_what_it_imports():
     # every matched example compiles, and its C and Python agree on every point checked
     assert all(r.verified and r.points > 1000 for r in imported), conformance.table(imported)
     mamdani_ts = [r for r in rows if r.example.startswith(("mamdani/", "takagi_sugeno/"))]
-    assert sum(r.matched for r in mamdani_ts) >= 24, conformance.summary(rows)
+    assert len(mamdani_ts) == 36 and all(r.matched for r in mamdani_ts), conformance.summary(rows)
     assert {r.example for r in imported} >= {"mamdani/simple_dimmer.fll", "takagi_sugeno/simple_dimmer.fll",
                                              "mamdani/obstacle_avoidance.fll", "takagi_sugeno/obstacle_avoidance.fll"}
 

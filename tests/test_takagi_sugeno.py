@@ -150,7 +150,7 @@ def test_an_input_weighed_only_by_linear_terms_needs_no_terms(write):
 
 def test_an_input_without_terms_that_nothing_weighs_is_an_error():
     text = NO_TERMS.replace("rate = -1, 1", "1").replace("rate = 0.5", "0")
-    assert_error(text, "variable 'rate' has no terms", loc(text, "rate -2"), hint="linear output term")
+    assert_error(text, "variable 'rate' has no terms", loc(text, "rate -2"), hint="linear or formula output term")
 
 
 def test_fll_export_of_linear_terms_gives_pyfuzzylite_the_same_outputs():

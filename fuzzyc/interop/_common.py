@@ -61,6 +61,7 @@ class ITerm:
     params: tuple[float, ...]
     where: Where
     coefficients: tuple[tuple[str, float], ...] = ()  # linear: (imported input name, coefficient)
+    formula: str | None = None  # function / formula: the canonical text (fuzzyc.expression)
 
     def extent(self, inputs: list[IVar]) -> tuple[float, float]:
         """The lowest and highest point of a singleton or linear term over the inputs' ranges."""
@@ -300,10 +301,12 @@ def build(src: Source, name: str, description: str | None, variables: list[IVar]
         for t in v.terms:
             if t.shape == "trapezoid" and t.params[1] == t.params[2]:  # the same set, named as people write it
                 t = ITerm(t.name, "triangle", (t.params[0], t.params[1], t.params[3]), t.where)
-            ok = t.shape in terms.SHAPES and not terms.problems(t.shape, tuple(t.params), lo, hi)
+            ok = t.shape in terms.SHAPES and t.shape not in terms.FORMULA_SHAPES \
+                and not terms.problems(t.shape, tuple(t.params), lo, hi)
             made.append(model.Term(term_name(v.name, t.name), t.shape, tuple(float(p) for p in t.params),
                                    terms.peak(t.shape, t.params, lo, hi) if ok else 0.0,
-                                   coefficients=tuple((var_name(n), float(c)) for n, c in t.coefficients)))
+                                   coefficients=tuple((var_name(n), float(c)) for n, c in t.coefficients),
+                                   formula=t.formula))
             origin[("term", var_name(v.name), made[-1].name)] = t.where
         built_vars.append(model.Variable(var_name(v.name), v.kind, float(lo), float(hi), tuple(made),
                                          default=v.default, description=_text(v.description),

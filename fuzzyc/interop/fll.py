@@ -40,7 +40,7 @@ from __future__ import annotations
 import re
 
 from .. import format as fmt
-from .. import model, terms
+from .. import expression, model, terms
 from ..diagnostics import Diagnostic
 from ._common import (IRule, ITerm, IVar, Source, Where, build, check_term_shape, clip, finite, merge_settings,
                       points_shape, ramp, require_choice)
@@ -60,7 +60,7 @@ DEFUZZIFIER = {"Centroid": "centroid", "Bisector": "bisector", "MeanOfMaximum": 
                "SmallestOfMaximum": "smallest_of_maxima", "LargestOfMaximum": "largest_of_maxima",
                "WeightedAverage": "weighted_average", "WeightedSum": "weighted_sum"}
 INTEGRAL = {"Centroid", "Bisector", "MeanOfMaximum", "SmallestOfMaximum", "LargestOfMaximum"}
-UNSUPPORTED_TERMS = {"Function", "Activated", "Aggregated"}
+UNSUPPORTED_TERMS = {"Activated", "Aggregated"}
 # FLL term class -> fuzzyc shape, with the same parameters in the same order
 CURVES = {"Gaussian": "gaussian", "GaussianProduct": "gaussian_product", "Bell": "bell", "Sigmoid": "sigmoid",
           "SigmoidDifference": "sigmoid_difference", "SigmoidProduct": "sigmoid_product", "SShape": "s_shape",
@@ -117,7 +117,7 @@ class _Importer:
         self.name = None
         self.description = None
         self.where = None
-        self.weighted: dict[str, tuple[str, Where]] = {}  # output -> (defuzzifier, where)
+        self.weighted: dict[str, tuple[str, Where, str]] = {}  # output -> (defuzzifier, where, its type word)
         self.locked: dict[str, bool] = {}  # variable -> lock-range
 
     def error(self, message, where, hint=None):
@@ -217,9 +217,11 @@ class _Importer:
                 self.error(f"FLL defuzzifier {name} is unknown", line.at())
             if name == "WeightedAverage" or name == "WeightedSum":
                 kind = words[1][0] if len(words) > 1 else "Automatic"
-                if kind == "Tsukamoto":
+                if kind == "Tsukamoto" and name == "WeightedSum":
                     self.error(f"FLL {name} Tsukamoto is not supported by fuzzyc yet", words[1][1])
-                self.weighted[var.name] = (name, line.at())
+                if kind not in ("Automatic", "TakagiSugeno", "Tsukamoto"):
+                    self.error(f"FLL {name} {kind} is unknown (Automatic, TakagiSugeno or Tsukamoto)", words[1][1])
+                self.weighted[var.name] = (name, line.at(), kind)
             require_choice(self.src, "defuzzify", value, line.at(), f"defuzzifier {name}")
             var.settings["defuzzify"] = (value, line.at())
             raw = self.src.text.split("\n")[line.number - 1]
@@ -274,6 +276,8 @@ class _Importer:
         (name, name_at), (cls, cls_at) = words[0], words[1]
         what = f"FLL term '{name}'"
         params = words[2:]
+        if cls == "Function":
+            return self.function(var, name, name_at, cls_at, line)
         if cls in UNSUPPORTED_TERMS:
             check_term_shape(self.src, cls, cls_at, what)
         if cls == "Discrete":
@@ -322,7 +326,8 @@ class _Importer:
         if cls in CURVES:
             return ITerm(name, CURVES[cls], tuple(values), name_at)
         start, end = values
-        if start != end and var.lo <= min(start, end) and max(start, end) <= var.hi:
+        tsukamoto = var.kind == "output" and var.name in self.weighted  # keeps its shape: the inverse is its own
+        if start != end and var.lo <= min(start, end) and max(start, end) <= var.hi and not tsukamoto:
             return ITerm(name, *ramp(start, end, var.lo, var.hi, self.src, name_at, what), name_at)
         return ITerm(name, "ramp", (start, end), name_at)  # a shoulder reaching beyond the range
 
@@ -343,12 +348,38 @@ class _Importer:
         return ITerm(name, "linear", (constant,), name_at,
                      tuple((v.name, c) for v, c in zip(inputs, values) if c != 0.0))
 
+    def function(self, var: IVar, name: str, name_at: Where, cls_at: Where, line: _Line) -> ITerm:
+        """`Function FORMULA`: on an output with a weighted defuzzifier a point term
+        (fuzzyc's formula), elsewhere a membership function of x (fuzzyc's function)."""
+        start = cls_at.column + len("Function") - line.value_col
+        try:
+            formula = expression.parse(line.value[start:])
+        except expression.ExpressionError as error:
+            self.error(f"FLL term '{name}': {error.message}", line.at(start + error.column, 1))
+        shape = "formula" if var.kind == "output" and var.name in self.weighted else "function"
+        return ITerm(name, shape, (), name_at, formula=formula.text)
+
+    def tsukamoto(self, var: IVar) -> None:
+        """fuzzylite's weighted defuzzifiers over area terms are Tsukamoto's (each
+        term's inverse at its level): fuzzyc's `defuzzify = tsukamoto`."""
+        name, where, kind = self.weighted[var.name]
+        area = [t for t in var.terms if t.shape not in terms.POINT_SHAPES]
+        if kind == "TakagiSugeno" or not area:
+            return  # points (or the checker's error about mixing them with areas)
+        bent = next((t for t in area if not terms.is_monotonic(t.shape, t.params)), None)
+        if bent is not None:
+            self.error(f"FLL term '{bent.name}' of '{var.name}' neither only rises nor only falls, but {name} over "
+                       "area terms is Tsukamoto's inference (each term's inverse at its level)", bent.where)
+        if name == "WeightedSum":
+            self.error(f"FLL WeightedSum over area terms (Tsukamoto) is not supported by fuzzyc yet", where)
+        var.settings["defuzzify"] = ("tsukamoto", where)
+
     def widen(self, var: IVar) -> None:
         """fuzzylite does not bound an output without lock-range: its Constant and
         Linear terms may lie beyond the range, and so may the weighted average.  fuzzyc
         keeps every point term in its output's universe, so that universe grows to
         hold them (a warning says so): the results are the same."""
-        points = [t for t in var.terms if t.shape in terms.POINT_SHAPES]
+        points = [t for t in var.terms if t.shape in terms.POINT_SHAPES and t.shape != "formula"]
         if not points:
             return
         inputs = [v for v in self.vars.values() if v.kind == "input"]
@@ -383,6 +414,8 @@ class _Importer:
                 var.terms.append(term)
             if var.kind == "output":
                 self.widen(var)
+                if var.name in self.weighted:
+                    self.tsukamoto(var)
                 none = var.settings.pop("_aggregation_none", None)
                 if "aggregation" not in var.settings:
                     if var.name in self.weighted:  # fuzzylite sums a term's activations (UnboundedSum)
@@ -439,6 +472,8 @@ def _term_fll(rb, var: model.Variable, t: model.Term) -> str:
         return "Discrete " + " ".join(fmt.number(p) for p in t.params)
     if t.shape == "binary":
         return f"Binary {fmt.number(t.params[0])} {'inf' if t.params[1] > 0 else '-inf'}"
+    if t.shape in terms.FORMULA_SHAPES:
+        return f"Function {t.formula}"
     if t.shape == "linear":
         c = dict(t.coefficients)
         return "Linear " + " ".join(fmt.number(x) for x in [c.get(v.name, 0.0) for v in rb.inputs] + [t.params[0]])
@@ -476,6 +511,8 @@ def export_fll(program_or_rulebase, rulebase: str | None = None, resolution: int
             else:
                 export_error(rb, v.line, f"defuzzify = {own.defuzzify} of singleton output '{v.name}' has no FLL "
                                          "equivalent")
+        elif own.defuzzify == "tsukamoto":
+            defuzzifier = "WeightedAverage Tsukamoto"
         else:
             if own.defuzzify not in _DEFUZZ_OUT:
                 export_error(rb, rb.line, f"defuzzify = {own.defuzzify} has no FLL equivalent for area terms")
@@ -486,7 +523,10 @@ def export_fll(program_or_rulebase, rulebase: str | None = None, resolution: int
         out += [f"OutputVariable: {v.name}"]
         if v.description:
             out.append(f"  description: {_one_line(v.description)}")
-        out += ["  enabled: true", f"  range: {fmt.number(v.lo)} {fmt.number(v.hi)}", "  lock-range: false",
+        # fuzzyc holds tsukamoto and formula results in the universe: fuzzylite's lock-range
+        clamped = own.defuzzify == "tsukamoto" or any(t.shape == "formula" for t in v.terms)
+        out += ["  enabled: true", f"  range: {fmt.number(v.lo)} {fmt.number(v.hi)}",
+                f"  lock-range: {'true' if clamped else 'false'}",
                 f"  aggregation: {_AGG_OUT[own.aggregation]}", f"  defuzzifier: {defuzzifier}",
                 f"  default: {fmt.number(v.fallback)}", "  lock-previous: false"]
         out += [f"  term: {t.name} {_term_fll(rb, v, t)}" for t in v.terms]
