@@ -90,6 +90,7 @@ class Row:
     points: int = 0  # checked by verify
     mismatches: int | None = None  # C against Python
     fixed_error: float | None = None  # max fixed-point error, percent of the universe
+    fixed_mean: float | None = None  # its mean over the points verify checked (max over outputs)
     compile_reason: str | None = None  # why it did not compile
 
     @property
@@ -180,6 +181,7 @@ def compile_and_verify(row: Row, program, samples: int, grid_limit: int) -> None
         return
     row.strategy, row.points, row.mismatches = controller.strategy, report.points, report.mismatch_count
     row.fixed_error = max(e.max_percent for e in report.errors)
+    row.fixed_mean = max(e.mean_percent for e in report.errors)
 
 
 def check(path: Path, base: Path, max_rows: int | None = None, samples: int | None = VERIFY_SAMPLES,
@@ -249,21 +251,21 @@ def run(max_rows: int | None = None, samples: int | None = VERIFY_SAMPLES, grid_
 
 def table(rows: list[Row]) -> str:
     out = [f"{'example':44} {'status':10} {'max err/range':>13} {'<=1e-4':6} {'fl res':>6} {'vs fl@1e4':>9} "
-           f"{'rows':>5} {'nan':>4}  {'compiled':8} {'C=Py':>5} {'fixed err %':>11}  reason (first unsupported "
+           f"{'rows':>5} {'nan':>4}  {'compiled':8} {'C=Py':>5} {'fixed err % max/mean':>20}  reason (first unsupported "
            "construct)"]
     for r in rows:
         if not r.imported:
             out.append(f"{r.example:44} {'unsupported':10} {'':>13} {'':6} {'':>6} {'':>9} {'':>5} {'':>4}  "
-                       f"{'':8} {'':>5} {'':>11}  {r.reason}")
+                       f"{'':8} {'':>5} {'':>20}  {r.reason}")
             continue
         status = "matched" if r.matched else ("no data" if r.error is None else "differs")
         err = f"{r.error:.3g}" if r.error is not None else "-"
         high = f"{r.error_high:.2g}" if r.error_high is not None else "-"
         compiled = r.strategy or ("no" if r.compile_reason else "-")
         same = "-" if r.mismatches is None else ("yes" if r.mismatches == 0 else f"{r.mismatches}")
-        fixed = f"{r.fixed_error:.3f}" if r.fixed_error is not None else "-"
+        fixed = f"{r.fixed_error:.3f} / {r.fixed_mean:.4f}" if r.fixed_error is not None else "-"
         out.append(f"{r.example:44} {status:10} {err:>13} {'yes' if r.matched else 'no':6} {r.resolution:>6} "
-                   f"{high:>9} {r.rows:>5} {r.nan_rows + r.held_rows:>4}  {compiled:8} {same:>5} {fixed:>11}  "
+                   f"{high:>9} {r.rows:>5} {r.nan_rows + r.held_rows:>4}  {compiled:8} {same:>5} {fixed:>20}  "
                    f"{r.reason or r.compile_reason or ''}"
                    + (f"{r.clamped_rows} rows beyond the range, compared clamped" if r.clamped_rows else ""))
     return "\n".join(out)

@@ -7,9 +7,10 @@ it: `Engine:`, `InputVariable:`, `OutputVariable:` (`range`, `lock-range`,
 `description`, comments `#`.  Terms: Triangle, Trapezoid, Rectangle
 (= trapezoid(a, a, b, b)), Ramp (a shoulder, where it lies inside the range),
 Discrete point lists (as these shapes where they form one, else `discrete`),
-Linear on outputs (Takagi-Sugeno), and Constant on outputs (a
-singleton, with WeightedAverage or WeightedSum).  A trailing height parameter
-must be 1.
+Arc, SemiEllipse, Binary, Function (a formula, fuzzyc.expression: `function` on
+inputs and integral outputs, `formula` on weighted ones), Linear on outputs
+(Takagi-Sugeno), and Constant on outputs (a singleton, with WeightedAverage or
+WeightedSum).  A trailing height parameter must be 1.
 
 Semantics to know:
 - `Centroid N`, `Bisector N`, `MeanOfMaximum N`: fuzzylite samples the output
@@ -23,6 +24,12 @@ Semantics to know:
   reaches beyond the range as a `ramp`.
 - `aggregation: none` with a weighted defuzzifier: fuzzylite sums the activations
   of a term (UnboundedSum), so it imports as `aggregation = sum`.
+- A weighted defuzzifier over area terms is Tsukamoto's (fuzzylite inverts each
+  monotonic term): `defuzzify = tsukamoto`; such an output keeps its Ramps.
+- Rules are fired in order, so a rule reading an output (a chained engine) sees
+  the degrees given so far; fuzzyc's are final, so such a rule must come after
+  the rules concluding that output (checked in `_common.build`).  Hedges of a
+  conclusion carry on to the later conclusions of the rule (`_rules`).
 - fuzzyc clamps every input to its universe (fuzzylite only with lock-range).
 - `default: nan` and `lock-previous: true` have no equivalent: a warning, and the
   output's fallback is used when no rule fires.
