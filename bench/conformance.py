@@ -12,8 +12,9 @@ counted under a short reason.  An imported one is checked by `fuzzyc.loads` and
 evaluated by fuzzyc's exact reference engine on the `.fld` input columns; its
 outputs are compared with the `.fld` output columns (the values fuzzylite
 computed): the max abs error relative to each output's range, over all outputs.
-Rows where fuzzylite's output is NaN (no rule fired and the example's default is
-nan, which fuzzyc cannot represent: it uses the output's fallback) are left out
+Rows where fuzzylite's output is NaN or infinite (no rule fired and the
+example's default is nan, which fuzzyc cannot represent: it uses the output's
+fallback; a Tsukamoto sigmoid inverted at degree 1) are left out
 and counted ("nan"), and so are rows where an output with `lock-previous: true`
 held the previous row's value because none of its rules fired (also in "nan":
 fuzzyc's controllers keep no state; found by running pyfuzzylite with
@@ -264,10 +265,11 @@ def table(rows: list[Row]) -> str:
         compiled = r.strategy or ("no" if r.compile_reason else "-")
         same = "-" if r.mismatches is None else ("yes" if r.mismatches == 0 else f"{r.mismatches}")
         fixed = f"{r.fixed_error:.3f} / {r.fixed_mean:.4f}" if r.fixed_error is not None else "-"
+        notes = [r.reason or r.compile_reason, r.clamped_rows and f"{r.clamped_rows} rows beyond the range, compared "
+                                                                  "clamped"]
         out.append(f"{r.example:44} {status:10} {err:>13} {'yes' if r.matched else 'no':6} {r.resolution:>6} "
                    f"{high:>9} {r.rows:>5} {r.nan_rows + r.held_rows:>4}  {compiled:8} {same:>5} {fixed:>20}  "
-                   f"{r.reason or r.compile_reason or ''}"
-                   + (f"{r.clamped_rows} rows beyond the range, compared clamped" if r.clamped_rows else ""))
+                   + "; ".join(n for n in notes if n))
     return "\n".join(out)
 
 

@@ -60,12 +60,12 @@ class _RuleBaseChecker:
         if not outputs:
             self.diag.error(f"rule base '{self.decl.name.text}' has no output variable", self.decl.name.span)
         self._outputs_fit_inference(outputs, inference)
-        if inference.smooth == "true":
-            self._smoothness(inputs, outputs, inference)
         rules = []
         for item in self.decl.rules:
             rules.extend(self._table(item) if isinstance(item, ast.TableDecl) else [self._rule(item)])
         rules = [r for r in rules if r is not None]
+        if inference.smooth == "true":
+            self._smoothness(inputs, outputs, rules, inference)
         if not self.decl.rules:
             self.diag.warning(f"rule base '{self.decl.name.text}' has no rules", self.decl.name.span)
         self._conflicts(rules)
@@ -130,7 +130,7 @@ class _RuleBaseChecker:
             singletons = [t.is_point for t in var.terms]
             if any(singletons) and not all(singletons):
                 self.diag.error(
-                    f"output '{var.name}' mixes point (singleton, linear) and area terms; defuzzification "
+                    f"output '{var.name}' mixes point (singleton, linear, formula) and area terms; defuzzification "
                     "needs all of one kind", self._decl_of(var).name.span,
                 )
             elif all(singletons) and inference.defuzzify == "bisector":
@@ -154,9 +154,10 @@ class _RuleBaseChecker:
                         "monotonic terms: ramp, sigmoid, s_shape, z_shape, concave, arc and shoulders",
                     )
 
-    def _smoothness(self, inputs, outputs, inference: model.Inference) -> None:
+    def _smoothness(self, inputs, outputs, rules, inference: model.Inference) -> None:
         """A rule base declared smooth must be a B-spline controller (Zhang and Knoll):
-        order >= 3 B-spline inputs, product AND, singleton outputs, summed and weighted."""
+        order >= 3 B-spline inputs, product AND, singleton outputs, summed and weighted,
+        and no hedge whose slope is infinite at 0 (somewhat, seldom: square roots)."""
         span = next((s.key.span for block in self.decl.inferences for s in block.settings
                      if s.key.text == "smooth"), self.decl.name.span)
         why = []
@@ -167,6 +168,13 @@ class _RuleBaseChecker:
         if inference.defuzzify not in ("weighted_sum", "weighted_average") or not all(
                 t.is_point for v in outputs for t in v.terms):
             why.append("a centroid of clipped sets is not smooth: use singleton outputs with weighted_sum")
+        if any(t.shape == "formula" for v in outputs for t in v.terms):
+            why.append("a formula term need not be smooth: use singleton outputs")
+        used = {h for r in rules for a in model.expr_atoms(r.antecedent) for h in a.hedges}
+        used |= {h for r in rules for _, hs in r.then_hedges for h in hs}
+        rough = sorted(used & {"somewhat", "seldom"})
+        if rough:
+            why.append(f"the hedge '{rough[0]}' is a square root, whose slope is infinite at 0")
         for var in inputs:
             if any(t.shape != "bspline" or t.params[0] < 3 for t in var.terms):
                 why.append(f"input '{var.name}' is not a B-spline partition of order 3 or more, so the "
@@ -642,7 +650,8 @@ class _RuleBaseChecker:
             if earlier is None:
                 continue
             span = Span(self.decl.span.path, rule.line, rule.column)
-            if set(earlier.then) == set(rule.then) and earlier.weight == rule.weight:
+            if set(earlier.then) == set(rule.then) and earlier.weight == rule.weight \
+                    and set(earlier.then_hedges) == set(rule.then_hedges):
                 self.diag.warning("this rule repeats the rule on line "
                                   f"{earlier.line}", span)
             else:

@@ -93,7 +93,7 @@ def analyse(rb: model.RuleBase) -> Coverage | None:
 def _overlaps(rb: model.RuleBase, cover: np.ndarray, combos: np.ndarray):
     for i, j in zip(*np.triu_indices(len(rb.rules), k=1)):
         a, b = rb.rules[i], rb.rules[j]
-        if a.then == b.then:
+        if not a.concludes_otherwise(b):
             continue
         both = cover[i] & cover[j]
         if both.any():

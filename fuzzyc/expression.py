@@ -78,6 +78,14 @@ class Expression:
     variables: frozenset[str] = frozenset()  # the names it reads
     text: str  # canonical: parses back equal, and pyfuzzylite reads it alike
 
+    def renamed(self, names: dict[str, str]) -> "Expression":
+        """The same formula with variables renamed (an importer's valid names)."""
+        if isinstance(self, Var):
+            return Var(names.get(self.name, self.name))
+        if isinstance(self, Apply):
+            return Apply(self.op, tuple(arg.renamed(names) for arg in self.args))
+        return self
+
     def evaluate(self, values: dict[str, float | np.ndarray]) -> np.ndarray:
         """The value, broadcast over the values given; KeyError for a missing one.
         0/0, log(0) and the like give nan and inf silently, as in pyfuzzylite."""
@@ -154,12 +162,22 @@ def _wrap(node: Expression, level: int) -> str:
     return node.text if node.level >= level else f"({node.text})"
 
 
+MAX_DEPTH = 100  # nesting of operators and calls: the tree is walked recursively
+
+
 def parse(text: str) -> Expression:
     """Read a formula; raises `ExpressionError`.  Variable names are not checked."""
     try:
-        return _parser().parse(text)
+        tree = _parser().parse(text)
     except UnexpectedInput as error:
         raise _syntax_error(error, text) from None
+    level, depth = [tree], 0
+    while level:
+        depth += 1
+        if depth > MAX_DEPTH:
+            raise ExpressionError(f"the formula nests deeper than {MAX_DEPTH} operators", 0)
+        level = [arg for node in level if isinstance(node, Apply) for arg in node.args]
+    return tree
 
 
 @v_args(inline=True)
@@ -167,7 +185,10 @@ class _ToTree(Transformer):
     """One method per grammar alias; run by the parser as it reduces."""
 
     def number(self, token: Token) -> Num:
-        return Num(float(token))
+        value = float(token)
+        if not np.isfinite(value):
+            raise ExpressionError(f"the number {token} is too large", token.start_pos)
+        return Num(value)
 
     def name(self, token: Token) -> Expression:
         if token.lower() in ("inf", "infinity", "nan"):

@@ -19,7 +19,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import ast, model
+from . import ast, hedges, model
 from .diagnostics import CompileError, Diagnostic, ERROR, Span
 from .format import number
 from .reference import ReferenceEngine
@@ -57,8 +57,9 @@ def design(rb: model.RuleBase, x: np.ndarray) -> dict[str, np.ndarray]:
             if term is None:
                 continue
             column = var.term_index(term)
-            a[:, column] = (a[:, column] + strengths[:, r] if rb.inference.aggregation == "sum"
-                            else np.maximum(a[:, column], strengths[:, r]))
+            level = hedges.apply(rule.hedges_for(var.name), strengths[:, r])
+            a[:, column] = (a[:, column] + level if rb.inference.aggregation == "sum"
+                            else np.maximum(a[:, column], level))
         if rb.inference.defuzzify == "weighted_average":
             total = a.sum(axis=1, keepdims=True)
             a = np.divide(a, total, out=np.zeros_like(a), where=total > 0)

@@ -15,7 +15,7 @@ import numpy as np
 
 from . import expression, norms, terms
 
-_parsed = lru_cache(maxsize=None)(expression.parse)
+_parsed = lru_cache(maxsize=1024)(expression.parse)  # formulas are evaluated often, parsed once
 
 
 @dataclass(frozen=True)
@@ -46,7 +46,7 @@ class Term:
     @property
     def is_point(self) -> bool:
         """An output term that is one point, weighted by its level: a singleton, or
-        a linear term whose point moves with the inputs (Takagi-Sugeno)."""
+        a linear or formula term whose point moves with the inputs (Takagi-Sugeno)."""
         return self.shape in terms.POINT_SHAPES
 
     def position(self, inputs: dict[str, np.ndarray]):
@@ -208,6 +208,13 @@ class Rule:
 
     def hedges_for(self, output: str) -> tuple[str, ...]:
         return dict(self.then_hedges).get(output, ())
+
+    def concludes_otherwise(self, other: "Rule") -> bool:
+        """Whether the two rules set an output they share to different terms or hedges
+        (where both fire, that output is a compromise of the two)."""
+        shared = set(self.consequents) & set(other.consequents)
+        return any(self.consequents[o] != other.consequents[o] or self.hedges_for(o) != other.hedges_for(o)
+                   for o in shared)
 
     @property
     def reads_outputs(self) -> bool:

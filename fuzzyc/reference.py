@@ -134,9 +134,9 @@ class ReferenceEngine:
         """(term, level) pairs whose implied sets aggregate to the output set.
 
         Under max aggregation only the strongest rule per term matters, and a point
-        output (singleton, linear) weighs each term by its rules' strengths
-        aggregated (fuzzylite 8 groups them so); otherwise every rule contributes
-        its own implied set."""
+        output (singleton, linear, formula) or a Tsukamoto one weighs each term by
+        its rules' strengths aggregated (fuzzylite 8 groups them so); otherwise
+        every rule contributes its own implied set."""
         index = [(var.term_index(r.consequents[var.name]), hedges.apply(r.hedges_for(var.name), strengths[:, i]))
                  for i, r in enumerate(self.rulebase.rules) if var.name in r.consequents]
         n = len(strengths)

@@ -237,6 +237,11 @@ class _ToAst(Transformer):
         return ast.IsTerm(self._name(variable), None, False, _span(self.path, meta),
                           tuple(self._hedge(h) for h in hedges))
 
+    @v_args(meta=True, inline=True)
+    def is_not_any(self, meta, variable, _is, _not, *hedges):
+        return ast.IsTerm(self._name(variable), None, True, _span(self.path, meta),
+                          tuple(self._hedge(h) for h in hedges))
+
     def _hedge(self, token):
         return ast.Name(str(token).lower(), _span(self.path, token))
 

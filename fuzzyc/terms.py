@@ -86,13 +86,15 @@ def _slope(shape: str, params: tuple[float, ...]) -> tuple[np.ndarray, np.ndarra
 
 
 def is_monotonic(shape: str, params: tuple[float, ...]) -> bool:
-    """Whether a term's membership only rises or only falls: a Tsukamoto output term."""
+    """Whether a term's membership only rises or only falls, from 0 to 1 or back,
+    so that every degree has one point: a Tsukamoto output term."""
     if shape in _MONOTONIC_CURVES:
         return True
-    if shape not in PIECEWISE_LINEAR:
+    if shape not in PIECEWISE_LINEAR or shape in ("rectangle", "binary"):  # these jump: no point for most degrees
         return False
-    steps = np.diff(_slope(shape, params)[1])
-    return bool((steps >= 0).all() or (steps <= 0).all())
+    ms = _slope(shape, params)[1]
+    steps = np.diff(ms)
+    return bool(ms[0] != ms[-1] and ((steps >= 0).all() or (steps <= 0).all()))
 
 
 def inverse(shape: str, params: tuple[float, ...], y) -> np.ndarray:
@@ -113,6 +115,9 @@ def inverse(shape: str, params: tuple[float, ...], y) -> np.ndarray:
         if shape == "arc":
             start, end = params
             return end - (end - start) * np.sqrt(1 - y * y)
+        if shape == "ramp":  # linear beyond 0 .. 1 too (a level summed above 1), as fuzzylite's Ramp
+            start, end = params
+            return start + (end - start) * y
     xs, ms = _slope(shape, params)
     if ms[-1] < ms[0]:
         xs, ms = xs[::-1], ms[::-1]
@@ -123,8 +128,6 @@ def inverse(shape: str, params: tuple[float, ...], y) -> np.ndarray:
 def problems(shape: str, params: tuple[float, ...], lo: float, hi: float) -> list[tuple[int | None, str]]:
     """What is wrong with a shape's parameters: (index of the parameter or None, message)."""
     names = SHAPES[shape]
-    if shape in FORMULA_SHAPES:  # checked by the checker, on the formula
-        return []
     if shape == "discrete":
         return _discrete_problems(params)
     if len(params) != len(names):

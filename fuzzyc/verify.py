@@ -203,7 +203,7 @@ def overlapped_rules(rb: model.RuleBase) -> list[tuple[int, list[int]]]:
     for index, (rule, rows) in enumerate(prototype_points(rb)):
         fired = engine.firing(np.array(rows, dtype=float) * steps).max(axis=0)
         others = [rb.rules[k].line for k in np.nonzero(fired > 0)[0]
-                  if k != index and set(rb.rules[k].then) != set(rule.then)]
+                  if k != index and rb.rules[k].concludes_otherwise(rule)]
         if others:
             found.append((rule.line, others))
     return found

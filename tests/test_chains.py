@@ -174,6 +174,82 @@ def test_fll_rule_reading_an_output_before_its_rules_is_an_error_at_that_rule():
     with pytest.raises(fuzzyc.CompileError) as error:
         import_fll(text, "order.fll")
     [d] = [d for d in error.value.diagnostics if d.severity == "error"]
-    assert "reads output 'Power' before the rule on line" in d.message
+    assert "reads 'Power is LOW' before the rule on line" in d.message
     line = text.splitlines().index("  rule: if Power is LOW then Tip is low") + 1
     assert d.span.line == line
+
+
+def test_is_not_any_reads_back_and_imports():
+    text = DIMMER.replace("if Ambient is any then", "if Ambient is not any then")
+    rb = fuzzyc.loads(text, "d.fuzzy").rulebase()
+    assert "if Ambient is not any then" in fuzzyc.format.rulebase(rb)
+    assert np.all(ReferenceEngine(rb).firing(np.linspace(0, 1, 11)[:, None])[:, 6] == 0)
+    fll = FLL_CHAIN.replace("if Ambient is any then", "if Ambient is not any then")
+    assert "is not any then" in import_fll(fll, "n.fll")
+
+
+def test_fll_any_before_a_term_in_a_conclusion_is_a_hedge():
+    source = import_fll(FLL_CHAIN.replace("then Tip is extremely high", "then Tip is any high"), "a.fll")
+    assert "Tip is any high" in source
+
+
+def test_fll_rule_may_read_a_term_whose_rules_all_came_before():
+    # Power's MEDIUM and LOW are concluded before the reading rule; a HIGH rule after it is fine
+    text = FLL_CHAIN.replace("  rule: if Ambient is DARK then Power is HIGH and Tip is very high\n", "")
+    text = text.replace("with 0.2\n", "with 0.2\n  rule: if Ambient is DARK then Power is HIGH and Tip is very high\n")
+    rb = fuzzyc.loads(import_fll(text, "late.fll"), "late.fuzzy").rulebase()
+    x = np.linspace(0, 1, 101)
+    assert np.abs(ReferenceEngine(rb).evaluate(x[:, None]) - pyfuzzylite(text, x)).max() < 1e-12
+
+
+def test_a_rule_differing_only_in_a_conclusion_hedge_is_not_a_repeat():
+    text = DIMMER.replace("if Ambient is BRIGHT then Power is very LOW",
+                          "if Ambient is BRIGHT then Power is very LOW\n    if Ambient is BRIGHT then Power is LOW")
+    with pytest.raises(fuzzyc.CompileError, match="same conditions as the rule on line .* but different consequents"):
+        fuzzyc.loads(text, "d.fuzzy")
+
+
+def test_coverage_does_not_call_rules_for_different_outputs_overlapping():
+    from fuzzyc import coverage
+
+    report = coverage.analyse(dimmer())
+    # Ambient's rules set Power, the chained ones Inverse: where both fire, neither is a compromise
+    assert report.overlaps and all(set(o.first.consequents) & set(o.second.consequents) for o in report.overlaps)
+
+
+def test_fit_applies_conclusion_hedges():
+    from fuzzyc import fit
+
+    text = """rulebase f {
+    input x 0 .. 1 { partition lo@0 hi@1 }
+    output y 0 .. 10 { term a = singleton(2) term b = singleton(8) default 0 }
+    inference { defuzzify = weighted_sum  aggregation = sum }
+    if x is lo then y is very a
+    if x is hi then y is b
+}
+"""
+    rb = fuzzyc.loads(text, "f.fuzzy").rulebase()
+    x = np.linspace(0, 1, 21)[:, None]
+    a = fit.design(rb, x)["y"]
+    assert np.allclose(a @ np.array([2.0, 8.0]), ReferenceEngine(rb).evaluate(x)[:, 0])
+
+
+SMOOTH = """rulebase s {
+    inference { and = product  aggregation = sum  defuzzify = weighted_sum  smooth = true }
+    input x 0 .. 1 { bspline order 3 a b c d }
+    output y 0 .. 1 { term lo = singleton(0)  term hi = singleton(1)  default 0 }
+    if x is a then y is lo
+    if x is b then y is very hi
+    if x is c then y is hi
+    if x is d then y is lo
+}
+"""
+
+
+@pytest.mark.parametrize("hedge", ["somewhat", "seldom"])
+def test_smooth_rejects_square_root_hedges(hedge):
+    fuzzyc.loads(SMOOTH, "s.fuzzy")  # very (x^2) keeps the surface smooth
+    with pytest.raises(fuzzyc.CompileError, match=f"the hedge '{hedge}' is a square root"):
+        fuzzyc.loads(SMOOTH.replace("y is very hi", f"y is {hedge} hi"), "s.fuzzy")
+    with pytest.raises(fuzzyc.CompileError, match=f"the hedge '{hedge}' is a square root"):
+        fuzzyc.loads(SMOOTH.replace("if x is c then", f"if x is {hedge} c then"), "s.fuzzy")

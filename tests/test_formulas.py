@@ -4,6 +4,8 @@ engine, FLL import/export (against pyfuzzylite) and compilation."""
 
 from __future__ import annotations
 
+import re
+
 import numpy as np
 import pytest
 
@@ -187,3 +189,18 @@ def test_fll_formula_syntax_error_points_into_the_line():
     line = bad.splitlines().index("  term: t Function cos(a) * * f") + 1
     assert d.span.line == line and d.span.column == len("  term: t Function cos(a) * ") + 1, d
     assert d.message.startswith("FLL term 't':")
+
+
+def test_import_renames_variables_inside_formulas():
+    text = re.sub(r"\ba\b(?= is|\))", "weight", FLL.replace("InputVariable: a", "InputVariable: weight"))
+    rb = fuzzyc.loads(import_fll(text, "renamed.fll"), "r.fuzzy").rulebase()
+    assert rb.output("g").term("t").formula == "cos(weight_) * f"
+    x = np.linspace(0, 10, 41)
+    assert np.abs(ReferenceEngine(rb).evaluate(x[:, None]) - pyfuzzylite(text, x)).max() < 1e-12
+
+
+def test_too_large_numbers_and_too_deep_formulas_are_errors():
+    for formula, message in (("min(1, a * 1e400)", "the number 1e400 is too large"),
+                             (" + ".join(["a"] * 300), "nests deeper than")):
+        with pytest.raises(fuzzyc.CompileError, match=message):
+            fuzzyc.loads(APPROX.replace("sin(a) / a", formula), "bad.fuzzy")

@@ -338,7 +338,7 @@ def test_fcl_errors(body, message, where):
 @pytest.mark.parametrize("rules, message, where", [
     ("RULE 1 : IF w IS a THEN y IS b;", "FCL RULE 1: unknown variable 'w'", (17, 17)),
     ("RULE 1 : IF x IS c THEN y IS b;", "FCL RULE 1: 'x' has no term 'c'", (17, 22)),
-    ("RULE 1 : IF y IS b THEN y IS b;", "FCL rule reads output 'y', which it concludes itself", (17, 14)),
+    ("RULE 1 : IF y IS b THEN y IS b;", "FCL rule reads 'y is b', which it concludes itself", (17, 14)),
     ("RULE 1 : IF x IS a THEN x IS a;", "FCL RULE 1: 'x' is an input and cannot appear in a conclusion", (17, 29)),
     ("RULE 1 : IF x a THEN y IS b;", "FCL RULE 1: expected 'IS' after 'x'", (17, 19)),
     ("RULE 1 : IF x IS a y IS b;", "FCL RULE 1: expected 'THEN' after the condition", (17, 24)),

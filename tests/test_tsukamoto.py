@@ -133,12 +133,46 @@ def test_fll_tsukamoto_imports_and_exports_as_pyfuzzylite_computes_it():
     assert np.abs(pyfuzzylite(exported, x) - expected).max() < 1e-12
 
 
-def test_fll_weighted_average_over_a_term_that_is_not_monotonic_is_an_error():
+@pytest.mark.parametrize("term", ["b Triangle 0.2 0.5 0.8", "b Trapezoid 0 0 0.4 0.6", "b Rectangle 0.2 0.6"])
+def test_fll_weighted_average_over_a_term_fuzzylite_does_not_invert_is_an_error(term):
+    # fuzzylite inverts only Arc, Concave, Ramp, Sigmoid, SShape and ZShape; over anything else its
+    # WeightedAverage evaluates the membership at the degree, which fuzzyc does not take on
+    text = FLL.replace("term: b Ramp 0.600 0.400", f"term: {term}")
     with pytest.raises(fuzzyc.CompileError) as error:
-        import_fll(FLL.replace("term: b Ramp 0.600 0.400", "term: b Triangle 0.2 0.5 0.8"), "bad.fll")
+        import_fll(text, "bad.fll")
     [d] = error.value.diagnostics
-    assert "FLL term 'b' of 'Ramps' neither only rises nor only falls" in d.message
-    assert d.span.line == FLL.splitlines().index("  term: b Ramp 0.600 0.400") + 1
+    assert f"FLL term 'b' of 'Ramps' is a {term.split()[1]}, which fuzzylite does not invert" in d.message
+    line = text.splitlines().index(f"  term: {term}")
+    assert (d.span.line, d.span.column) == (line + 1, len("  term: b ") + 1)
+
+
+def test_terms_without_a_point_for_every_degree_are_an_error():
+    for term in ("rectangle(0.2, 0.6)", "binary(0.5, 1)", "discrete(0, 0.5, 1, 0.5)"):
+        with pytest.raises(fuzzyc.CompileError) as error:
+            fuzzyc.loads(BASE.replace("ramp(0.7, 1)", term), "t.fuzzy")
+        assert "term 'c' of output 'y' does not" in str(error.value)
+
+
+SHOULDERS = BASE.replace("s_shape(0, 0.25)", "trapezoid(0, 0, 0.3, 0.6)").replace("ramp(0.7, 1)", "triangle(0.4, 1, 1)")
+
+
+def test_shoulders_export_as_the_ramps_fuzzylite_inverts():
+    rb = fuzzyc.loads(SHOULDERS, "t.fuzzy").rulebase()
+    exported = export_fll(rb)
+    assert "term: a Ramp 0.6 0.3" in exported and "term: c Ramp 0.4 1" in exported
+    x = np.linspace(-10, 10, 201)
+    assert np.abs(pyfuzzylite(exported, x)[:, 0] - ReferenceEngine(rb).evaluate(x[:, None])[:, 0]).max() < 1e-12
+    with pytest.raises(fuzzyc.CompileError, match="fuzzylite does not invert"):
+        export_fll(fuzzyc.loads(BASE.replace("ramp(0.7, 1)", "discrete(0.7, 0, 0.8, 0.5, 1, 1)"), "d.fuzzy"))
+
+
+def test_a_ramp_inverts_linearly_beyond_degree_one_as_fuzzylite_does():
+    # two rules concluding one term under sum aggregation: a level above 1
+    text = BASE.replace("if X is large then y is c", "if X is large then y is c\n    if X is not small then y is c")
+    rb = fuzzyc.loads(text, "t.fuzzy").rulebase()
+    assert terms.inverse("ramp", (0.7, 1), 1.5) == pytest.approx(1.15)
+    x = np.linspace(-10, 10, 201)
+    assert np.abs(pyfuzzylite(export_fll(rb), x)[:, 0] - ReferenceEngine(rb).evaluate(x[:, None])[:, 0]).max() < 1e-12
 
 
 def test_tsukamoto_compiles_to_a_verified_surface():

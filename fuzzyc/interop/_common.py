@@ -15,7 +15,7 @@ import re
 from dataclasses import dataclass, field, replace
 
 from .. import format as fmt
-from .. import model, terms
+from .. import expression, model, terms
 from ..diagnostics import ERROR, WARNING, CompileError, Diagnostic, Span
 
 
@@ -255,20 +255,21 @@ def _chain_order(src: Source, rules: list[IRule]) -> None:
     degrees the rules before it gave; fuzzyc reads those of all the output's
     rules.  The two agree when every rule reading an output comes after the
     rules that conclude it, as in fuzzylite's chained examples."""
-    last: dict[str, IRule] = {}
+    last: dict[tuple[str, str], IRule] = {}
     for r in rules:
-        for o, _ in r.then:
-            last[o] = r
+        for o, t in r.then:
+            last[(o, t)] = r
     for i, r in enumerate(rules):
         for atom in model.expr_atoms(r.antecedent):
-            later = last.get(atom.variable) if atom.output else None
+            later = last.get((atom.variable, atom.term)) if atom.output else None
             if later is r:
-                src.error(f"{src.language} rule reads output '{atom.variable}', which it concludes itself",
+                src.error(f"{src.language} rule reads '{atom.variable} is {atom.term}', which it concludes itself",
                           r.where)
             if later is not None and rules.index(later) > i:
-                src.error(f"{src.language} rule reads output '{atom.variable}' before the rule on line "
-                          f"{later.where.line} concludes it: fuzzylite reads the degrees given so far, fuzzyc "
-                          "those of all the output's rules; move this rule after the ones it reads", r.where)
+                src.error(f"{src.language} rule reads '{atom.variable} is {atom.term}' before the rule on line "
+                          f"{later.where.line} concludes it: fuzzylite fires rules in order and reads the degree "
+                          "given so far, fuzzyc that of all the rules; move this rule after the ones it reads",
+                          r.where)
 
 
 def build(src: Source, name: str, description: str | None, variables: list[IVar], rules: list[IRule],
@@ -306,7 +307,7 @@ def build(src: Source, name: str, description: str | None, variables: list[IVar]
             made.append(model.Term(term_name(v.name, t.name), t.shape, tuple(float(p) for p in t.params),
                                    terms.peak(t.shape, t.params, lo, hi) if ok else 0.0,
                                    coefficients=tuple((var_name(n), float(c)) for n, c in t.coefficients),
-                                   formula=t.formula))
+                                   formula=t.formula and expression.parse(t.formula).renamed(var_names.map).text))
             origin[("term", var_name(v.name), made[-1].name)] = t.where
         built_vars.append(model.Variable(var_name(v.name), v.kind, float(lo), float(hi), tuple(made),
                                          default=v.default, description=_text(v.description),

@@ -31,12 +31,16 @@ def resolve_rulebase(obj, name: str | None = None) -> model.RuleBase:
     raise TypeError(f"expected a fuzzyc Program or RuleBase, not {type(obj).__name__}")
 
 
-def exported_rules(rb: model.RuleBase) -> list[tuple[model.Rule, list[str]]]:
+Conclusion = tuple[str, tuple[str, ...], str]  # (output, hedges as fuzzylite is to read them, term)
+
+
+def exported_rules(rb: model.RuleBase) -> list[tuple[model.Rule, list[Conclusion]]]:
     """The rules as fuzzylite fires them: in order, except that a rule reading an
     output comes after the rules concluding it (fuzzylite reads the degrees given
-    so far); each with its conclusions as `output is [hedges] term` texts.  A rule
-    with a hedge in one of several conclusions becomes one rule per conclusion,
-    since fuzzylite would apply that hedge to the conclusions after it too."""
+    so far); each with its conclusions.  fuzzylite applies a conclusion's hedges to
+    the degree it passes on to the conclusions after it, so each is written with
+    the hedges it adds to those before; where a conclusion's hedges do not extend
+    the ones before it, the rule becomes one rule per conclusion."""
     pending, ordered = list(rb.rules), []
     while pending:
         concluding = {o for r in pending for o, _ in r.then}
@@ -47,10 +51,25 @@ def exported_rules(rb: model.RuleBase) -> list[tuple[model.Rule, list[str]]]:
         ordered.append(ready)
     result = []
     for r in ordered:
-        texts = [" ".join((o, "{is_}") + r.hedges_for(o) + (t,)) for o, t in r.then]
-        groups = [[t] for t in texts] if r.then_hedges and len(texts) > 1 else [texts]
-        result.extend((r, group) for group in groups)
+        carried: tuple[str, ...] = ()
+        together: list[Conclusion] | None = []
+        for o, t in r.then:
+            own = r.hedges_for(o)
+            if own[len(own) - len(carried):] != carried:
+                together = None
+                break
+            together.append((o, own[:len(own) - len(carried)], t))
+            carried = own
+        if together is None:
+            result.extend((r, [(o, r.hedges_for(o), t)]) for o, t in r.then)
+        else:
+            result.append((r, together))
     return result
+
+
+def conclusion_words(conclusion: Conclusion, is_: str) -> str:
+    output, hedges, term = conclusion
+    return " ".join((output, is_) + hedges + (term,))
 
 
 def expr_words(expr: model.Expr, is_: str, not_: str, and_: str, or_: str, top: bool = True) -> str:

@@ -139,7 +139,7 @@ class RuleParser(TokenCursor):
         conclusion, so each gets the hedges written before it as well."""
         then, then_hedges, carried = [], [], ()
         for name, term, own, where in conclusions:
-            if carried and own + carried != own:
+            if carried:
                 self.src.warn(f"{self.what}: fuzzylite applies the hedges of earlier conclusions to "
                               f"'{name}' too; imported as '{name} is {' '.join(own + carried)} {term}'", where)
             carried = own + carried
@@ -192,8 +192,7 @@ class RuleParser(TokenCursor):
             self.src.error(f"{self.what}: unknown variable '{t.text}'", t.where,
                            f"the variables are {', '.join(self.vars)}")
         if kind is not None and var.kind != kind:
-            role = "a condition" if kind == "input" else "a conclusion"
-            self.src.error(f"{self.what}: '{t.text}' is an {var.kind} and cannot appear in {role}", t.where)
+            self.src.error(f"{self.what}: '{t.text}' is an {var.kind} and cannot appear in a conclusion", t.where)
         return t, var
 
     def _hedges(self, var: IVar) -> tuple[str, ...]:
@@ -249,7 +248,7 @@ class RuleParser(TokenCursor):
         if self.tok.is_("not"):
             self.src.error(f"{self.what}: a conclusion cannot be negated ('{vt.text} is not ...')", self.tok.where)
         hedged = self._hedges(var)
-        if hedged[-1:] == ("any",):
+        if hedged[-1:] == ("any",) and not (self.tok.kind == "name" and self.tok.text in {t.name for t in var.terms}):
             self.src.error(f"{self.what}: a conclusion needs a term ('{vt.text} is any' concludes nothing)",
                            vt.where)
         tt = self._term(var)

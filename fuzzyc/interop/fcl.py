@@ -40,7 +40,7 @@ from .. import model
 from ..diagnostics import Diagnostic
 from ._common import (ITerm, IVar, Source, Where, build, check_term_shape, clip, finite, merge_settings,
                       points_shape, ramp, require_choice)
-from ._export import export_error, exported_rules, expr_words, resolve_rulebase
+from ._export import conclusion_words, export_error, exported_rules, expr_words, resolve_rulebase
 from ._rules import RuleParser, Token, TokenCursor, describe, tokenize
 
 # FCL operator names -> fuzzyc's (names fuzzyc has no choice for are reported as unsupported)
@@ -525,7 +525,7 @@ def export_fcl(program_or_rulebase, rulebase: str | None = None) -> str:
         if r.description and r.description != label:
             out.append(f"    (* {r.description} *)")
         label = r.description
-        then = ", ".join(c.format(is_="IS") for c in conclusions)
+        then = ", ".join(conclusion_words(c, "IS") for c in conclusions)
         weight = f" WITH {fmt.number(r.weight)}" if r.weight != 1.0 else ""
         out.append(f"    RULE {i} : IF {expr_words(r.antecedent, 'IS', 'NOT', 'AND', 'OR')} THEN {then}{weight};")
     out += ["END_RULEBLOCK", "", "END_FUNCTION_BLOCK", ""]

@@ -46,12 +46,15 @@ from __future__ import annotations
 
 import re
 
+import numpy as np
+
 from .. import format as fmt
 from .. import expression, model, terms
 from ..diagnostics import Diagnostic
 from ._common import (IRule, ITerm, IVar, Source, Where, build, check_term_shape, clip, finite, merge_settings,
                       points_shape, ramp, require_choice)
-from ._export import export_error, exported_rules, expr_words, has_not, push_not, resolve_rulebase
+from ._export import (conclusion_words, export_error, exported_rules, expr_words, has_not, push_not,
+                      resolve_rulebase)
 from ._rules import RuleParser, tokenize
 
 CONJUNCTION = {"Minimum": "min", "AlgebraicProduct": "product", "BoundedDifference": "bounded_difference",
@@ -68,6 +71,8 @@ DEFUZZIFIER = {"Centroid": "centroid", "Bisector": "bisector", "MeanOfMaximum": 
                "WeightedAverage": "weighted_average", "WeightedSum": "weighted_sum"}
 INTEGRAL = {"Centroid", "Bisector", "MeanOfMaximum", "SmallestOfMaximum", "LargestOfMaximum"}
 UNSUPPORTED_TERMS = {"Activated", "Aggregated"}
+# the classes fuzzylite's weighted defuzzifiers invert (Term.is_monotonic): Tsukamoto's inference
+TSUKAMOTO_CLASSES = {"Arc", "Concave", "Ramp", "Sigmoid", "SShape", "ZShape"}
 # FLL term class -> fuzzyc shape, with the same parameters in the same order
 CURVES = {"Gaussian": "gaussian", "GaussianProduct": "gaussian_product", "Bell": "bell", "Sigmoid": "sigmoid",
           "SigmoidDifference": "sigmoid_difference", "SigmoidProduct": "sigmoid_product", "SShape": "s_shape",
@@ -373,12 +378,18 @@ class _Importer:
         area = [t for t in var.terms if t.shape not in terms.POINT_SHAPES]
         if kind == "TakagiSugeno" or not area:
             return  # points (or the checker's error about mixing them with areas)
-        bent = next((t for t in area if not terms.is_monotonic(t.shape, t.params)), None)
-        if bent is not None:
-            self.error(f"FLL term '{bent.name}' of '{var.name}' neither only rises nor only falls, but {name} over "
-                       "area terms is Tsukamoto's inference (each term's inverse at its level)", bent.where)
+        for line in self.raw_terms[var.name]:
+            (term, _), (cls, cls_at) = line.words()[:2]
+            if cls not in TSUKAMOTO_CLASSES | {"Constant", "Linear", "Function"}:
+                self.error(f"FLL term '{term}' of '{var.name}' is a {cls}, which fuzzylite does not invert: its "
+                           f"{name} evaluates the membership at the degree instead (not supported by fuzzyc); "
+                           f"Tsukamoto's inference takes {', '.join(sorted(TSUKAMOTO_CLASSES))}", cls_at)
         if name == "WeightedSum":
-            self.error(f"FLL WeightedSum over area terms (Tsukamoto) is not supported by fuzzyc yet", where)
+            self.error("FLL WeightedSum over area terms (Tsukamoto) is not supported by fuzzyc yet", where)
+        curved = [t.name for t in area if t.shape in ("sigmoid", "concave")]
+        if curved:
+            self.src.warn(f"FLL output '{var.name}': where the degree of {', '.join(curved)} is 0 its inverse is "
+                          "infinite and fuzzylite's result NaN; fuzzyc leaves a term of degree 0 out", where)
         var.settings["defuzzify"] = ("tsukamoto", where)
 
     def widen(self, var: IVar) -> None:
@@ -473,6 +484,8 @@ _CLASS_OUT = {"triangle": "Triangle", "trapezoid": "Trapezoid", "rectangle": "Re
 
 
 def _term_fll(rb, var: model.Variable, t: model.Term) -> str:
+    if var.kind == "output" and rb.inference_for(var).defuzzify == "tsukamoto":
+        return _tsukamoto_term(rb, var, t)
     if t.shape == "singleton":
         return f"Constant {fmt.number(t.params[0])}"
     if t.shape == "discrete":
@@ -487,6 +500,19 @@ def _term_fll(rb, var: model.Variable, t: model.Term) -> str:
     if t.shape in _CLASS_OUT:
         return _CLASS_OUT[t.shape] + " " + " ".join(fmt.number(p) for p in t.params)
     export_error(rb, t.line, f"term '{t.name}' of '{var.name}' is a {t.shape}, which FLL export does not write yet")
+
+
+def _tsukamoto_term(rb, var: model.Variable, t: model.Term) -> str:
+    """A term fuzzylite inverts: its own class, or a shoulder as the Ramp along its
+    slope (the same inside the universe)."""
+    if t.shape in ("triangle", "trapezoid") and len(terms.polyline(t.shape, t.params)[0]) <= 4:
+        start, end = terms.inverse(t.shape, t.params, np.array([0.0, 1.0]))
+        return f"Ramp {fmt.number(float(start))} {fmt.number(float(end))}"
+    if t.shape not in ("ramp", "sigmoid", "s_shape", "z_shape", "concave", "arc"):
+        export_error(rb, t.line, f"term '{t.name}' of tsukamoto output '{var.name}' is a {t.shape}, which "
+                                 "fuzzylite does not invert (it inverts ramps, sigmoids, S and Z shapes, "
+                                 "concaves and arcs)")
+    return _CLASS_OUT[t.shape] + " " + " ".join(fmt.number(p) for p in t.params)
 
 
 def export_fll(program_or_rulebase, rulebase: str | None = None, resolution: int = RESOLUTION) -> str:
@@ -548,7 +574,7 @@ def export_fll(program_or_rulebase, rulebase: str | None = None, resolution: int
                                          f"product/probabilistic_sum) to be rewritten for FLL, not "
                                          f"{inf.and_}/{inf.or_}")
             antecedent = push_not(antecedent)
-        then = " and ".join(c.format(is_="is") for c in conclusions)
+        then = " and ".join(conclusion_words(c, "is") for c in conclusions)
         weight = f" with {fmt.number(r.weight)}" if r.weight != 1.0 else ""
         out.append(f"  rule: if {expr_words(antecedent, 'is', 'not', 'and', 'or')} then {then}{weight}")
     return "\n".join(out) + "\n"
