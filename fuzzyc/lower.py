@@ -26,12 +26,13 @@ from __future__ import annotations
 
 import hashlib
 import math
+from dataclasses import replace
 from fractions import Fraction
 from itertools import product
 
 import numpy as np
 
-from . import ir, model, terms
+from . import hedges, ir, model, terms
 from .diagnostics import CompileError, Diagnostic, ERROR, Span
 from .reference import ReferenceEngine
 
@@ -128,6 +129,7 @@ def _lower_rules(rb: model.RuleBase, path: str, sha: str) -> ir.Controller:
             raise Unsupported(f"the rule on line {rule.line} reads an output's degrees (a chained rule)")
         if rule.then_hedges:
             raise Unsupported(f"the rule on line {rule.line} has a hedge in a conclusion")
+    rb = _hedged_terms(rb)
     inputs = tuple(_fuzzifier(v, i) for i, v in enumerate(rb.inputs))
     rules = tuple(_rules(rb))
     if not rules:
@@ -156,6 +158,43 @@ def _lower_rules(rb: model.RuleBase, path: str, sha: str) -> ir.Controller:
         aggregation=rb.inference.aggregation,
     )
     return _with_sizes(controller)
+
+
+def _hedged_terms(rb: model.RuleBase) -> model.RuleBase:
+    """The rule base with every hedged condition `d is very far` testing a term of
+    its own, "very far" (no term name has a space), placed after its base term:
+    the hedged degree at every raw input, as a polyline through them, so exact
+    wherever the controller fuzzifies.  The input is then no strong partition and
+    takes a degree table, like any other partition."""
+    wanted: dict[str, list[tuple[str, tuple[str, ...]]]] = {}
+    for rule in rb.rules:
+        for atom in model.expr_atoms(rule.antecedent):
+            if atom.hedges and atom.term is not None and (atom.term, atom.hedges) not in wanted.get(atom.variable, []):
+                wanted.setdefault(atom.variable, []).append((atom.term, atom.hedges))
+    if not wanted:
+        return rb
+
+    def derived(var: model.Variable):
+        x = _physical(var, _clamped_raw(var))
+        for t in var.terms:
+            yield t
+            for base, words in wanted.get(var.name, []):
+                if base == t.name:
+                    degrees = hedges.apply(words, t.membership(x))
+                    yield model.Term(" ".join(words + (base,)), "discrete",
+                                     tuple(float(v) for pair in zip(x, degrees) for v in pair), t.peak)
+
+    def rewrite(expr: model.Expr) -> model.Expr:
+        if isinstance(expr, model.Is):
+            if not expr.hedges or expr.term is None:
+                return expr
+            return replace(expr, term=" ".join(expr.hedges + (expr.term,)), hedges=())
+        if isinstance(expr, model.Not):
+            return model.Not(rewrite(expr.operand))
+        return type(expr)(tuple(rewrite(o) for o in expr.operands))
+
+    inputs = tuple(replace(v, terms=tuple(derived(v))) if v.name in wanted else v for v in rb.inputs)
+    return replace(rb, inputs=inputs, rules=tuple(replace(r, antecedent=rewrite(r.antecedent)) for r in rb.rules))
 
 
 def _fuzzifier(var: model.Variable, index: int) -> ir.Input:
@@ -283,9 +322,9 @@ def _chain(var: model.Variable) -> ir.Chain:
 
 def _dnf(expr: model.Expr, negate: bool, inf: model.Inference) -> list[dict[str, tuple[str, bool]]]:
     """The antecedent as an OR of conjunctions of literals {input: (term, negated)}."""
-    if isinstance(expr, model.Is):
-        if expr.hedges:
-            raise Unsupported(f"the hedge in '{model.expr_text(expr)}' is not tabulated by the rules strategy")
+    if isinstance(expr, model.Is):  # hedges are derived terms by now (_hedged_terms)
+        if expr.term is None:  # `is any`: always true, no literal; `is not any`: never
+            return [] if expr.negated != negate else [{}]
         return [{expr.variable: (expr.term, expr.negated != negate)}]
     if isinstance(expr, model.Not):
         return _dnf(expr.operand, not negate, inf)

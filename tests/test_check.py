@@ -631,4 +631,4 @@ def test_bisector_of_singletons():
 
 def test_mixed_singleton_and_area_terms():
     text = base(variables=VARS.replace("term Left = triangle(0, 2, 4)", "term Left = singleton(2)"))
-    assert_error(text, "output 'y' mixes point (singleton, linear) and area terms", loc(text, "y 0 .. 10"))
+    assert_error(text, "output 'y' mixes point (singleton, linear, formula) and area terms", loc(text, "y 0 .. 10"))

@@ -186,3 +186,33 @@ def test_raw_units_follow_the_step():
     assert (x.raw_lo, x.raw_hi, x.step_num, x.step_den) == (0, 1000, 1, 100)  # default: 1000 steps
     assert (y.raw_lo, y.raw_hi, y.step_num, y.step_den) == (-500, 500, 1, 100)  # declared step 0.01
     assert controller.outputs[0].default_raw == 500
+
+
+HEDGED = """rulebase h {
+    input d 0 .. 100 mm { partition near@0 mid@50 far@100 }
+    input a -90 .. 90 deg { partition L@-90 Z@0 R@90 }
+    output s -10 .. 10 { partition neg@-10 zero@0 pos@10 default 0 }
+    if d is very near and a is not somewhat L then s is neg
+    if d is mid or a is extremely R then s is zero
+    if d is far then s is pos
+    if d is any and a is seldom Z then s is zero weight 0.5
+    if a is not any then s is pos
+}
+"""
+
+
+def test_hedged_conditions_are_tabulated_as_derived_terms():
+    from fuzzyc import build, verify
+
+    rb, c = _lowered(HEDGED)
+    assert c.strategy == "rules"
+    assert c.inputs[0].terms == ("near", "very near", "mid", "far")
+    assert c.inputs[1].terms == ("L", "somewhat L", "Z", "seldom Z", "R", "extremely R")
+    assert c.inputs[0].table is not None  # no longer a strong partition: a degree table
+    # `d is any` is a don't-care, `a is not any` never fires: no IR rule
+    assert [r.line for r in c.rules] == [5, 6, 6, 7, 8]
+    assert c.rules[-1].literals[0] == ir.DONT_CARE
+    program = fuzzyc.loads(HEDGED, "h.fuzzy")
+    [(_, controller)] = build.controllers(program, None)
+    report = verify.verify(program, rb, controller, samples=2000, grid_limit=0)
+    assert report.mismatch_count == 0 and report.errors[0].max_percent < 0.2
