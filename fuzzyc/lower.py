@@ -125,11 +125,9 @@ def _lower_rules(rb: model.RuleBase, path: str, sha: str) -> ir.Controller:
     if rb.inference.and_ not in ("min", "product"):
         raise Unsupported(f"'and = {rb.inference.and_}': the rules strategy folds strengths by min or product")
     for rule in rb.rules:
-        if rule.reads_outputs:
-            raise Unsupported(f"the rule on line {rule.line} reads an output's degrees (a chained rule)")
         if rule.then_hedges:
             raise Unsupported(f"the rule on line {rule.line} has a hedge in a conclusion")
-    rb = _hedged_terms(rb)
+    rb = _hedged_terms(_inlined_chains(rb))
     inputs = tuple(_fuzzifier(v, i) for i, v in enumerate(rb.inputs))
     rules = tuple(_rules(rb))
     if not rules:
@@ -158,6 +156,38 @@ def _lower_rules(rb: model.RuleBase, path: str, sha: str) -> ir.Controller:
         aggregation=rb.inference.aggregation,
     )
     return _with_sizes(controller)
+
+
+def _inlined_chains(rb: model.RuleBase) -> model.RuleBase:
+    """The rule base with every condition on an output's term (`Power is low`)
+    replaced by the disjunction of the conditions of the rules concluding it: under
+    max aggregation that degree is the largest of their strengths, which is what
+    `or = max` makes of their antecedents (weights 1, no conclusion hedges)."""
+    if not any(r.reads_outputs for r in rb.rules):
+        return rb
+    if rb.inference.or_ != "max":
+        raise Unsupported("a condition on an output is inlined as an 'or' of its rules' conditions, which needs "
+                          "'or = max'")
+
+    def degree(atom: model.Is) -> model.Expr:
+        if atom.hedges:
+            raise Unsupported(f"the hedge in '{model.expr_text(atom)}' is not tabulated for a condition on an output")
+        if rb.inference_for(rb.output(atom.variable)).aggregation != "max":
+            raise Unsupported(f"a condition on output '{atom.variable}' needs its aggregation to be max")
+        sources = [r for r in rb.rules if r.consequents.get(atom.variable) == atom.term]
+        if any(r.weight != 1.0 for r in sources):
+            raise Unsupported(f"a condition on '{atom.variable} is {atom.term}' reads weighted rules")
+        inner = model.Or(tuple(rewrite(r.antecedent) for r in sources))  # no rule: never true
+        return model.Not(inner) if atom.negated else inner
+
+    def rewrite(expr: model.Expr) -> model.Expr:  # the checker ruled out loops
+        if isinstance(expr, model.Is):
+            return degree(expr) if expr.output else expr
+        if isinstance(expr, model.Not):
+            return model.Not(rewrite(expr.operand))
+        return type(expr)(tuple(rewrite(o) for o in expr.operands))
+
+    return replace(rb, rules=tuple(replace(r, antecedent=rewrite(r.antecedent)) for r in rb.rules))
 
 
 def _hedged_terms(rb: model.RuleBase) -> model.RuleBase:

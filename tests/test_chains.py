@@ -253,3 +253,39 @@ def test_smooth_rejects_square_root_hedges(hedge):
         fuzzyc.loads(SMOOTH.replace("y is very hi", f"y is {hedge} hi"), "s.fuzzy")
     with pytest.raises(fuzzyc.CompileError, match=f"the hedge '{hedge}' is a square root"):
         fuzzyc.loads(SMOOTH.replace("if x is c then", f"if x is {hedge} c then"), "s.fuzzy")
+
+
+CHAIN_RULES = """rulebase Dimmer {
+    input Ambient 0 .. 1 { partition DARK@0.25 MEDIUM@0.5 BRIGHT@0.75 }
+    input Room 0 .. 10 { partition small@0 big@10 }
+    output Power 0 .. 1 { partition LOW@0.25 MEDIUM@0.5 HIGH@0.75 default 0 }
+    output Inverse 0 .. 1 { partition LOW@0.25 MEDIUM@0.5 HIGH@0.75 default 0 }
+    if Power is LOW then Inverse is HIGH
+    if Power is MEDIUM and Room is big then Inverse is MEDIUM
+    if Power is not HIGH then Inverse is LOW
+    if Ambient is DARK or Room is big then Power is HIGH
+    if Ambient is MEDIUM then Power is MEDIUM
+    if Ambient is BRIGHT and Room is small then Power is LOW
+}
+"""
+
+
+def test_chained_rules_inline_into_the_rules_strategy():
+    program = fuzzyc.loads(CHAIN_RULES, "c.fuzzy")
+    [(rb, controller)] = build.controllers(program, None)
+    assert controller.strategy == "rules"
+    # Power is HIGH has two alternatives, so 'not HIGH' is one conjunction and 'Power is MEDIUM' one:
+    # the IR has a rule per alternative of each inlined condition
+    assert [r.line for r in controller.rules] == [6, 7, 8, 9, 9, 10, 11]
+    report = verify.verify(program, rb, controller, samples=2000, grid_limit=0)
+    assert report.mismatch_count == 0 and max(e.max_percent for e in report.errors) < 0.2
+
+
+@pytest.mark.parametrize("change, reason", [
+    ("then Power is MEDIUM\n", "then Power is MEDIUM weight 0.5\n"),
+    ("if Power is LOW then", "if Power is very LOW then"),
+])
+def test_chained_rules_the_rules_strategy_cannot_inline_take_a_surface(change, reason):
+    program = fuzzyc.loads(CHAIN_RULES.replace(change, reason), "c.fuzzy")
+    [(_, controller)] = build.controllers(program, None)
+    assert controller.strategy == "surface"
