@@ -487,7 +487,8 @@ class _RuleBaseChecker:
 
     def _resolve(self, name: ast.Name, term: ast.Name | None, kind: str) -> bool:
         """Whether `name is term` refers to a term of a variable of the given kind
-        (conditions: "any", an input or an output; consequents: "output")."""
+        (conditions: "any", an input or an output; consequents: "output"; table
+        cells: the kind their column has)."""
         var = self.variables.get(name.text)
         if var is None:
             if any(d.name.text == name.text for d in self.decl.variables):
@@ -495,9 +496,8 @@ class _RuleBaseChecker:
             self.diag.error(f"unknown variable '{name.text}'", name.span,
                             did_you_mean(name.text, self.variables))
             return False
-        if kind != "any" and var.kind != kind:
-            role = "the left of '->' names inputs" if kind == "input" else "consequents set outputs"
-            self.diag.error(f"'{name.text}' is an {var.kind}; {role}", name.span)
+        if kind == "output" and var.kind != kind:  # (table cells: their header is checked by _column)
+            self.diag.error(f"'{name.text}' is an {var.kind}; consequents set outputs", name.span)
             return False
         if term is None:
             return True
