@@ -181,11 +181,7 @@ def _inlined_chains(rb: model.RuleBase) -> model.RuleBase:
         return model.Not(inner) if atom.negated else inner
 
     def rewrite(expr: model.Expr) -> model.Expr:  # the checker ruled out loops
-        if isinstance(expr, model.Is):
-            return degree(expr) if expr.output else expr
-        if isinstance(expr, model.Not):
-            return model.Not(rewrite(expr.operand))
-        return type(expr)(tuple(rewrite(o) for o in expr.operands))
+        return model.map_atoms(expr, lambda atom: degree(atom) if atom.output else atom)
 
     return replace(rb, rules=tuple(replace(r, antecedent=rewrite(r.antecedent)) for r in rb.rules))
 
@@ -214,17 +210,14 @@ def _hedged_terms(rb: model.RuleBase) -> model.RuleBase:
                     yield model.Term(" ".join(words + (base,)), "discrete",
                                      tuple(float(v) for pair in zip(x, degrees) for v in pair), t.peak)
 
-    def rewrite(expr: model.Expr) -> model.Expr:
-        if isinstance(expr, model.Is):
-            if not expr.hedges or expr.term is None:
-                return expr
-            return replace(expr, term=" ".join(expr.hedges + (expr.term,)), hedges=())
-        if isinstance(expr, model.Not):
-            return model.Not(rewrite(expr.operand))
-        return type(expr)(tuple(rewrite(o) for o in expr.operands))
+    def as_derived(atom: model.Is) -> model.Is:
+        if not atom.hedges or atom.term is None:
+            return atom
+        return replace(atom, term=" ".join(atom.hedges + (atom.term,)), hedges=())
 
     inputs = tuple(replace(v, terms=tuple(derived(v))) if v.name in wanted else v for v in rb.inputs)
-    return replace(rb, inputs=inputs, rules=tuple(replace(r, antecedent=rewrite(r.antecedent)) for r in rb.rules))
+    return replace(rb, inputs=inputs,
+                   rules=tuple(replace(r, antecedent=model.map_atoms(r.antecedent, as_derived)) for r in rb.rules))
 
 
 def _fuzzifier(var: model.Variable, index: int) -> ir.Input:

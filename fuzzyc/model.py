@@ -182,6 +182,15 @@ def expr_atoms(expr: Expr) -> list[Is]:
     return [a for o in expr.operands for a in expr_atoms(o)]
 
 
+def map_atoms(expr: Expr, f) -> Expr:
+    """The expression with every `Is` atom replaced by f(atom) (an expression)."""
+    if isinstance(expr, Is):
+        return f(expr)
+    if isinstance(expr, Not):
+        return Not(map_atoms(expr.operand, f))
+    return type(expr)(tuple(map_atoms(o, f) for o in expr.operands))
+
+
 def expr_variables(expr: Expr) -> set[str]:
     if isinstance(expr, Is):
         return {expr.variable}

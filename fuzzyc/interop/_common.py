@@ -240,16 +240,6 @@ def clip(term: ITerm, lo: float, hi: float, src: Source, what: str) -> ITerm:
 # ---------------------------------------------------------------- building the .fuzzy text
 
 
-def _rename_expr(expr: model.Expr, var_name, term_name) -> model.Expr:
-    if isinstance(expr, model.Is):
-        term = None if expr.term is None else term_name(expr.variable, expr.term)
-        return replace(expr, variable=var_name(expr.variable), term=term)
-    if isinstance(expr, model.Not):
-        return model.Not(_rename_expr(expr.operand, var_name, term_name))
-    cls = type(expr)
-    return cls(tuple(_rename_expr(o, var_name, term_name) for o in expr.operands))
-
-
 def _chain_order(src: Source, rules: list[IRule]) -> None:
     """fuzzylite fires rules in order, so a condition on an output reads the
     degrees the rules before it gave; fuzzyc reads those of all the output's
@@ -316,7 +306,9 @@ def build(src: Source, name: str, description: str | None, variables: list[IVar]
         origin[("default", var_name(v.name))] = v.default_where or v.where
     built_rules = []
     for i, r in enumerate(rules):
-        antecedent = _rename_expr(r.antecedent, var_name, lambda var, term: term_name(var, term))
+        antecedent = model.map_atoms(r.antecedent, lambda atom: replace(
+            atom, variable=var_name(atom.variable),
+            term=None if atom.term is None else term_name(atom.variable, atom.term)))
         then = tuple((var_name(o), term_name(o, t)) for o, t in r.then)
         then_hedges = tuple((var_name(o), h) for o, h in r.then_hedges)
         built_rules.append(model.Rule(antecedent, then, r.weight, then_hedges=then_hedges))
