@@ -266,7 +266,7 @@ def _tsukamoto(pieces) -> np.ndarray:
     active = heights > 0
     total = heights.sum(axis=1)
     with np.errstate(invalid="ignore", divide="ignore"):
-        moment = np.where(active, heights * np.where(active, positions, 0.0), 0.0).sum(axis=1)
+        moment = (heights * np.where(active, positions, 0.0)).sum(axis=1)
         return np.where(total > 0, moment / total, np.nan)
 
 

@@ -317,7 +317,7 @@ def _curve_peak(shape: str, params: tuple[float, ...], lo: float, hi: float) -> 
     if shape in ("gaussian", "bell", "cosine", "spike"):
         return _clip(p[0], lo, hi)
     if shape == "arc":
-        return _clip(p[1], lo, hi) if p[0] < p[1] else _clip(p[1], lo, hi)
+        return _clip(p[1], lo, hi)  # full membership at (and beyond) its end
     if shape == "semi_ellipse":
         return _clip((p[0] + p[1]) / 2, lo, hi)
     if shape == "binary":
