@@ -1,4 +1,6 @@
-"""Shared fixtures: where the repository's rule files are, and a CLI runner."""
+"""Shared fixtures and helpers: where the repository's rule files are, a CLI
+runner, pyfuzzylite's outputs for an FLL text, and compiling a rule base text
+as `fuzzyc compile` and `fuzzyc verify` do."""
 
 from __future__ import annotations
 
@@ -6,6 +8,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -37,3 +40,32 @@ def write(tmp_path):
         return path
 
     return write_file
+
+
+def pyfuzzylite_outputs(fll: str, x: np.ndarray, one_row_at_a_time: bool = False) -> np.ndarray:
+    """pyfuzzylite's outputs (rows: the values of x, its only input; columns: outputs).
+    `one_row_at_a_time` for formulas with min or max, which fuzzylite takes from
+    Python and which do not take arrays."""
+    fl = pytest.importorskip("fuzzylite")
+    engine = fl.FllImporter().from_string(fll)
+    if not one_row_at_a_time:
+        engine.input_variables[0].value = x
+        engine.process()
+        return np.stack([v.value for v in engine.output_variables], axis=1)
+    out = []
+    for value in x:
+        engine.input_variables[0].value = value
+        engine.process()
+        out.append([np.asarray(v.value).item() for v in engine.output_variables])
+    return np.array(out)
+
+
+def compiled_and_verified(text: str, samples: int = 500):
+    """The file's one rule base compiled as `fuzzyc compile` does and checked as
+    `fuzzyc verify` does (no whole-grid pass): (controller, report)."""
+    import fuzzyc
+    from fuzzyc import build, verify
+
+    program = fuzzyc.loads(text, "t.fuzzy")
+    [(rb, controller)] = build.controllers(program, None)
+    return controller, verify.verify(program, rb, controller, samples=samples, grid_limit=0)

@@ -10,9 +10,11 @@ import numpy as np
 import pytest
 
 import fuzzyc
-from fuzzyc import build, verify
+from fuzzyc import build
 from fuzzyc.interop import export_fcl, export_fll, import_fll, import_fll_with_warnings
 from fuzzyc.reference import ReferenceEngine
+
+from conftest import compiled_and_verified, pyfuzzylite_outputs
 
 TRIANGLES = """
         term LOW = triangle(0, 0.25, 0.5)
@@ -79,10 +81,8 @@ def test_show_round_trips_hedged_conclusions_and_any():
 
 
 def test_chained_rules_compile_to_a_surface_that_c_and_python_agree_on():
-    program = fuzzyc.loads(DIMMER, "dimmer.fuzzy")
-    [(rb, controller)] = build.controllers(program, None)
+    controller, report = compiled_and_verified(DIMMER)
     assert controller.strategy == "surface"
-    report = verify.verify(program, rb, controller, samples=500, grid_limit=0)
     assert report.mismatch_count == 0
     assert max(e.max_percent for e in report.errors) < 0.1
 
@@ -121,23 +121,15 @@ RuleBlock:
 """
 
 
-def pyfuzzylite(text: str, x: np.ndarray) -> np.ndarray:
-    fl = pytest.importorskip("fuzzylite")
-    engine = fl.FllImporter().from_string(text)
-    engine.input_variables[0].value = x
-    engine.process()
-    return np.stack([v.value for v in engine.output_variables], axis=1)
-
-
 def test_fll_chains_and_conclusion_hedges_agree_with_pyfuzzylite():
     source, warnings = import_fll_with_warnings(FLL_CHAIN, "chain.fll")
     rb = fuzzyc.loads(source, "chain.fuzzy").rulebase()
     assert rb.rules[0].hedges_for("Power") == () and rb.rules[0].hedges_for("Tip") == ("very",)
     x = np.linspace(0, 1, 257)
-    assert np.abs(ReferenceEngine(rb).evaluate(x[:, None]) - pyfuzzylite(FLL_CHAIN, x)).max() < 1e-12
+    assert np.abs(ReferenceEngine(rb).evaluate(x[:, None]) - pyfuzzylite_outputs(FLL_CHAIN, x)).max() < 1e-12
     # exported and read by pyfuzzylite: the same outputs
     exported = export_fll(rb)
-    assert np.abs(ReferenceEngine(rb).evaluate(x[:, None]) - pyfuzzylite(exported, x)).max() < 1e-12
+    assert np.abs(ReferenceEngine(rb).evaluate(x[:, None]) - pyfuzzylite_outputs(exported, x)).max() < 1e-12
     assert not warnings  # the hedge is on the last conclusion: nothing carried
 
 
@@ -148,12 +140,12 @@ def test_fuzzylite_carries_conclusion_hedges_on_and_the_import_writes_them_out()
     rb = fuzzyc.loads(source, "carry.fuzzy").rulebase()
     assert rb.rules[0].hedges_for("Power") == ("very",)
     x = np.linspace(0, 1, 257)
-    assert np.abs(ReferenceEngine(rb).evaluate(x[:, None]) - pyfuzzylite(text, x)).max() < 1e-12
+    assert np.abs(ReferenceEngine(rb).evaluate(x[:, None]) - pyfuzzylite_outputs(text, x)).max() < 1e-12
     # fuzzyc's own meaning (each conclusion its own hedges) exports as one FLL rule per conclusion
     own = fuzzyc.loads(source.replace("Power is very HIGH", "Power is HIGH"), "own.fuzzy").rulebase()
     exported = export_fll(own)
     assert "then Tip is very high\n" in exported and "then Power is HIGH\n" in exported
-    assert np.abs(ReferenceEngine(own).evaluate(x[:, None]) - pyfuzzylite(exported, x)).max() < 1e-12
+    assert np.abs(ReferenceEngine(own).evaluate(x[:, None]) - pyfuzzylite_outputs(exported, x)).max() < 1e-12
 
 
 def test_export_puts_rules_reading_an_output_after_the_rules_concluding_it():
@@ -165,7 +157,7 @@ def test_export_puts_rules_reading_an_output_after_the_rules_concluding_it():
         assert max(concluding) < min(reading), exported
     x = np.linspace(0, 1, 129)
     # fuzzyc's exact centroid exports as fuzzylite's midpoint rule at a high resolution
-    assert np.abs(ReferenceEngine(rb).evaluate(x[:, None]) - pyfuzzylite(export_fll(rb), x)).max() < 1e-7
+    assert np.abs(ReferenceEngine(rb).evaluate(x[:, None]) - pyfuzzylite_outputs(export_fll(rb), x)).max() < 1e-7
 
 
 def test_fll_rule_reading_an_output_before_its_rules_is_an_error_at_that_rule():
@@ -199,7 +191,7 @@ def test_fll_rule_may_read_a_term_whose_rules_all_came_before():
     text = text.replace("with 0.2\n", "with 0.2\n  rule: if Ambient is DARK then Power is HIGH and Tip is very high\n")
     rb = fuzzyc.loads(import_fll(text, "late.fll"), "late.fuzzy").rulebase()
     x = np.linspace(0, 1, 101)
-    assert np.abs(ReferenceEngine(rb).evaluate(x[:, None]) - pyfuzzylite(text, x)).max() < 1e-12
+    assert np.abs(ReferenceEngine(rb).evaluate(x[:, None]) - pyfuzzylite_outputs(text, x)).max() < 1e-12
 
 
 def test_a_rule_differing_only_in_a_conclusion_hedge_is_not_a_repeat():
@@ -271,13 +263,11 @@ CHAIN_RULES = """rulebase Dimmer {
 
 
 def test_chained_rules_inline_into_the_rules_strategy():
-    program = fuzzyc.loads(CHAIN_RULES, "c.fuzzy")
-    [(rb, controller)] = build.controllers(program, None)
+    controller, report = compiled_and_verified(CHAIN_RULES, samples=2000)
     assert controller.strategy == "rules"
     # Power is HIGH has two alternatives, so 'not HIGH' is one conjunction and 'Power is MEDIUM' one:
     # the IR has a rule per alternative of each inlined condition
     assert [r.line for r in controller.rules] == [6, 7, 8, 9, 9, 10, 11]
-    report = verify.verify(program, rb, controller, samples=2000, grid_limit=0)
     assert report.mismatch_count == 0 and max(e.max_percent for e in report.errors) < 0.2
 
 

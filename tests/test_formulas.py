@@ -10,9 +10,10 @@ import numpy as np
 import pytest
 
 import fuzzyc
-from fuzzyc import build, verify
 from fuzzyc.interop import export_fll, import_fll
 from fuzzyc.reference import ReferenceEngine
+
+from conftest import compiled_and_verified, pyfuzzylite_outputs
 
 APPROX = """rulebase approx {
     input a 0 .. 10 {
@@ -113,10 +114,8 @@ def test_a_function_beyond_zero_one_is_an_error():
 
 
 def test_formulas_compile_to_a_verified_surface():
-    program = fuzzyc.loads(APPROX, "approx.fuzzy")
-    [(rb, controller)] = build.controllers(program, None)
+    controller, report = compiled_and_verified(APPROX)
     assert controller.strategy == "surface"
-    report = verify.verify(program, rb, controller, samples=500, grid_limit=0)
     assert report.mismatch_count == 0 and max(e.max_percent for e in report.errors) < 0.1
 
 
@@ -158,27 +157,16 @@ RuleBlock:
 """
 
 
-def pyfuzzylite(text: str, x: np.ndarray) -> np.ndarray:
-    fl = pytest.importorskip("fuzzylite")
-    engine = fl.FllImporter().from_string(text)
-    out = []
-    for value in x:  # one at a time: fuzzylite's min and max are Python's, which do not take arrays
-        engine.input_variables[0].value = value
-        engine.process()
-        out.append([np.asarray(v.value).item() for v in engine.output_variables])
-    return np.array(out)
-
-
 def test_fll_functions_import_and_export_as_pyfuzzylite_computes_them():
     rb = fuzzyc.loads(import_fll(FLL, "approx.fll"), "approx.fuzzy").rulebase()
     assert rb.input("a").term("bump").shape == "function" and rb.output("g").term("t").shape == "formula"
     assert rb.output("s").term("lo").shape == "function"
     x = np.linspace(0, 10, 401)
-    expected = pyfuzzylite(FLL, x)
+    expected = pyfuzzylite_outputs(FLL, x, one_row_at_a_time=True)
     assert np.abs(ReferenceEngine(rb).evaluate(x[:, None]) - expected).max() < 1e-12
     exported = export_fll(rb)
     assert "term: t Function cos(a) * f" in exported
-    assert np.abs(pyfuzzylite(exported, x) - expected).max() < 1e-12
+    assert np.abs(pyfuzzylite_outputs(exported, x, one_row_at_a_time=True) - expected).max() < 1e-12
 
 
 def test_fll_formula_syntax_error_points_into_the_line():
@@ -196,7 +184,8 @@ def test_import_renames_variables_inside_formulas():
     rb = fuzzyc.loads(import_fll(text, "renamed.fll"), "r.fuzzy").rulebase()
     assert rb.output("g").term("t").formula == "cos(weight_) * f"
     x = np.linspace(0, 10, 41)
-    assert np.abs(ReferenceEngine(rb).evaluate(x[:, None]) - pyfuzzylite(text, x)).max() < 1e-12
+    expected = pyfuzzylite_outputs(text, x, one_row_at_a_time=True)
+    assert np.abs(ReferenceEngine(rb).evaluate(x[:, None]) - expected).max() < 1e-12
 
 
 def test_too_large_numbers_and_too_deep_formulas_are_errors():

@@ -10,7 +10,7 @@ from fuzzyc import ir
 from fuzzyc.lower import _physical, _raw_bounds, lower
 from fuzzyc.reference import _clipped, _corners
 
-from conftest import RULEBASE_FILES
+from conftest import RULEBASE_FILES, compiled_and_verified
 
 # (file, rule base) of every rule base in rules/
 RULEBASES = [(p, rb.name) for p in RULEBASE_FILES for rb in fuzzyc.load(p).rulebases]
@@ -202,8 +202,6 @@ HEDGED = """rulebase h {
 
 
 def test_hedged_conditions_are_tabulated_as_derived_terms():
-    from fuzzyc import build, verify
-
     rb, c = _lowered(HEDGED)
     assert c.strategy == "rules"
     assert c.inputs[0].terms == ("near", "very near", "mid", "far")
@@ -212,7 +210,5 @@ def test_hedged_conditions_are_tabulated_as_derived_terms():
     # `d is any` is a don't-care, `a is not any` never fires: no IR rule
     assert [r.line for r in c.rules] == [5, 6, 6, 7, 8]
     assert c.rules[-1].literals[0] == ir.DONT_CARE
-    program = fuzzyc.loads(HEDGED, "h.fuzzy")
-    [(_, controller)] = build.controllers(program, None)
-    report = verify.verify(program, rb, controller, samples=2000, grid_limit=0)
+    _, report = compiled_and_verified(HEDGED, samples=2000)
     assert report.mismatch_count == 0 and report.errors[0].max_percent < 0.2

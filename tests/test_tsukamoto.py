@@ -8,9 +8,11 @@ import numpy as np
 import pytest
 
 import fuzzyc
-from fuzzyc import build, terms, verify
+from fuzzyc import terms
 from fuzzyc.interop import export_fll, import_fll
 from fuzzyc.reference import ReferenceEngine
+
+from conftest import compiled_and_verified, pyfuzzylite_outputs
 
 MONOTONIC = [("sigmoid", (0.5, -30)), ("s_shape", (0, 0.25)), ("z_shape", (0.3, 0.6)), ("concave", (0.5, 0.4)),
              ("concave", (0.24, 0.25)), ("arc", (0.2, 0.6)), ("arc", (0.9, 0.5)), ("ramp", (0.6, 0.4)),
@@ -71,14 +73,6 @@ def test_a_term_that_is_not_monotonic_is_an_error():
         in str(error.value)
 
 
-def pyfuzzylite(text: str, x: np.ndarray) -> np.ndarray:
-    fl = pytest.importorskip("fuzzylite")
-    engine = fl.FllImporter().from_string(text)
-    engine.input_variables[0].value = x
-    engine.process()
-    return np.stack([v.value for v in engine.output_variables], axis=1)
-
-
 FLL = """Engine: tsukamoto
 InputVariable: X
   range: -10.000 10.000
@@ -125,12 +119,12 @@ def test_fll_tsukamoto_imports_and_exports_as_pyfuzzylite_computes_it():
     assert all(rb.inference_for(v).defuzzify == "tsukamoto" for v in rb.outputs)
     assert [t.shape for t in rb.output("Ramps").terms] == ["ramp"] * 3  # not shoulders: the inverse is a ramp's
     x = np.linspace(-9.9, 10, 400)  # at -10 a sigmoid's inverse at degree ~0 makes fuzzylite's sum inf - inf
-    expected = pyfuzzylite(FLL, x)  # lock-range: true, as fuzzyc clamps
+    expected = pyfuzzylite_outputs(FLL, x)  # lock-range: true, as fuzzyc clamps
     got = ReferenceEngine(rb).evaluate(x[:, None])
     assert np.abs(got - expected).max() < 1e-12
     exported = export_fll(rb)
     assert "defuzzifier: WeightedAverage Tsukamoto" in exported and "lock-range: true" in exported
-    assert np.abs(pyfuzzylite(exported, x) - expected).max() < 1e-12
+    assert np.abs(pyfuzzylite_outputs(exported, x) - expected).max() < 1e-12
 
 
 @pytest.mark.parametrize("term", ["b Triangle 0.2 0.5 0.8", "b Trapezoid 0 0 0.4 0.6", "b Rectangle 0.2 0.6"])
@@ -161,7 +155,7 @@ def test_shoulders_export_as_the_ramps_fuzzylite_inverts():
     exported = export_fll(rb)
     assert "term: a Ramp 0.6 0.3" in exported and "term: c Ramp 0.4 1" in exported
     x = np.linspace(-10, 10, 201)
-    assert np.abs(pyfuzzylite(exported, x)[:, 0] - ReferenceEngine(rb).evaluate(x[:, None])[:, 0]).max() < 1e-12
+    assert np.abs(pyfuzzylite_outputs(exported, x)[:, 0] - ReferenceEngine(rb).evaluate(x[:, None])[:, 0]).max() < 1e-12
     with pytest.raises(fuzzyc.CompileError, match="fuzzylite does not invert"):
         export_fll(fuzzyc.loads(BASE.replace("ramp(0.7, 1)", "discrete(0.7, 0, 0.8, 0.5, 1, 1)"), "d.fuzzy"))
 
@@ -172,12 +166,10 @@ def test_a_ramp_inverts_linearly_beyond_degree_one_as_fuzzylite_does():
     rb = fuzzyc.loads(text, "t.fuzzy").rulebase()
     assert terms.inverse("ramp", (0.7, 1), 1.5) == pytest.approx(1.15)
     x = np.linspace(-10, 10, 201)
-    assert np.abs(pyfuzzylite(export_fll(rb), x)[:, 0] - ReferenceEngine(rb).evaluate(x[:, None])[:, 0]).max() < 1e-12
+    assert np.abs(pyfuzzylite_outputs(export_fll(rb), x)[:, 0] - ReferenceEngine(rb).evaluate(x[:, None])[:, 0]).max() < 1e-12
 
 
 def test_tsukamoto_compiles_to_a_verified_surface():
-    program = fuzzyc.loads(BASE, "t.fuzzy")
-    [(rb, controller)] = build.controllers(program, None)
+    controller, report = compiled_and_verified(BASE)
     assert controller.strategy == "surface"
-    report = verify.verify(program, rb, controller, samples=500, grid_limit=0)
     assert report.mismatch_count == 0 and max(e.max_percent for e in report.errors) < 0.5
