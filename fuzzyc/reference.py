@@ -56,6 +56,8 @@ class ReferenceEngine:
         self._or = norms.S_NORMS[inf.or_]
         self._conjunctions = self._conjunction_groups()
         self._weights = np.array([r.weight for r in rulebase.rules])
+        self._unweighted = bool(np.all(self._weights == 1.0))
+        self._concluding = {var.name: self._conclusions(var) for var in rulebase.outputs}
 
     def _conjunction_groups(self):
         """When every rule is a plain conjunction of input terms (a table, the
@@ -81,18 +83,26 @@ class ReferenceEngine:
     def _conjunctive_firing(self, x: np.ndarray) -> np.ndarray:
         """`firing` for plain conjunctions: each input term's degrees once, then the
         AND folded over the tested inputs in the rules' own order (the same numbers
-        as the expression walk, a column of rules at a time)."""
+        as the expression walk, a column of rules at a time).  Only the rules whose
+        every tested term is above 0 somewhere in the batch are folded: every t-norm
+        gives 0 where one degree is 0, so the others are 0 exactly, and a batch of
+        neighbouring rows (`evaluate` sorts them) leaves most of a table's rules out."""
         degrees = {var.name: np.stack([t.membership(x[:, self._column[var.name]]) for t in var.terms]
                                       + [np.ones(len(x))], axis=1) for var in self.rulebase.inputs}
-        out = np.ones((len(x), len(self.rulebase.rules)))
+        alive = {name: d.any(axis=0) for name, d in degrees.items()}
+        ufunc = isinstance(self._and, np.ufunc)  # min, product: folded in place
+        out = np.zeros((len(x), len(self.rulebase.rules)))
         for names, members, terms in self._conjunctions:
+            live = np.ones(len(members), dtype=bool)
+            for name, index in zip(names, terms):
+                live &= alive[name][index]
             folded = None
             for name, index in zip(names, terms):
-                d = degrees[name][:, index]
-                folded = d if folded is None else self._and(folded, d)
-            if folded is not None:
-                out[:, members] = folded
-        return out * self._weights
+                d = degrees[name][:, index[live]]  # a copy (fancy indexing): free to fold into
+                folded = d if folded is None else self._and(folded, d, out=folded) if ufunc else self._and(folded, d)
+            out[:, members[live]] = 1.0 if folded is None else folded  # None: a row with every input '-'
+
+        return out if self._unweighted else out * self._weights
 
     # ------------------------------------------------------------ public API
 
@@ -135,8 +145,16 @@ class ReferenceEngine:
         whose degrees have that resolution can at best compute (verify measures
         against it where the exact answer hangs on a smaller difference)."""
         x = self.clamp(x)
-        out = np.empty((len(x), len(self.output_names)))
         chunk = max(256, min(_CHUNK, (1 << 21) // max(1, len(self.rulebase.rules))))  # bounds the memory
+        if len(x) <= chunk:
+            return self._evaluate_chunks(x, chunk, quantum)
+        order = np.lexsort(x.T[::-1])  # neighbours batched together (see _conjunctive_firing)
+        out = np.empty((len(x), len(self.output_names)))
+        out[order] = self._evaluate_chunks(x[order], chunk, quantum)
+        return out
+
+    def _evaluate_chunks(self, x: np.ndarray, chunk: int, quantum: float | None) -> np.ndarray:
+        out = np.empty((len(x), len(self.output_names)))
         for start in range(0, len(x), chunk):
             rows = x[start:start + chunk]
             strengths = self.firing(rows)
@@ -182,6 +200,19 @@ class ReferenceEngine:
 
     # ------------------------------------------------------------ consequents
 
+    def _conclusions(self, var: model.Variable):
+        """The rules concluding `var`: (their strength columns, the term each
+        concludes, the hedges of each conclusion or None when none has any, and
+        per term of `var` the positions of its rules among them), found once, as a
+        table of thousands of rules is evaluated many chunks at a time."""
+        pairs = [(i, var.term_index(r.consequents[var.name]), r.hedges_for(var.name))
+                 for i, r in enumerate(self.rulebase.rules) if var.name in r.consequents]
+        columns = np.array([i for i, _, _ in pairs], dtype=np.intp)
+        conclusions = np.array([t for _, t, _ in pairs], dtype=np.intp)
+        hedged = tuple(h for _, _, h in pairs) if any(h for _, _, h in pairs) else None
+        by_term = [np.nonzero(conclusions == t)[0] for t in range(len(var.terms))]
+        return columns, conclusions, hedged, by_term
+
     def _pieces(self, var: model.Variable, strengths: np.ndarray):
         """(term, level) pairs whose implied sets aggregate to the output set.
 
@@ -189,18 +220,30 @@ class ReferenceEngine:
         output (singleton, linear, formula) or a Tsukamoto one weighs each term by
         its rules' strengths aggregated (fuzzylite 8 groups them so); otherwise
         every rule contributes its own implied set."""
-        index = [(var.term_index(r.consequents[var.name]), hedges.apply(r.hedges_for(var.name), strengths[:, i]))
-                 for i, r in enumerate(self.rulebase.rules) if var.name in r.consequents]
+        columns, conclusions, hedged, by_term = self._concluding[var.name]
+        if hedged is None:
+            levels, positions = strengths, columns  # read in place: no copy of a whole table's columns
+        else:
+            levels = np.stack([hedges.apply(h, strengths[:, i]) for i, h in zip(columns, hedged)], axis=1)
+            positions = np.arange(len(columns))
         n = len(strengths)
         inference = self.rulebase.inference_for(var)
         aggregation = inference.aggregation
         if aggregation == "max" or var.terms[0].is_point or inference.defuzzify == "tsukamoto":
             pieces = []
-            for t, term in enumerate(var.terms):
-                rules = [level for k, level in index if k == t]
-                pieces.append((term, norms.fold(norms.AGGREGATIONS[aggregation], rules) if rules else np.zeros(n)))
+            fired = levels.any(axis=0)  # a table's rules mostly do not fire in a batch of neighbours
+            for term, mine in zip(var.terms, by_term):
+                if aggregation == "max":  # the same as the fold: max is exact in any order
+                    mine = mine[fired[positions[mine]]]  # (and 0 is the least level)
+                if not len(mine):
+                    pieces.append((term, np.zeros(n)))
+                elif aggregation == "max":
+                    pieces.append((term, levels[:, positions[mine]].max(axis=1)))
+                else:
+                    pieces.append((term, norms.fold(norms.AGGREGATIONS[aggregation],
+                                                    [levels[:, k] for k in positions[mine]])))
             return pieces
-        return [(var.terms[k], level) for k, level in index]
+        return [(var.terms[k], levels[:, p]) for p, k in zip(positions, conclusions)]
 
     def _defuzzify(self, var: model.Variable, strengths: np.ndarray, inputs: dict[str, np.ndarray]) -> np.ndarray:
         pieces = self._pieces(var, strengths)

@@ -119,15 +119,13 @@ def _raw(var: model.Variable, value: float) -> int:
 def prototype_points(rb: model.RuleBase, per_rule: int = 4096) -> list[tuple[model.Rule, list[list[int]]]]:
     """Per rule: its antecedent terms at their peaks, each other input at every peak
     (at most `per_rule` of those combinations, spread evenly)."""
+    peaks = {var.name: {t.name: _raw(var, t.peak) for t in var.terms} for var in rb.inputs}  # once: a table
+    every = [sorted(set(peaks[var.name].values())) or list(_raw_bounds(var)) for var in rb.inputs]
     result = []
     for rule in rb.rules:
         conditions = rule.conditions or {}
-        axes = []
-        for var in rb.inputs:
-            if var.name in conditions:
-                axes.append([_raw(var, var.term(conditions[var.name]).peak)])
-            else:
-                axes.append(sorted({_raw(var, t.peak) for t in var.terms}) or list(_raw_bounds(var)))
+        axes = [[peaks[var.name][conditions[var.name]]] if var.name in conditions else every[i]
+                for i, var in enumerate(rb.inputs)]
         rows = [list(p) for p in product(*axes)]
         result.append((rule, rows[::max(1, len(rows) // per_rule)][:per_rule]))
     return result
