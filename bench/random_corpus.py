@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import argparse
 import itertools
-import resource
+import os
 import subprocess
 import sys
 import tempfile
@@ -58,16 +58,16 @@ def scale(work: Path) -> None:
     for rules in (100, 1000, 6561):
         path = work / f"table{rules}.fuzzy"
         path.write_text(table_text(rules))
-        before = resource.getrusage(resource.RUSAGE_CHILDREN)
         started = time.perf_counter()
-        result = subprocess.run([sys.executable, "-m", "fuzzyc.cli", "compile", str(path), "-o", str(work / "out")],
-                                capture_output=True, text=True)
+        child = subprocess.Popen([sys.executable, "-m", "fuzzyc.cli", "compile", str(path), "-o", str(work / "out")],
+                                 stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+        stderr = child.stderr.read()
+        _, code, usage = os.wait4(child.pid, 0)  # this child's own CPU time and peak memory
         wall = time.perf_counter() - started
-        after = resource.getrusage(resource.RUSAGE_CHILDREN)
-        cpu = (after.ru_utime + after.ru_stime) - (before.ru_utime + before.ru_stime)
-        status = "ok" if result.returncode == 0 else f"exit {result.returncode}: {result.stderr.strip()[:200]}"
-        print(f"  {rules:>5} rules: {wall:6.1f} s wall, {cpu:6.1f} s CPU, peak {after.ru_maxrss / 1024:6.0f} MB "
-              f"(largest child so far)  {status}")
+        code = os.waitstatus_to_exitcode(code)
+        status = "ok" if code == 0 else f"exit {code}: {stderr.strip()[:200]}"
+        print(f"  {rules:>5} rules: {wall:6.1f} s wall, {usage.ru_utime + usage.ru_stime:6.1f} s CPU, "
+              f"peak {usage.ru_maxrss / 1024:6.0f} MB  {status}")
 
 
 def main(argv=None) -> int:
