@@ -564,6 +564,38 @@ def test_pyfuzzylite_matches_the_other_paper_rule_bases(name):
     assert (error / span).max() <= 5e-5
 
 
+@needs_fuzzylite
+def test_pyfuzzylite_matches_the_reference_engine_on_random_rule_bases():
+    """Rule bases as users write them (tests/random_bases.py: 2-5 inputs, terms overlapping
+    and nested freely, every inference setting of the corpus), not the paper's: with
+    `resolution = 1000` the reference integrates by fuzzylite's midpoint rule, so
+    fuzzylite 8 on the FLL export must give the same numbers to float rounding.  The
+    mean of maxima of a probabilistic or bounded sum is left out: its maxima are a
+    plateau whose samples tie to the last bit (test_random_bases.ILL_POSED); seeds
+    0-99 and 100-399 were run, and the only other difference found was seed 275, where
+    a triangle's peak falls on a midpoint and ties with a plateau (0.2% of range)."""
+    sys.path.insert(0, str(ROOT / "tests"))
+    from random_bases import random_base
+    from test_random_bases import ILL_POSED
+
+    checked = set()
+    for seed in range(60):
+        text = random_base(seed)
+        if "weighted_average" not in text:
+            text = text.replace("inference { ", "inference { resolution = 1000  ", 1)
+        program = fuzzyc.loads(text, f"random{seed}.fuzzy")
+        rb = program.rulebases[0]
+        if (rb.inference.aggregation, rb.inference.defuzzify) in ILL_POSED:
+            continue
+        x = np.random.default_rng(seed).uniform(-10, 10, (200, len(rb.inputs)))
+        expected = _fuzzylite_outputs(export_fll(program), rb, x)
+        got = ReferenceEngine(rb).evaluate(x)
+        assert (np.isnan(got) == np.isnan(expected)).all(), seed
+        assert np.nanmax(np.abs(got - expected)) <= 1e-9, (seed, rb.inference)
+        checked.add((rb.inference.and_, rb.inference.implication, rb.inference.aggregation, rb.inference.defuzzify))
+    assert len(checked) >= 25  # the settings really vary
+
+
 # ---------------------------------------------------------------- fuzzylite's examples
 
 
