@@ -709,8 +709,9 @@ def _parser() -> argparse.ArgumentParser:
     exp.add_argument("file", metavar="FILE.fuzzy")
     exp.add_argument("--format", choices=("fcl", "fll", "fis"), required=True)
     exp.add_argument("--rulebase", metavar="NAME")
-    exp.add_argument("--dialect", choices=("iec", "jfuzzylogic"), default="iec",
-                     help="FCL: the standard's (default) or jFuzzyLogic's keyword forms")
+    exp.add_argument("--dialect", choices=("iec", "jfuzzylogic", "fuzzylite"), default="iec",
+                     help="FCL: the standard's (default), jFuzzyLogic's keyword forms, or what fuzzylite's "
+                          "C++ FclImporter reads")
     exp.add_argument("-o", "--output", metavar="OUT", help="default: standard output")
     exp.set_defaults(run=cmd_export)
 

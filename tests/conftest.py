@@ -1,10 +1,12 @@
 """Shared fixtures and helpers: where the repository's rule files are, a CLI
-runner, pyfuzzylite's outputs for an FLL text, and compiling a rule base text
+runner, pyfuzzylite's outputs for an FLL text, fuzzylite 6's (C++) for a .fis, .fcl or .fll
+file, and compiling a rule base text
 as `fuzzyc compile` and `fuzzyc verify` do; and the order in which the test
 files are handed to pytest-xdist's workers (the longest first)."""
 
 from __future__ import annotations
 
+import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -33,6 +35,26 @@ def pytest_collection_modifyitems(items):
     """The files of LONGEST_FIRST first, in its order, each file's tests in their own order."""
     rank = {name: i for i, name in enumerate(LONGEST_FIRST)}
     items.sort(key=lambda item: rank.get(item.path.name, len(rank)))
+
+
+@pytest.fixture(scope="session")
+def fuzzylite6(tmp_path_factory):
+    """fuzzylite6(path, x, resolution): fuzzylite 6's outputs (Debian's libfuzzylite-dev,
+    through tests/fuzzylite6/evaluate.cpp) for the rows of x, the file read by its own
+    importer for the file's extension (.fis, .fcl, .fll); NaN where no rule fires."""
+    if shutil.which("g++") is None or not Path("/usr/include/fl/Headers.h").exists():
+        pytest.skip("needs g++ and libfuzzylite-dev")
+    exe = tmp_path_factory.mktemp("fuzzylite6") / "evaluate"
+    subprocess.run(["g++", "-O1", "-o", str(exe), str(ROOT / "tests" / "fuzzylite6" / "evaluate.cpp"), "-lfuzzylite"],
+                   check=True, capture_output=True)
+
+    def run(path: Path, x: np.ndarray, resolution: int) -> np.ndarray:
+        rows = "\n".join(" ".join(repr(float(v)) for v in row) for row in x) + "\n"
+        out = subprocess.run([str(exe), str(path), str(resolution)], input=rows, capture_output=True, text=True,
+                             check=True).stdout
+        return np.array([[float(v) for v in line.split()] for line in out.strip().split("\n")])
+
+    return run
 
 
 @pytest.fixture

@@ -1,13 +1,11 @@
 """MATLAB .fis import (fuzzyc.interop.fis) against fuzzylite 6's own FIS
 importer (Debian's libfuzzylite-dev), run through a small C++ harness
-(tests/fis_harness/fis_eval.cpp), on .fis files written in MATLAB's layout
+(tests/fuzzylite6/evaluate.cpp, the `fuzzylite6` fixture of conftest.py), on .fis files written in MATLAB's layout
 (tests/data/fis): every membership type, mamdani and sugeno, negated and
 don't-care indices, weights, and/or connections."""
 
 from __future__ import annotations
 
-import shutil
-import subprocess
 from pathlib import Path
 
 import numpy as np
@@ -23,23 +21,6 @@ FILES = sorted((HERE / "data" / "fis").glob("*.fis"))
 RESOLUTION = 2000  # fuzzylite midpoints on both sides (10^4 measured too: the same to 1.4e-13)
 
 
-@pytest.fixture(scope="module")
-def fis_eval(tmp_path_factory):
-    if shutil.which("g++") is None or not Path("/usr/include/fl/Headers.h").exists():
-        pytest.skip("needs g++ and libfuzzylite-dev")
-    exe = tmp_path_factory.mktemp("harness") / "fis_eval"
-    subprocess.run(["g++", "-O1", "-o", str(exe), str(HERE / "fis_harness" / "fis_eval.cpp"), "-lfuzzylite"],
-                   check=True, capture_output=True)
-
-    def run(path: Path, x: np.ndarray) -> np.ndarray:
-        rows = "\n".join(" ".join(repr(float(v)) for v in row) for row in x) + "\n"
-        out = subprocess.run([str(exe), str(path), str(RESOLUTION)], input=rows, capture_output=True, text=True,
-                             check=True).stdout
-        return np.array([[float(v) for v in line.split()] for line in out.strip().split("\n")])
-
-    return run
-
-
 def _rulebase(path: Path, resolution: int | None):
     """The imported rule base: MATLAB's 101-point grid, or (resolution) fuzzylite's midpoints."""
     text = import_fis(path.read_text(encoding="utf-8"), str(path))
@@ -50,11 +31,11 @@ def _rulebase(path: Path, resolution: int | None):
 
 
 @pytest.mark.parametrize("path", FILES, ids=[p.stem for p in FILES])
-def test_fis_import_equals_fuzzylite_6(path, fis_eval):
+def test_fis_import_equals_fuzzylite_6(path, fuzzylite6):
     rb = _rulebase(path, RESOLUTION)
     rng = np.random.default_rng(7)
     x = rng.uniform([v.lo for v in rb.inputs], [v.hi for v in rb.inputs], (300, len(rb.inputs)))
-    expected = fis_eval(path, x)
+    expected = fuzzylite6(path, x, RESOLUTION)
     got = ReferenceEngine(rb).evaluate(x)
     fired = np.isfinite(expected)  # fuzzylite gives NaN where no rule fires; fuzzyc its fallback
     assert fired.mean() > 0.9

@@ -596,6 +596,41 @@ def test_pyfuzzylite_matches_the_reference_engine_on_random_rule_bases():
     assert len(checked) >= 25  # the settings really vary
 
 
+def test_fcl_fuzzylite_dialect_reads_in_fuzzylite_6_as_the_fll_export_does(fuzzylite6, tmp_path):
+    """`export --dialect fuzzylite`: what fuzzylite 6's C++ FclImporter reads (`//` comments,
+    lower-case rule keywords, conclusions joined by `and`, ACCU in each DEFUZZIFY, class
+    names).  On random rule bases fuzzylite 6 gives for it exactly what it gives for the
+    FLL export, and both equal the reference where the two fuzzylites agree (centroid:
+    fuzzylite 6's bisector sits half a sample from fuzzylite 8's, its mean of maxima and
+    weighted average of singletons differ from fuzzylite 8's, which fuzzyc follows);
+    fuzzyc reads the file back as the same model."""
+    sys.path.insert(0, str(ROOT / "tests"))
+    from random_bases import random_base
+
+    centroids = 0
+    for seed in range(24):
+        text = random_base(seed)
+        if "weighted_average" not in text:
+            text = text.replace("inference { ", "inference { resolution = 1000  ", 1)
+        program = fuzzyc.loads(text, f"random{seed}.fuzzy")
+        rb = program.rulebases[0]
+        fcl_text = export_fcl(program, dialect="fuzzylite")
+        assert "(*" not in fcl_text and "IS" not in fcl_text.split("RULEBLOCK")[1]
+        (tmp_path / "r.fcl").write_text(fcl_text)
+        (tmp_path / "r.fll").write_text(export_fll(program))
+        x = np.random.default_rng(seed).uniform(-10, 10, (60, len(rb.inputs)))
+        from_fcl = fuzzylite6(tmp_path / "r.fcl", x, 1000)
+        from_fll = fuzzylite6(tmp_path / "r.fll", x, 1000)
+        assert np.array_equal(from_fcl, from_fll, equal_nan=True), seed
+        fired = np.isfinite(from_fcl)
+        assert fired.mean() > 0.5, seed
+        if rb.inference.defuzzify == "centroid":
+            centroids += 1
+            assert np.abs(ReferenceEngine(rb).evaluate(x) - from_fcl)[fired].max() <= 1e-9, seed
+        assert semantic(fuzzyc.loads(import_fcl(fcl_text, f"random{seed}.fcl"))) == semantic(program), seed
+    assert centroids >= 6
+
+
 # ---------------------------------------------------------------- fuzzylite's examples
 
 

@@ -49,7 +49,7 @@ def import_file(path: str | Path, format: str | None = None):
 
 
 def export(program_or_rulebase, format: str, rulebase: str | None = None, dialect: str = "iec") -> str:
-    """FCL or FLL text of a rule base (FCL in the standard's or jFuzzyLogic's dialect)."""
+    """FCL, FLL or .fis text of a rule base (FCL in the standard's, jFuzzyLogic's or fuzzylite's dialect)."""
     if format.lower() == "fcl":
         return export_fcl(program_or_rulebase, rulebase, dialect)
     if format.lower() == "fll":

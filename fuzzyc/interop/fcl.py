@@ -42,7 +42,8 @@ jFuzzyLogic's gauss/gbell/sigm/COSINE where it has them, else fuzzylite's class
 names; `resolution = N` (and `sampling`, when not fuzzylite's) as the comment
 `(* fuzzyc: resolution = N[, sampling = S] *)` in the
 DEFUZZIFY block, which the import reads back (the standard has no such
-setting).  `dialect="jfuzzylogic"` writes jFuzzyLogic's keyword forms instead.
+setting).  `dialect="jfuzzylogic"` writes jFuzzyLogic's keyword forms instead,
+`dialect="fuzzylite"` what fuzzylite 6's C++ FclImporter reads (`export_fcl`).
 """
 
 from __future__ import annotations
@@ -59,7 +60,7 @@ from ..diagnostics import Diagnostic
 from ._common import (IRule, ITerm, IVar, Source, Where, build, check_term_shape, clip, finite, merge_settings,
                       points_shape, ramp, require_choice)
 from ._export import conclusion_words, export_error, exported_rules, expr_words, resolve_rulebase
-from . import jfuzzylogic
+from . import fll, jfuzzylogic
 from ._rules import RuleParser, Token, TokenCursor, describe, tokenize
 
 # FCL operator names -> fuzzyc's (names fuzzyc has no choice for are reported as unsupported)
@@ -71,8 +72,8 @@ OR = {"MAX": "max", "ASUM": "probabilistic_sum", "PROBOR": "probabilistic_sum", 
 DUAL = {"min": "max", "max": "min", "product": "probabilistic_sum", "probabilistic_sum": "product",
         **jfuzzylogic.PARTNER}
 ACT = {"MIN": "min", "PROD": "product"}
-# fuzzyc's 'sum' is the unbounded sum: jFuzzyLogic's and fuzzylite's (UnboundedSum) SUM
-ACCU = dict(OR)
+# fuzzyc's 'sum' is the unbounded sum: jFuzzyLogic's SUM, fuzzylite's UnboundedSum
+ACCU = {**OR, "UNBOUNDEDSUM": "sum"}
 METHOD = {"COG": "centroid", "COGS": "weighted_average", "COA": "bisector", "MM": "mean_of_maxima",
           "LM": "smallest_of_maxima", "RM": "largest_of_maxima", "COGSS": "weighted_sum", **jfuzzylogic.METHOD}
 
@@ -94,7 +95,8 @@ CURVES = {
 }
 
 
-RESOLUTION_MARK = re.compile(r"\(\*\s*fuzzyc:\s*resolution\s*=\s*(\d+)\s*(?:,\s*sampling\s*=\s*(\w+)\s*)?\*\)")
+RESOLUTION_MARK = re.compile(r"(?:\(\*|//)\s*fuzzyc:\s*resolution\s*=\s*(\d+)\s*(?:,\s*sampling\s*=\s*(\w+)\s*)?"
+                             r"(?:\*\)|$)", re.MULTILINE)
 
 
 def _blank_comments(text: str, src: Source) -> str:
@@ -811,16 +813,24 @@ def _term_fcl(rb: model.RuleBase, var: model.Variable, t: model.Term) -> str:
 
 def export_fcl(program_or_rulebase, rulebase: str | None = None, dialect: str = "iec") -> str:
     """A rule base (or the named / only rule base of a program) as FCL text, in the
-    standard's dialect or jFuzzyLogic's (`jfuzzylogic`: its keyword terms, RANGE in
-    the declaration, the AND it pairs an OR with)."""
+    standard's dialect, jFuzzyLogic's (`jfuzzylogic`: its keyword terms, RANGE in
+    the declaration, the AND it pairs an OR with) or fuzzylite's (`fuzzylite`: what
+    fuzzylite 6's FclImporter reads: `//` comments, as it reads no `(* *)`; ACCU in
+    each DEFUZZIFY block, so outputs may aggregate differently; terms by fuzzylite's
+    class names with FLL's parameters)."""
     rb = resolve_rulebase(program_or_rulebase, rulebase)
     inf = rb.inference
     jfl = dialect == "jfuzzylogic"
+    fl = dialect == "fuzzylite"
+    tool = {"jfuzzylogic": "jFuzzyLogic", "fuzzylite": "fuzzylite"}.get(dialect, "FCL")
 
     def choice(table, value, key):
         if value not in table:
-            export_error(rb, rb.line, f"{key} = {value} has no {'jFuzzyLogic' if jfl else 'FCL'} equivalent")
+            export_error(rb, rb.line, f"{key} = {value} has no {tool} equivalent")
         return table[value]
+
+    def comment(text: str) -> str:
+        return f"// {text}" if fl else f"(* {text} *)"
 
     and_ = choice(jfuzzylogic.AND_OUT if jfl else _AND_OUT, inf.and_, "and")
     or_ = choice(_OR_OUT, inf.or_, "or")
@@ -829,18 +839,19 @@ def export_fcl(program_or_rulebase, rulebase: str | None = None, dialect: str = 
                                   f"'or = {jfuzzylogic.IMPLIED_OR[inf.and_]}', not {inf.or_}")
     act = choice(_ACT_OUT, inf.implication, "implication")
     accu = choice(jfuzzylogic.ACCU_OUT if jfl else _ACCU_OUT, inf.aggregation, "aggregation")
-    if any(rb.inference_for(v).aggregation != inf.aggregation for v in rb.outputs):
-        export_error(rb, rb.line, "its outputs aggregate differently, and FCL has one ACCU per rule block")
+    if not fl and any(rb.inference_for(v).aggregation != inf.aggregation for v in rb.outputs):
+        export_error(rb, rb.line, "its outputs aggregate differently, and FCL has one ACCU per rule block "
+                                  "(--dialect fuzzylite writes one per output)")
     if jfl:
         _jfuzzylogic_names(rb)
-    out = [f"(* {rb.description} *)" if rb.description else f"(* rule base {rb.name} *)",
-           f"(* exported by fuzzyc from {rb.source_path or 'a model'} *)", f"FUNCTION_BLOCK {rb.name}", ""]
+    out = [comment(rb.description or f"rule base {rb.name}"),
+           comment(f"exported by fuzzyc from {rb.source_path or 'a model'}"), f"FUNCTION_BLOCK {rb.name}", ""]
     for kind, variables in (("VAR_INPUT", rb.inputs), ("VAR_OUTPUT", rb.outputs)):
         out.append(kind)
         for v in variables:
             note = ", ".join(x for x in (v.description, v.unit) if x)
             universe = f" RANGE := ({fmt.number(v.lo)} .. {fmt.number(v.hi)});" if jfl else ""
-            out.append(f"    {v.name} : REAL;{universe}" + (f" (* {note} *)" if note else ""))
+            out.append(f"    {v.name} : REAL;{universe}" + (" " + comment(note) if note else ""))
         out += ["END_VAR", ""]
     for v in rb.variables:
         block = "FUZZIFY" if v.kind == "input" else "DEFUZZIFY"
@@ -848,13 +859,18 @@ def export_fcl(program_or_rulebase, rulebase: str | None = None, dialect: str = 
         if not jfl:
             out.append(f"    RANGE := ({fmt.number(v.lo)} .. {fmt.number(v.hi)});")
         for t in v.terms:
-            text = jfuzzylogic.term_text(t, fmt.number) if jfl else _term_fcl(rb, v, t)
+            text = (jfuzzylogic.term_text(t, fmt.number) if jfl else fll.term_text(rb, v, t) if fl
+                    else _term_fcl(rb, v, t))
             if text is None:
                 export_error(rb, t.line, f"term '{t.name}' of '{v.name}' is a {t.shape}, which jFuzzyLogic "
                                          "has no keyword for")
             out.append(f"    TERM {t.name} := {text};")
         if v.kind == "output":
             method = rb.inference_for(v).defuzzify
+            if fl:  # (fuzzylite 6 reads no SUM: its class name)
+                aggregation = rb.inference_for(v).aggregation
+                written = "UnboundedSum" if aggregation == "sum" else choice(_ACCU_OUT, aggregation, "aggregation")
+                out.append(f"    ACCU : {written};")
             if jfl and method in ("weighted_average", "centroid") and any(t.shape in ("formula", "linear")
                                                                             for t in v.terms):
                 out.append("    METHOD : COGF;")
@@ -862,21 +878,26 @@ def export_fcl(program_or_rulebase, rulebase: str | None = None, dialect: str = 
                 out.append(f"    METHOD : {choice(jfuzzylogic.METHOD_OUT if jfl else _METHOD_OUT, method, 'defuzzify')};")
             if inf.resolution is not None and not all(t.is_point for t in v.terms):
                 sampling = "" if inf.sampling == "fuzzylite" else f", sampling = {inf.sampling}"
-                out.append(f"    (* fuzzyc: resolution = {inf.resolution}{sampling} *)")
+                out.append("    " + comment(f"fuzzyc: resolution = {inf.resolution}{sampling}"))
             out.append(f"    DEFAULT := {fmt.number(v.fallback)};")
         out += [f"END_{block}", ""]
     out.append("RULEBLOCK rules")
-    out += [f"    AND : {and_};"] + ([] if jfl else [f"    OR : {or_};"]) + [f"    ACT : {act};", f"    ACCU : {accu};"]
+    out += [f"    AND : {and_};"] + ([] if jfl else [f"    OR : {or_};"]) + [f"    ACT : {act};"]
+    out += [] if fl else [f"    ACCU : {accu};"]
     label = None
     for i, (r, conclusions) in enumerate(exported_rules(rb), 1):
         if jfl and (r.then_hedges or any(a.hedges for a in model.expr_atoms(r.antecedent))):
             export_error(rb, r.line, "jFuzzyLogic has no hedges")
         if r.description and r.description != label:
-            out.append(f"    (* {r.description} *)")
+            out.append("    " + comment(r.description))
         label = r.description
-        then = ", ".join(conclusion_words(c, "IS") for c in conclusions)
-        weight = f" WITH {fmt.number(r.weight)}" if r.weight != 1.0 else ""
-        out.append(f"    RULE {i} : IF {expr_words(r.antecedent, 'IS', 'NOT', 'AND', 'OR')} THEN {then}{weight};")
+        # fuzzylite's rule parser reads its keywords in lower case only (an upper-case rule stays unloaded)
+        if_, is_, not_, and_word, or_word, then_, with_ = (("if", "is", "not", "and", "or", "then", "with") if fl
+                                                           else ("IF", "IS", "NOT", "AND", "OR", "THEN", "WITH"))
+        then = (" and " if fl else ", ").join(conclusion_words(c, is_) for c in conclusions)  # fuzzylite: `and`
+        weight = f" {with_} {fmt.number(r.weight)}" if r.weight != 1.0 else ""
+        out.append(f"    RULE {i} : {if_} {expr_words(r.antecedent, is_, not_, and_word, or_word)} {then_} "
+                   f"{then}{weight};")
     out += ["END_RULEBLOCK", "", "END_FUNCTION_BLOCK", ""]
     return "\n".join(out)
 

@@ -484,7 +484,8 @@ _CLASS_OUT = {"triangle": "Triangle", "trapezoid": "Trapezoid", "rectangle": "Re
               **{s: c for c, s in CURVES.items()}}
 
 
-def _term_fll(rb, var: model.Variable, t: model.Term) -> str:
+def term_text(rb, var: model.Variable, t: model.Term) -> str:
+    """A term as fuzzylite writes it: its class and parameters (FLL, and fuzzylite's FCL)."""
     if var.kind == "output" and rb.inference_for(var).defuzzify == "tsukamoto":
         return _tsukamoto_term(rb, var, t)
     if t.shape == "singleton":
@@ -533,7 +534,7 @@ def export_fll(program_or_rulebase, rulebase: str | None = None, resolution: int
         if v.description:
             out.append(f"  description: {_one_line(v.description)}")
         out += ["  enabled: true", f"  range: {fmt.number(v.lo)} {fmt.number(v.hi)}", "  lock-range: true"]
-        out += [f"  term: {t.name} {_term_fll(rb, v, t)}" for t in v.terms]
+        out += [f"  term: {t.name} {term_text(rb, v, t)}" for t in v.terms]
     for v in rb.outputs:
         own = rb.inference_for(v)  # an output may choose its defuzzify and aggregation
         singletons = all(t.is_point for t in v.terms)
@@ -566,7 +567,7 @@ def export_fll(program_or_rulebase, rulebase: str | None = None, resolution: int
                 f"  lock-range: {'true' if clamped else 'false'}",
                 f"  aggregation: {_AGG_OUT[own.aggregation]}", f"  defuzzifier: {defuzzifier}",
                 f"  default: {fmt.number(v.fallback)}", "  lock-previous: false"]
-        out += [f"  term: {t.name} {_term_fll(rb, v, t)}" for t in v.terms]
+        out += [f"  term: {t.name} {term_text(rb, v, t)}" for t in v.terms]
     out += ["RuleBlock: rules", "  enabled: true", f"  conjunction: {_AND_OUT[inf.and_]}",
             f"  disjunction: {_OR_OUT[inf.or_]}", f"  implication: {_AND_OUT[inf.implication]}",
             "  activation: General"]

@@ -1,6 +1,8 @@
-// fuzzylite 6's own FIS importer as an oracle for fuzzyc's .fis import
-// (tests/test_fis.py): reads FILE.fis, sets every integral defuzzifier to
-// RESOLUTION points, then prints the outputs for each line of inputs on stdin.
+// fuzzylite 6 (Debian's libfuzzylite-dev, C++) as an oracle: its own importers
+// read FILE.fis (fuzzyc's .fis import, tests/test_fis.py), FILE.fcl or FILE.fll
+// (fuzzyc's FCL and FLL export, tests/test_interop.py), by extension; every
+// integral defuzzifier is set to RESOLUTION points, then the outputs are printed
+// for each line of inputs on stdin.
 // fuzzylite 6 compares floats within fuzzylite::macheps (1e-6 by default): a rule
 // whose activation degree is at most 1e-6 does not fire, and a membership within
 // 1e-6 of a corner snaps to it.  MATLAB has no such tolerance, so the harness sets
@@ -15,15 +17,18 @@
 
 int main(int argc, char** argv) {
     if (argc != 3) {
-        std::fprintf(stderr, "usage: fis_eval FILE.fis RESOLUTION < inputs\n");
+        std::fprintf(stderr, "usage: evaluate FILE.fis|FILE.fcl|FILE.fll RESOLUTION < inputs\n");
         return 2;
     }
     fl::fuzzylite::setMachEps(1e-14);
     std::ifstream file(argv[1]);
     std::stringstream text;
     text << file.rdbuf();
-    fl::FisImporter importer;
-    fl::Engine* engine = importer.fromString(text.str());
+    std::string path(argv[1]);
+    std::string extension = path.size() > 4 ? path.substr(path.size() - 4) : "";
+    fl::Engine* engine = extension == ".fcl" ? fl::FclImporter().fromString(text.str())
+                         : extension == ".fll" ? fl::FllImporter().fromString(text.str())
+                         : fl::FisImporter().fromString(text.str());
     for (fl::OutputVariable* output : engine->outputVariables()) {
         if (fl::IntegralDefuzzifier* d = dynamic_cast<fl::IntegralDefuzzifier*>(output->getDefuzzifier())) {
             d->setResolution(std::atoi(argv[2]));
