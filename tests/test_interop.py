@@ -12,7 +12,7 @@ import pytest
 
 import fuzzyc
 from fuzzyc.cli import _json_model
-from fuzzyc.interop import (export_fcl, export_fll, import_fcl, import_fcl_with_warnings, import_file, import_fll,
+from fuzzyc.interop import (export_fcl, export_fis, export_fll, import_fcl, import_fcl_with_warnings, import_file, import_fll,
                             import_fll_with_warnings)
 from fuzzyc.reference import ReferenceEngine
 
@@ -603,7 +603,8 @@ def test_fcl_fuzzylite_dialect_reads_in_fuzzylite_6_as_the_fll_export_does(fuzzy
     FLL export, and both equal the reference where the two fuzzylites agree (centroid:
     fuzzylite 6's bisector sits half a sample from fuzzylite 8's, its mean of maxima and
     weighted average of singletons differ from fuzzylite 8's, which fuzzyc follows);
-    fuzzyc reads the file back as the same model."""
+    fuzzyc reads the file back as the same model.  The .fis export of the centroid
+    bases gives, through fuzzylite 6's FIS importer, the same numbers."""
     sys.path.insert(0, str(ROOT / "tests"))
     from random_bases import random_base
 
@@ -626,7 +627,15 @@ def test_fcl_fuzzylite_dialect_reads_in_fuzzylite_6_as_the_fll_export_does(fuzzy
         assert fired.mean() > 0.5, seed
         if rb.inference.defuzzify == "centroid":
             centroids += 1
-            assert np.abs(ReferenceEngine(rb).evaluate(x) - from_fcl)[fired].max() <= 1e-9, seed
+            exact = ReferenceEngine(rb).evaluate(x)
+            assert np.abs(exact - from_fcl)[fired].max() <= 1e-9, seed
+            if rb.inference.aggregation in ("max", "sum", "probabilistic_sum"):  # what .fis has
+                (tmp_path / "r.fis").write_text(export_fis(program))
+                from_fis = fuzzylite6(tmp_path / "r.fis", x, 1000)
+                fis_fired = np.isfinite(from_fis)  # a .fis has no default: NaN where no rule fires
+                assert fis_fired.any() and np.abs(exact - from_fis)[fis_fired].max() <= 1e-9, seed
+                fallback = np.broadcast_to([v.fallback for v in rb.outputs], exact.shape)
+                assert (exact[~fis_fired] == fallback[~fis_fired]).all(), seed  # fuzzyc: the default there
         assert semantic(fuzzyc.loads(import_fcl(fcl_text, f"random{seed}.fcl"))) == semantic(program), seed
     assert centroids >= 6
 
