@@ -4,6 +4,8 @@ its position, round trips, agreement with pyfuzzylite, and fuzzylite's examples.
 from __future__ import annotations
 
 import os
+import re
+import subprocess
 import sys
 from pathlib import Path
 
@@ -640,6 +642,14 @@ def test_fcl_fuzzylite_dialect_reads_in_fuzzylite_6_as_the_fll_export_does(fuzzy
     assert centroids >= 6
 
 
+# what fuzzylite 6's FclExporter writes that fuzzyc's FCL import does not read, and why
+FUZZYLITE6_FCL_NOT_READ = {
+    "slcp1": "Linear", "slcpp1": "Linear", "sltbu_fl": "Linear",  # coefficients of inputs without terms (dropped)
+    "function": "a membership degree",  # its Function terms go below 0 (the FLL import refuses them too)
+    "tsukamoto": "weighted_average needs singleton terms",  # FCL has no Tsukamoto: fuzzylite writes COGS
+}
+
+
 # ---------------------------------------------------------------- fuzzylite's examples
 
 
@@ -648,6 +658,39 @@ def _examples():
         return []
     base = Path(fuzzylite.__file__).parent / "examples"
     return sorted(base.rglob("*.fll"))
+
+
+@needs_fuzzylite
+def test_fcl_that_fuzzylite_6_writes_of_its_examples_imports_as_their_fll(fuzzylite6, tmp_path):
+    """Files another tool writes: fuzzylite 6's FclExporter (rules ended by their line, not
+    ';', `DEFAULT := nan | NC`, ACT EPROD, class-named terms such as Cosine center width,
+    Linear, Function, Binary with -inf, terms defined twice, Takagi-Sugeno outputs with no
+    ACCU, Constant and Linear terms beyond the range) for every example it can write:
+    each imports as the same controller as the example's FLL (the same outputs at 200
+    points, to float rounding), except the few FUZZYLITE6_FCL_NOT_READ says why."""
+    read = []
+    for path in _examples():
+        try:
+            fcl_text = fuzzylite6.to_fcl(path)
+        except subprocess.CalledProcessError:  # fuzzylite 6 has no Arc or SemiEllipse class
+            assert path.stem in ("arc", "semi_ellipse")
+            continue
+        (tmp_path / "x.fcl").write_text(fcl_text)
+        try:
+            rb = fuzzyc.loads(import_fcl(fcl_text, str(tmp_path / "x.fcl"))).rulebases[0]
+        except fuzzyc.CompileError as error:
+            assert FUZZYLITE6_FCL_NOT_READ.get(path.stem, "(none)") in str(error), path
+            continue
+        # FCL carries no resolution: both integrated exactly
+        fll_text = re.sub(r"\n\s*resolution = \d+", "", import_fll(path.read_text(), str(path)))
+        expected = fuzzyc.loads(fll_text).rulebases[0]
+        x = np.random.default_rng(0).uniform([v.lo for v in expected.inputs], [v.hi for v in expected.inputs],
+                                             (200, len(expected.inputs)))
+        span = np.array([v.hi - v.lo for v in expected.outputs])
+        got, want = ReferenceEngine(rb).evaluate(x), ReferenceEngine(expected).evaluate(x)
+        assert np.nanmax(np.abs(got - want) / span) <= 1e-9, path
+        read.append(path.stem)
+    assert len(read) >= 54 and not set(read) & set(FUZZYLITE6_FCL_NOT_READ)
 
 
 @needs_fuzzylite

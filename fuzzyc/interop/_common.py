@@ -408,6 +408,29 @@ def _check(src: Source, text: str, origin: dict[tuple, Where], by_name) -> None:
                                        d.hint))
 
 
+def widen_to_points(src: Source, var: IVar, inputs: list[IVar], locked: bool) -> None:
+    """fuzzylite does not bound an output without lock-range: its Constant and
+    Linear terms may lie beyond the range, and so may the weighted average.  fuzzyc
+    keeps every point term in its output's universe, so that universe grows to
+    hold them (a warning says so): the results are the same.  (FLL, and the FCL
+    fuzzylite writes.)"""
+    points = [t for t in var.terms if t.shape in terms.POINT_SHAPES and t.shape != "formula"]
+    if not points:
+        return
+    extents = [t.extent(inputs) for t in points]
+    low, high = min(e[0] for e in extents), max(e[1] for e in extents)
+    if var.lo <= low and high <= var.hi and var.lo < var.hi:
+        return
+    if locked:
+        src.error(f"{src.language} output '{var.name}' locks its range {var.lo:g} .. {var.hi:g}, but its terms reach "
+                  f"{low:g} .. {high:g}: fuzzylite clamps only the result, fuzzyc keeps every term inside "
+                  "the universe", var.where)
+    lo, hi = min(var.lo, low), max(var.hi, high)
+    src.warn(f"{src.language} output '{var.name}': range {var.lo:g} .. {var.hi:g} widened to {lo:g} .. {hi:g}, "
+             "where its terms reach (fuzzylite does not lock it, so the results are the same)", var.where)
+    var.lo, var.hi = lo, hi
+
+
 def merge_settings(src: Source, outputs: list[IVar], block: dict[str, tuple[str, Where]]) -> dict[str, str]:
     """One inference for the rule base from the rule block's settings and each
     output's own (aggregation, defuzzify): the first output's choice becomes the

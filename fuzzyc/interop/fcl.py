@@ -20,7 +20,12 @@ keywords, operators and universes):
 - RULEBLOCK settings `AND`, `OR`, `ACT`, `ACCU` (jFuzzyLogic and the standard put
   ACCU here) and `RULE n : IF ... THEN ... [WITH w];`, several RULEBLOCKs;
 - comments `(* ... *)`, `/* ... */` and `// ...`, a byte-order mark.  Keywords are
-  case-insensitive.
+  case-insensitive;
+- what fuzzylite 6's FclExporter writes: rules ended by their line (no ';'),
+  `DEFAULT := nan | NC`, class-named terms (`Cosine center width`, where jFuzzyLogic's
+  COSINE is `net_max offset`; `Linear`, `Function`, `Binary start -inf`), a term
+  defined again (the last kept), weighted outputs with no ACCU (summed), Constant and
+  Linear terms beyond the range (the output widened, as the FLL import does).
 
 What fuzzyc cannot hold and no rule uses is left out with a warning: a term whose
 parameters name other variables (jFuzzyLogic's membership with variables), a
@@ -58,7 +63,7 @@ from .. import format as fmt
 from .. import model
 from ..diagnostics import Diagnostic
 from ._common import (IRule, ITerm, IVar, Source, Where, build, check_term_shape, clip, finite, merge_settings,
-                      points_shape, ramp, require_choice)
+                      points_shape, ramp, require_choice, widen_to_points)
 from ._export import conclusion_words, export_error, exported_rules, expr_words, resolve_rulebase
 from . import fll, jfuzzylogic
 from ._rules import RuleParser, Token, TokenCursor, describe, tokenize
@@ -71,7 +76,7 @@ OR = {"MAX": "max", "ASUM": "probabilistic_sum", "PROBOR": "probabilistic_sum", 
       "NMAX": "nilpotent_maximum", "SUM": "sum", **jfuzzylogic.OR}
 DUAL = {"min": "max", "max": "min", "product": "probabilistic_sum", "probabilistic_sum": "product",
         **jfuzzylogic.PARTNER}
-ACT = {"MIN": "min", "PROD": "product"}
+ACT = dict(AND)  # every t-norm: fuzzylite writes ACT : EPROD and the like
 # fuzzyc's 'sum' is the unbounded sum: jFuzzyLogic's SUM, fuzzylite's UnboundedSum
 ACCU = {**OR, "UNBOUNDEDSUM": "sum"}
 METHOD = {"COG": "centroid", "COGS": "weighted_average", "COA": "bisector", "MM": "mean_of_maxima",
@@ -181,6 +186,19 @@ class _Parser(TokenCursor):
     def until_semicolon(self, context: str) -> list[Token]:
         found = []
         while not (self.tok.kind == "op" and self.tok.text == ";"):
+            if self.tok.kind == "eof":
+                self.error(f"FCL: {context} is not closed with ';'", found[0].where if found else self.tok.where)
+            found.append(self.next())
+        self.next()
+        return found
+
+    def _rule_body(self, context: str) -> list[Token]:
+        """A rule's tokens up to its ';', or up to the next RULE or END_RULEBLOCK:
+        fuzzylite 6's FclExporter ends each rule with its line, not with ';'."""
+        found = []
+        while not (self.tok.kind == "op" and self.tok.text == ";"):
+            if found and self.tok.is_("rule", "end_ruleblock"):
+                return found
             if self.tok.kind == "eof":
                 self.error(f"FCL: {context} is not closed with ';'", found[0].where if found else self.tok.where)
             found.append(self.next())
@@ -325,8 +343,10 @@ class _Parser(TokenCursor):
                 if len(value) == 1 and value[0].kind == "num":
                     var.default = float(value[0].text)
                     var.default_where = value[0].where
-                elif len(value) == 1 and value[0].is_("nc", "nan"):
-                    self.src.warn(f"FCL DEFAULT := {value[0].text} of '{name.text}' (keep the last value) is not "
+                elif value and all(v.is_("nc", "nan") or (v.kind == "op" and v.text == "|") for v in value):
+                    # NC: keep the last value; fuzzylite 6 writes `nan | NC` (no value, or the last one)
+                    written = " ".join(v.text for v in value)
+                    self.src.warn(f"FCL DEFAULT := {written} of '{name.text}' (no value, or the last value) is not "
                                   "supported; fuzzyc uses its fallback when no rule fires", value[0].where)
                 else:
                     self.error("FCL DEFAULT takes a number or NC", value[0].where if value else t.where)
@@ -373,8 +393,7 @@ class _Parser(TokenCursor):
                 if number.kind not in ("num", "name"):
                     self.error(f"FCL: expected a rule number after RULE, found {describe(number)}", number.where)
                 self.expect_op(":", f"after RULE {number.text}")
-                body = self.until_semicolon(f"RULE {number.text}")
-                self.rule_slices.append((number.text, body))
+                self.rule_slices.append((number.text, self._rule_body(f"RULE {number.text}")))
             else:
                 self.error(f"FCL: unexpected {describe(t)} in the RULEBLOCK", t.where,
                            "expected AND, OR, ACT, ACCU or RULE")
@@ -410,14 +429,31 @@ class _Parser(TokenCursor):
             if degree < 1:
                 self.degrees[(var.name, name.text)] = degree
             return term
-        if shape == "function":
-            return jfuzzylogic.term(self.src, name, head, [], definition, var.kind == "output", what)
+        weighted = var.kind == "output" and var.settings.get("defuzzify", ("",))[0] in ("weighted_average",
+                                                                                      "weighted_sum")
+        if shape == "function" and weighted:  # jFuzzyLogic's FUNCTION, fuzzylite's Function: a point
+            return jfuzzylogic.term(self.src, name, head, [], definition, True, what)
+        if shape == "function":  # fuzzylite's Function elsewhere: a membership function of x
+            if len(definition) < 2:
+                self.error(f"{what}: Function needs an expression", head.where)
+            return ITerm(name.text, "function", (), name.where,
+                         formula=jfuzzylogic.formula(self.src, definition[1:], what))
+        if shape == "linear" and weighted:  # fuzzylite's `Linear c_1 .. c_n [k]`, the inputs in declared order
+            return self._linear(name, head, nums, what)
+        if shape == "binary":  # fuzzylite's `Binary start direction`, the direction often inf or -inf
+            values = self._infinite_numbers(definition[1:], what)
+            if len(values) not in (2, 3) or values[0] != values[0] or abs(values[0]) == float("inf") \
+                    or values[1] == values[0] or values[1] != values[1]:
+                self.error(f"{what}: Binary takes a start and a direction different from it", head.where)
+            return ITerm(name.text, "binary", (values[0], 1.0 if values[1] > values[0] else -1.0), name.where)
         if shape in UNSUPPORTED_SHAPES:
             check_term_shape(self.src, UNSUPPORTED_SHAPES[shape], head.where, what)
         if any(t.kind != "num" for t in nums):
             bad = next(t for t in nums if t.kind != "num")
             self.error(f"{what}: expected numbers after {head.text}, found {describe(bad)}", bad.where)
         values = [finite(float(t.text), self.src, t.where, f"{what}: a parameter") for t in nums]
+        if head.text == "Cosine" and len(values) == 2:  # fuzzylite's class (center, width), as its FclExporter
+            return ITerm(name.text, "cosine", tuple(values), name.where)  # writes it; COSINE is jFuzzyLogic's
         if shape in jfuzzylogic.KEYWORDS:
             return jfuzzylogic.term(self.src, name, head, values, definition, var.kind == "output", what)
         counts = {"triangle": 3, "trian": 3, "trapezoid": 4, "trape": 4, "rectangle": 2, "rect": 2, "ramp": 2,
@@ -447,6 +483,34 @@ class _Parser(TokenCursor):
                 return ITerm(name.text, *ramp(start, end, lo, hi, self.src, name.where, what), name.where)
             return ITerm(name.text, "ramp", (start, end), name.where)
         return ITerm(name.text, "singleton", (values[0],), name.where)
+
+    def _linear(self, name: Token, head: Token, nums: list[Token], what: str) -> ITerm:
+        """fuzzylite's `Linear c_1 .. c_n [k]`: a coefficient per input in the order
+        they are declared, and the constant (0 when left out)."""
+        inputs = [v for v in self.vars.values() if v.kind == "input"]
+        if any(t.kind != "num" for t in nums) or len(nums) not in (len(inputs), len(inputs) + 1):
+            self.error(f"{what}: Linear takes a coefficient for each of the {len(inputs)} inputs "
+                       f"({', '.join(v.name for v in inputs)}) and an optional constant", head.where)
+        values = [finite(float(t.text), self.src, t.where, f"{what}: a coefficient") for t in nums]
+        constant = values[len(inputs)] if len(values) > len(inputs) else 0.0
+        return ITerm(name.text, "linear", (constant,), name.where,
+                     tuple((v.name, c) for v, c in zip(inputs, values) if c != 0.0))
+
+    def _infinite_numbers(self, tokens: list[Token], what: str) -> list[float]:
+        """Numbers that may be written inf, -inf or nan (fuzzylite writes them so)."""
+        values, sign = [], 1.0
+        for t in tokens:
+            if t.kind == "op" and t.text in "+-" and sign == 1.0:
+                sign = -1.0 if t.text == "-" else 1.0
+            elif t.kind == "num":
+                values.append(sign * float(t.text))
+                sign = 1.0
+            elif t.kind == "name" and t.text.lower() in ("inf", "nan"):
+                values.append(sign * float(t.text.lower()))
+                sign = 1.0
+            else:
+                self.error(f"{what}: expected a number, found {describe(t)}", t.where)
+        return values
 
     def _names(self, variable: str, term: str) -> bool:
         """Whether a rule writes `variable IS [NOT ...] term`."""
@@ -585,11 +649,20 @@ class _Parser(TokenCursor):
         for var in sorted(self.vars.values(), key=lambda v: v.kind != "input"):  # FUNCTION outputs read inputs
             var.lo, var.hi = self._universe(var)
             for name, definition in self.raw_terms[var.name]:
-                if any(t.name == name.text for t in var.terms):
-                    self.error(f"FCL term '{name.text}' of '{var.name}' is defined twice", name.where)
                 term = self._term(var, name, definition, var.lo, var.hi)
-                if term is not None:  # None: left out, with a warning
-                    var.terms.append(clip(term, var.lo, var.hi, self.src, f"FCL term '{name.text}'"))
+                if term is None:  # left out, with a warning
+                    continue
+                term = clip(term, var.lo, var.hi, self.src, f"FCL term '{name.text}'")
+                earlier = next((k for k, t in enumerate(var.terms) if t.name == name.text), None)
+                if earlier is not None:  # fuzzylite's rules bind a name to its last definition (as FLL's)
+                    self.src.warn(f"FCL term '{name.text}' of '{var.name}' is defined again (before on line "
+                                  f"{var.terms[earlier].where.line}); fuzzylite's rules use the last definition "
+                                  "of a name, so only that one is kept", name.where)
+                    var.terms[earlier] = term
+                else:
+                    var.terms.append(term)
+            if var.kind == "output":
+                widen_to_points(self.src, var, [v for v in self.vars.values() if v.kind == "input"], False)
             empty[var.name] = self._empty_terms(var)
         self._drop_point_inputs()
         rules = []
@@ -600,6 +673,11 @@ class _Parser(TokenCursor):
             rules += _kept(rule, empty, self.src, number)
         for var in self.vars.values():
             var.terms = [t for t in var.terms if t.name not in empty[var.name]]
+        if "aggregation" not in self.block:  # no ACCU: a weighted output sums each rule's point (fuzzylite's
+            for var in self.vars.values():  # aggregation none, jFuzzyLogic's COGS), as the FLL import does
+                if var.kind == "output" and "aggregation" not in var.settings and \
+                        var.settings.get("defuzzify", ("",))[0] in ("weighted_average", "weighted_sum"):
+                    var.settings["aggregation"] = ("sum", var.settings["defuzzify"][1])
         inference = merge_settings(self.src, [v for v in self.vars.values() if v.kind == "output"], self.block)
         if "and" in inference and "or" not in inference and inference["and"] in DUAL:
             inference["or"] = DUAL[inference["and"]]
@@ -765,7 +843,7 @@ def import_fcl(text: str, path: str = "<input>") -> str:
 
 _AND_OUT = {v: k for k, v in AND.items()}
 _OR_OUT = {v: k for k, v in OR.items() if k not in ("PROBOR", "SUM")}
-_ACT_OUT = {"min": "MIN", "product": "PROD"}
+_ACT_OUT = {**_AND_OUT, "min": "MIN", "product": "PROD"}
 _ACCU_OUT = {v: k for k, v in ACCU.items() if k != "PROBOR"}
 _METHOD_OUT = {"centroid": "COG", "weighted_average": "COGS", "bisector": "COA", "mean_of_maxima": "MM",
                "smallest_of_maxima": "LM", "largest_of_maxima": "RM"}

@@ -52,7 +52,7 @@ from .. import format as fmt
 from .. import expression, model, terms
 from ..diagnostics import Diagnostic
 from ._common import (IRule, ITerm, IVar, Source, Where, build, check_term_shape, clip, finite, merge_settings,
-                      points_shape, ramp, require_choice)
+                      points_shape, ramp, require_choice, widen_to_points)
 from ._export import (conclusion_words, export_error, exported_rules, expr_words, has_not, push_not,
                       resolve_rulebase)
 from ._rules import RuleParser, tokenize
@@ -393,26 +393,9 @@ class _Importer:
         var.settings["defuzzify"] = ("tsukamoto", where)
 
     def widen(self, var: IVar) -> None:
-        """fuzzylite does not bound an output without lock-range: its Constant and
-        Linear terms may lie beyond the range, and so may the weighted average.  fuzzyc
-        keeps every point term in its output's universe, so that universe grows to
-        hold them (a warning says so): the results are the same."""
-        points = [t for t in var.terms if t.shape in terms.POINT_SHAPES and t.shape != "formula"]
-        if not points:
-            return
-        inputs = [v for v in self.vars.values() if v.kind == "input"]
-        extents = [t.extent(inputs) for t in points]
-        low, high = min(e[0] for e in extents), max(e[1] for e in extents)
-        if var.lo <= low and high <= var.hi and var.lo < var.hi:
-            return
-        if self.locked.get(var.name):
-            self.error(f"FLL output '{var.name}' locks its range {var.lo:g} .. {var.hi:g}, but its terms reach "
-                       f"{low:g} .. {high:g}: fuzzylite clamps only the result, fuzzyc keeps every term inside "
-                       "the universe", var.where)
-        lo, hi = min(var.lo, low), max(var.hi, high)
-        self.src.warn(f"FLL output '{var.name}': range {var.lo:g} .. {var.hi:g} widened to {lo:g} .. {hi:g}, "
-                      "where its terms reach (fuzzylite does not lock it, so the results are the same)", var.where)
-        var.lo, var.hi = lo, hi
+        """fuzzylite does not bound an output without lock-range (see widen_to_points)."""
+        widen_to_points(self.src, var, [v for v in self.vars.values() if v.kind == "input"],
+                        self.locked.get(var.name, False))
 
     def finish(self) -> str:
         if self.where is None:
