@@ -644,7 +644,6 @@ def test_fcl_fuzzylite_dialect_reads_in_fuzzylite_6_as_the_fll_export_does(fuzzy
 
 # what fuzzylite 6's FclExporter writes that fuzzyc's FCL import does not read, and why
 FUZZYLITE6_FCL_NOT_READ = {
-    "slcp1": "Linear", "slcpp1": "Linear", "sltbu_fl": "Linear",  # coefficients of inputs without terms (dropped)
     "function": "a membership degree",  # its Function terms go below 0 (the FLL import refuses them too)
     "tsukamoto": "weighted_average needs singleton terms",  # FCL has no Tsukamoto: fuzzylite writes COGS
 }
@@ -665,7 +664,8 @@ def test_fcl_that_fuzzylite_6_writes_of_its_examples_imports_as_their_fll(fuzzyl
     """Files another tool writes: fuzzylite 6's FclExporter (rules ended by their line, not
     ';', `DEFAULT := nan | NC`, ACT EPROD, class-named terms such as Cosine center width,
     Linear, Function, Binary with -inf, terms defined twice, Takagi-Sugeno outputs with no
-    ACCU, Constant and Linear terms beyond the range) for every example it can write:
+    ACCU, Constant and Linear terms beyond the range, Linear terms over inputs without
+    terms) for every example it can write:
     each imports as the same controller as the example's FLL (the same outputs at 200
     points, to float rounding), except the few FUZZYLITE6_FCL_NOT_READ says why."""
     read = []
@@ -690,7 +690,7 @@ def test_fcl_that_fuzzylite_6_writes_of_its_examples_imports_as_their_fll(fuzzyl
         got, want = ReferenceEngine(rb).evaluate(x), ReferenceEngine(expected).evaluate(x)
         assert np.nanmax(np.abs(got - want) / span) <= 1e-9, path
         read.append(path.stem)
-    assert len(read) >= 54 and not set(read) & set(FUZZYLITE6_FCL_NOT_READ)
+    assert len(read) >= 57 and not set(read) & set(FUZZYLITE6_FCL_NOT_READ)
 
 
 @needs_fuzzylite

@@ -600,10 +600,19 @@ class _Parser(TokenCursor):
                 self.src.warn(what + "; no rule names it, so it is left out", t.where)
                 self.raw_terms[var.name].remove((name, definition))
 
+    def _named(self) -> set[str]:
+        """The names the rules use, and every input when a Linear term reads them all
+        (fuzzylite's `Linear c_1 .. c_n`: a coefficient per declared input, in order)."""
+        named = {t.text for _, body in self.rule_slices for t in body if t.kind == "name"}
+        if any(d and d[0].kind == "name" and d[0].text.lower() == "linear"
+               for definitions in self.raw_terms.values() for _, d in definitions):
+            named |= {v.name for v in self.vars.values() if v.kind == "input"}
+        return named
+
     def _drop_unused_variables(self) -> None:
         """A variable without terms that no rule names (a declaration jFuzzyLogic
         keeps unused, or the parameter source of a left-out term) is left out."""
-        named = {t.text for _, body in self.rule_slices for t in body if t.kind == "name"}
+        named = self._named()
         for var in list(self.vars.values()):
             if not self.raw_terms[var.name] and var.name not in named:
                 self.src.warn(f"FCL {var.kind} '{var.name}' has no terms and no rule names it; left out", var.where)
@@ -614,7 +623,7 @@ class _Parser(TokenCursor):
         jFuzzyLogic; fuzzyc's input terms need width.  One that no rule names (the
         membership test files declare them for show) is left out, and so is an input
         left with no terms."""
-        named = {t.text for _, body in self.rule_slices for t in body if t.kind == "name"}
+        named = self._named()
         for var in list(self.vars.values()):
             if var.kind != "input":
                 continue
