@@ -42,7 +42,7 @@ def fuzzylite6(tmp_path_factory):
     """fuzzylite6(path, x, resolution): fuzzylite 6's outputs (Debian's libfuzzylite-dev,
     through tests/fuzzylite6/evaluate.cpp) for the rows of x, the file read by its own
     importer for the file's extension (.fis, .fcl, .fll); NaN where no rule fires.
-    fuzzylite6.to_fcl(path): the FCL its FclExporter writes for the file."""
+    fuzzylite6.written(path, "fcl" | "fis"): the file as its FclExporter / FisExporter writes it."""
     if shutil.which("g++") is None or not Path("/usr/include/fl/Headers.h").exists():
         pytest.skip("needs g++ and libfuzzylite-dev")
     exe = tmp_path_factory.mktemp("fuzzylite6") / "evaluate"
@@ -55,11 +55,11 @@ def fuzzylite6(tmp_path_factory):
                              check=True).stdout
         return np.array([[float(v) for v in line.split()] for line in out.strip().split("\n")])
 
-    def to_fcl(path: Path) -> str:
-        """The FCL fuzzylite 6's FclExporter writes for the file."""
-        return subprocess.run([str(exe), str(path), "--fcl"], capture_output=True, text=True, check=True).stdout
+    def written(path: Path, fmt: str) -> str:
+        """The file as fuzzylite 6's own exporter of `fmt` (fcl or fis) writes it."""
+        return subprocess.run([str(exe), str(path), f"--{fmt}"], capture_output=True, text=True, check=True).stdout
 
-    run.to_fcl = to_fcl
+    run.written = written
     return run
 
 

@@ -14,7 +14,7 @@ import pytest
 
 import fuzzyc
 from fuzzyc.cli import _json_model
-from fuzzyc.interop import (export_fcl, export_fis, export_fll, import_fcl, import_fcl_with_warnings, import_file, import_fll,
+from fuzzyc.interop import (export_fcl, export_fis, export_fll, import_fcl, import_fis, import_fcl_with_warnings, import_file, import_fll,
                             import_fll_with_warnings)
 from fuzzyc.reference import ReferenceEngine
 
@@ -671,7 +671,7 @@ def test_fcl_that_fuzzylite_6_writes_of_its_examples_imports_as_their_fll(fuzzyl
     read = []
     for path in _examples():
         try:
-            fcl_text = fuzzylite6.to_fcl(path)
+            fcl_text = fuzzylite6.written(path, "fcl")
         except subprocess.CalledProcessError:  # fuzzylite 6 has no Arc or SemiEllipse class
             assert path.stem in ("arc", "semi_ellipse")
             continue
@@ -691,6 +691,41 @@ def test_fcl_that_fuzzylite_6_writes_of_its_examples_imports_as_their_fll(fuzzyl
         assert np.nanmax(np.abs(got - want) / span) <= 1e-9, path
         read.append(path.stem)
     assert len(read) >= 57 and not set(read) & set(FUZZYLITE6_FCL_NOT_READ)
+
+
+@needs_fuzzylite
+def test_fis_that_fuzzylite_6_writes_of_its_examples_imports_as_their_fll(fuzzylite6, tmp_path):
+    """The same through fuzzylite 6's FisExporter (a `#` comment first; Linear outputs
+    beyond their range, widened as evalfis lets them): where the file keeps to MATLAB's
+    membership types and methods, it imports as the example's FLL does, compared without
+    MATLAB's 101-point sampling, which the .fis import sets.  The others (fuzzylite's own
+    rampmf, cosinemf, discretemf, ..., hybrid and tsukamoto types, einstein_product) are
+    refused with the reason.  MF names given twice (juggler) are renamed: MATLAB's rules
+    name MFs by index."""
+    read = []
+    for path in _examples():
+        try:
+            fis_text = fuzzylite6.written(path, "fis")
+        except subprocess.CalledProcessError:
+            continue
+        try:
+            text = import_fis(fis_text, str(tmp_path / "x.fis"))
+        except fuzzyc.CompileError as error:
+            assert re.search(r"is not supported|which fuzzyc does not import|expected numbers|an MF line reads|"
+                             r"universe of 'theta' is empty", str(error)), path
+            continue
+        rb = fuzzyc.loads(re.sub(r"\n\s*(resolution = \d+|sampling = matlab)", "", text)).rulebases[0]
+        if path.stem == "juggler":  # nine MFs named out1mf: the .fis rules name each by index, fuzzylite's
+            continue  # FLL rules name the last one (its own conversion of MATLAB's file lost the other eight)
+        expected = fuzzyc.loads(re.sub(r"\n\s*resolution = \d+", "",
+                                       import_fll(path.read_text(), str(path)))).rulebases[0]
+        x = np.random.default_rng(0).uniform([v.lo for v in expected.inputs], [v.hi for v in expected.inputs],
+                                             (200, len(expected.inputs)))
+        span = np.array([v.hi - v.lo for v in expected.outputs])
+        got, want = ReferenceEngine(rb).evaluate(x), ReferenceEngine(expected).evaluate(x)
+        assert np.nanmax(np.abs(got - want) / span) <= 1e-9, path
+        read.append(path.stem)
+    assert len(read) >= 38
 
 
 @needs_fuzzylite

@@ -28,7 +28,7 @@ import re
 from .. import format as fmt
 from .. import model
 from ..diagnostics import Diagnostic
-from ._common import IRule, ITerm, IVar, Source, Where, build, clip, finite, require_choice
+from ._common import IRule, ITerm, IVar, Source, Where, build, clip, finite, require_choice, widen_to_points
 from ._export import export_error, resolve_rulebase
 
 AND = {"min": "min", "prod": "product"}
@@ -65,7 +65,7 @@ def import_fis_with_warnings(text: str, path: str = "<input>") -> tuple[str, lis
     sections: list[tuple[str, int, dict[str, tuple[str, int]], list[tuple[str, int]]]] = []
     for number, raw in enumerate(text.removeprefix("\ufeff").split("\n"), 1):
         line = raw.strip()
-        if not line:
+        if not line or line.startswith(("%", "#", "//")):  # comments: MATLAB's %, fuzzylite's FisExporter's #
             continue
         m = _SECTION.match(line)
         if m:
@@ -114,6 +114,7 @@ def import_fis_with_warnings(text: str, path: str = "<input>") -> tuple[str, lis
         inference["sampling"] = "matlab"
     for var in outputs:  # where no rule fires (or the area is 0), evalfis gives the middle of the range
         var.default = (var.lo + var.hi) / 2
+        widen_to_points(src, var, inputs, False)  # evalfis, like fuzzylite, lets a linear output leave its range
     rules_section = next((s for s in sections if s[0] == "Rules"), None)
     rules = [_rule(src, line, number, inputs, outputs) for line, number in (rules_section[3] if rules_section else [])]
     name = _text(settings.get("Name", ("'imported'", 1))[0]) or "imported"
@@ -156,6 +157,12 @@ def _variable(src: Source, kind: str, index: int, values) -> IVar:
         tname, mtype, params = m.groups()
         where = Where(line, 1)
         numbers = _numbers(src, params, where, f"FIS term '{tname}'")
+        if any(t.name == tname for t in var.terms):  # rules name MFs by index: MATLAB allows the same name twice
+            taken = {t.name for t in var.terms}
+            renamed = next(f"{tname}_{k}" for k in range(2, len(taken) + 3) if f"{tname}_{k}" not in taken)
+            src.warn(f"FIS term '{tname}' of '{var.name}' is named twice (rules name terms by index); this one "
+                     f"is renamed '{renamed}'", where)
+            tname = renamed
         if kind == "output" and mtype == "linear":
             var.terms.append(ITerm(tname, "linear", tuple(numbers), where))
             continue

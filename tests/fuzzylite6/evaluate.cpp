@@ -2,8 +2,9 @@
 // read FILE.fis (fuzzyc's .fis import, tests/test_fis.py), FILE.fcl or FILE.fll
 // (fuzzyc's FCL and FLL export, tests/test_interop.py), by extension; every
 // integral defuzzifier is set to RESOLUTION points, then the outputs are printed
-// for each line of inputs on stdin.  `evaluate FILE --fcl` prints instead the FCL
-// that fuzzylite 6's own FclExporter writes for it (tests/test_interop.py).
+// for each line of inputs on stdin.  `evaluate FILE --fcl` (`--fis`) prints instead
+// the FCL (.fis) that fuzzylite 6's own FclExporter (FisExporter) writes for it
+// (tests/test_interop.py).
 // fuzzylite 6 compares floats within fuzzylite::macheps (1e-6 by default): a rule
 // whose activation degree is at most 1e-6 does not fire, and a membership within
 // 1e-6 of a corner snaps to it.  MATLAB has no such tolerance, so the harness sets
@@ -18,7 +19,7 @@
 
 int main(int argc, char** argv) {
     if (argc != 3) {
-        std::fprintf(stderr, "usage: evaluate FILE.fis|FILE.fcl|FILE.fll RESOLUTION|--fcl < inputs\n");
+        std::fprintf(stderr, "usage: evaluate FILE.fis|FILE.fcl|FILE.fll RESOLUTION|--fcl|--fis < inputs\n");
         return 2;
     }
     fl::fuzzylite::setMachEps(1e-14);
@@ -30,8 +31,10 @@ int main(int argc, char** argv) {
     fl::Engine* engine = extension == ".fcl" ? fl::FclImporter().fromString(text.str())
                          : extension == ".fll" ? fl::FllImporter().fromString(text.str())
                          : fl::FisImporter().fromString(text.str());
-    if (std::string(argv[2]) == "--fcl") {
-        std::printf("%s\n", fl::FclExporter().toString(engine).c_str());
+    if (std::string(argv[2]) == "--fcl" || std::string(argv[2]) == "--fis") {
+        std::string written = std::string(argv[2]) == "--fcl" ? fl::FclExporter().toString(engine)
+                                                               : fl::FisExporter().toString(engine);
+        std::printf("%s\n", written.c_str());
         delete engine;
         return 0;
     }
