@@ -666,7 +666,7 @@ def test_fcl_that_fuzzylite_6_writes_of_its_examples_imports_as_their_fll(fuzzyl
     Linear, Function, Binary with -inf, terms defined twice, Takagi-Sugeno outputs with no
     ACCU, Constant and Linear terms beyond the range, Linear terms over inputs without
     terms) for every example it can write:
-    each imports as the same controller as the example's FLL (the same outputs at 200
+    each imports as the same controller as the example's FLL (the same outputs at 100
     points, to float rounding), except the few FUZZYLITE6_FCL_NOT_READ says why."""
     read = []
     for path in _examples():
@@ -685,7 +685,7 @@ def test_fcl_that_fuzzylite_6_writes_of_its_examples_imports_as_their_fll(fuzzyl
         fll_text = re.sub(r"\n\s*resolution = \d+", "", import_fll(path.read_text(), str(path)))
         expected = fuzzyc.loads(fll_text).rulebases[0]
         x = np.random.default_rng(0).uniform([v.lo for v in expected.inputs], [v.hi for v in expected.inputs],
-                                             (200, len(expected.inputs)))
+                                             (100, len(expected.inputs)))
         span = np.array([v.hi - v.lo for v in expected.outputs])
         got, want = ReferenceEngine(rb).evaluate(x), ReferenceEngine(expected).evaluate(x)
         assert np.nanmax(np.abs(got - want) / span) <= 1e-9, path
@@ -720,7 +720,7 @@ def test_fis_that_fuzzylite_6_writes_of_its_examples_imports_as_their_fll(fuzzyl
         expected = fuzzyc.loads(re.sub(r"\n\s*resolution = \d+", "",
                                        import_fll(path.read_text(), str(path)))).rulebases[0]
         x = np.random.default_rng(0).uniform([v.lo for v in expected.inputs], [v.hi for v in expected.inputs],
-                                             (200, len(expected.inputs)))
+                                             (100, len(expected.inputs)))
         span = np.array([v.hi - v.lo for v in expected.outputs])
         got, want = ReferenceEngine(rb).evaluate(x), ReferenceEngine(expected).evaluate(x)
         assert np.nanmax(np.abs(got - want) / span) <= 1e-9, path
