@@ -12,7 +12,10 @@ segments, 200 .. 420 mm each, turning 0 .. 150 deg (either way) at each subgoal,
 1400 x 1000 mm arena and 150 mm from its walls (a draw that leaves it is drawn again), the
 subgoals given as in scenarios/path_tracking.toml (no planner, no obstacles).
 The scenarios are TOML text like the files in scenarios/, so the simulator, `fuzzyc tune` and
-the benches read them the same way; the same seed gives the same list.
+the benches read them the same way; the same seed gives the same list.  They name the paper's
+controller, rules/navigation.fuzzy; `with_controller` points one at another controller of rules/
+(the gap rows of issue 16, rules/navigation_gaps.fuzzy) with extra [task] keys, the geometry
+unchanged.
 """
 
 from __future__ import annotations
@@ -47,6 +50,19 @@ replan_threshold = 0.5
 replan_steps = 5
 time_limit = {time_limit}
 """
+
+_CONTROLLER = 'file = "../rules/navigation.fuzzy"\nname = "navigation"\n'
+
+
+def with_controller(text: str, name: str, task: dict[str, float] | None = None) -> str:
+    """A generated scenario's text with controller ``name`` of rules/``name``.fuzzy and the
+    ``task`` keys added to its [task] table (numbers only)."""
+    if _CONTROLLER not in text:
+        raise ValueError("not a scenario of fuzzyc.sim.generate")
+    text = text.replace(_CONTROLLER, f'file = "../rules/{name}.fuzzy"\nname = "{name}"\n', 1)
+    extra = "".join(f"{key} = {number(value)}\n" for key, value in (task or {}).items())
+    return text.replace("[task]\n", "[task]\n" + extra, 1)
+
 
 _BOX = """[[obstacle]]
 name = "{name}"
