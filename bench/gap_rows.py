@@ -65,7 +65,7 @@ def measure(rules, controller: str, kind: str, count: int, seed: int, pool) -> d
 
 def _row(label: str, kind: str, m: dict) -> str:
     share = f"{m['met']}/{m['runs']} ({100 * m['met'] / m['runs']:.0f} %)"
-    return f"{label:<34} {kind:<8} {share:>14} {m['collided']:>9} {m['replanned']:>10}"
+    return f"{label:<36} {kind:<8} {share:>14} {m['collided']:>9} {m['replanned']:>10}"
 
 
 def main() -> None:
@@ -76,7 +76,7 @@ def main() -> None:
     ap.add_argument("--ablate", action="store_true", help="remove each group of gap rows in turn (training set)")
     args = ap.parse_args()
     started = time.time()
-    header = f"{'controller':<34} {'set':<8} {'met, 0 coll.':>14} {'collided':>9} {'replanned':>10}"
+    header = f"{'controller':<36} {'set':<8} {'met, 0 coll.':>14} {'collided':>9} {'replanned':>10}"
     with ProcessPoolExecutor(args.jobs) as pool:
         rules = folder()
         print(f"held-out (seed {HELD_SEED}), one run each (seed {RUN_SEED})\n{header}")
