@@ -34,7 +34,7 @@ def test_gap_rows_check_verify_and_are_not_the_papers():
     gaps = fuzzyc.load(RULES / "collision_avoidance_gaps.fuzzy").rulebase("collision_avoidance_gaps")
     paper = fuzzyc.load(RULES / "collision_avoidance.fuzzy").rulebase("collision_avoidance")
     assert "NOT the paper" in gaps.description
-    assert len(gaps.rules) == 22 and len(paper.rules) == 78
+    assert len(gaps.rules) == 20 and len(paper.rules) == 78
     conditions = [r.antecedent for r in paper.rules]
     for rule in gaps.rules:
         assert rule.antecedent not in conditions, rule
