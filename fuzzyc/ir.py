@@ -40,6 +40,21 @@ floors for negative numbers too, written portably in C):
               (wide >> 15) * d + (((wide & 0x7FFF) * d + 2^14) >> 15)), and
               strength = (wide + 2^14) >> 15.  The wide strength keeps a product of small
               degrees exact to 2^-30 where Q15 would round it to a few steps.
+              The other t-norms fold the same way, s = ONE (Q15 ANDS) or w = 2^30 (WIDE_ANDS),
+              then s = T(s, d) per literal degree d (a, b > 0; T(a, 0) = T(0, b) = 0):
+                bounded_difference  max(0, a + b - ONE)                      (exact)
+                drastic_product     b if a = ONE, a if b = ONE, else 0       (exact)
+                nilpotent_minimum   min(a, b) if a + b > ONE, else 0         (exact)
+                hamacher_product    n = a b, e = a + b - ((n + 2^14) >> 15) (>= max(a, b)),
+                                    (n + (e >> 1)) / e                 (within a step)
+                einstein_product    (wide) n = wide_product(w, d), e = ONE + ((wide_product(2^30 - w,
+                                    ONE - d) + 2^14) >> 15) (2^15 .. 2^16 - 1), q = n / e,
+                                    w = (q << 15) + ((((n - q e) << 15) + (e >> 1)) / e):
+                                    w d / (1 + (1 - w)(1 - d)) to 2^-16 of itself
+              with the weight and the wide/Q15 strengths as under min (Q15 ANDS) or product
+              (WIDE_ANDS).  The exact ones give the same integers in any order; the literals
+              of hamacher and einstein fold in the order the condition names them (rule
+              order, as the reference engine folds), the others in input order.
   levels      wide levels: level[output][term] = the max of the wide strengths of the rules
               concluding it (aggregation = sum: the sum of wide >> sum_shift, sum_shift the
               bit length that keeps the sum within 2^30); then per output back to Q15 by a
@@ -142,6 +157,14 @@ SAMPLED_IMPLICATIONS = {"min": 0, "product": 1}
 SAMPLED_AGGREGATIONS = {"max": 0, "sum": 1, "bounded_sum": 2, "probabilistic_sum": 3}
 SAMPLED_DEFUZZIFIERS = {"centroid": 0, "bisector": 1, "mean_of_maxima": 2, "smallest_of_maxima": 3,
                         "largest_of_maxima": 4}
+
+# the AND operators of the rules strategy (see strength): folded in Q15, exact or to a step
+# (never thinner than half the smaller degree, or exactly a multiple of a step), and folded
+# wide (Q30): a product, or an Einstein product (about half a product when both are small),
+# of small degrees falls below one Q15 step
+Q15_ANDS = ("min", "bounded_difference", "drastic_product", "nilpotent_minimum", "hamacher_product")
+WIDE_ANDS = ("product", "einstein_product")
+ORDERED_ANDS = ("hamacher_product", "einstein_product")  # rounded at each step: folded in rule order
 
 DONT_CARE = 0xFF  # literal: the rule does not test this input
 NEGATED = 0x80  # literal flag: 'is not'
@@ -258,6 +281,7 @@ class Rule:
     consequents: tuple[int, ...]  # per output: term index or NO_TERM
     weight: int  # Q15
     line: int  # in the source, for reports
+    order: tuple[int, ...] = ()  # the inputs the condition tests, in the order it names them
 
 
 def concluding(rules, output: int) -> int:
@@ -300,7 +324,7 @@ class Controller:
     source_path: str
     source_sha256: str
     strategy: str  # "rules" or "surface"
-    and_op: str  # "min" or "product"
+    and_op: str  # one of Q15_ANDS or WIDE_ANDS (rules strategy; any t-norm for the surface)
     inputs: tuple[Input, ...]
     outputs: tuple[Output, ...]
     rules: tuple[Rule, ...] = ()

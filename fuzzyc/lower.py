@@ -125,8 +125,8 @@ def _input_common(var: model.Variable, index: int) -> dict:
 
 
 def _lower_rules(rb: model.RuleBase, path: str, sha: str) -> ir.Controller:
-    if rb.inference.and_ not in ("min", "product"):
-        raise Unsupported(f"'and = {rb.inference.and_}': the rules strategy folds strengths by min or product")
+    if rb.inference.and_ not in ir.Q15_ANDS + ir.WIDE_ANDS:
+        raise Unsupported(f"'and = {rb.inference.and_}': the rules strategy has no integer fold of it")
     for rule in rb.rules:
         if rule.then_hedges:
             raise Unsupported(f"the rule on line {rule.line} has a hedge in a conclusion")
@@ -182,11 +182,17 @@ def _with_level_format(inf: model.Inference, output: ir.Output) -> ir.Output:
     alike), wide where a sampled set clips them (min implication under max); the
     polynomial centroid of clipped sets is normalised too under a product AND, its
     powers of the level shifted back by the lift (ir: centroid).  Thin firing (products
-    of small degrees) then keeps all 15 bits of its levels' ratios."""
+    of small degrees) then keeps all 15 bits of its levels' ratios.
+
+    Per AND: the wide ones (product, einstein_product: about a product / 2 for small
+    degrees) lift clipped levels, as their wide strengths hold more than Q15 can; the
+    Q15 ones (min, and bounded_difference, drastic_product, nilpotent_minimum, whose
+    strengths are exact multiples of a Q15 step, and hamacher_product, never below half
+    the smaller degree, so as coarse as min) have nothing below a step to lift."""
     if output.method == "singletons" or (inf.implication == "product" and inf.aggregation == "max"
                                          and output.method in ("centroid", "maxima", "sampled")):
         return replace(output, levels="normalised")
-    if output.method in ("centroid", "maxima") and inf.aggregation == "max" and inf.and_ != "min":
+    if output.method in ("centroid", "maxima") and inf.aggregation == "max" and inf.and_ in ir.WIDE_ANDS:
         return replace(output, levels="normalised")  # clipped: lifted (ir: centroid, maxima)
     if output.method == "sampled" and inf.implication == "min" and inf.aggregation == "max":
         return replace(output, levels="wide")
@@ -472,6 +478,9 @@ def _merge(a: dict, b: dict) -> dict:
 
 
 def _rules(rb: model.RuleBase):
+    """The IR rules, one per conjunction of each antecedent; under an AND that rounds
+    (ir.ORDERED_ANDS) each keeps the order its condition names the inputs in."""
+    column = {var.name: i for i, var in enumerate(rb.inputs)}
     for rule in rb.rules:
         for conj in _dnf(rule.antecedent, False, rb.inference):
             literals = []
@@ -484,7 +493,8 @@ def _rules(rb: model.RuleBase):
             then = rule.consequents
             consequents = tuple(var.term_index(then[var.name]) if var.name in then else ir.NO_TERM
                                 for var in rb.outputs)
-            yield ir.Rule(tuple(literals), consequents, round(rule.weight * ir.ONE), rule.line)
+            order = tuple(column[name] for name in conj) if rb.inference.and_ in ir.ORDERED_ANDS else ()
+            yield ir.Rule(tuple(literals), consequents, round(rule.weight * ir.ONE), rule.line, order)
 
 
 def _mask(rules, input_index: int, term: int, words: int) -> tuple[int, ...]:

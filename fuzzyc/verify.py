@@ -183,11 +183,19 @@ def points(rb: model.RuleBase | model.Controller, samples: int, seed: int, grid_
 
 
 def accuracy(rb: model.RuleBase, raw_in: np.ndarray, raw_out: np.ndarray) -> list[OutputError]:
-    """Error of fixed-point outputs against the reference engine, at the same inputs."""
-    steps_in = np.array([float(_step(v)) for v in rb.inputs])
+    """Error of fixed-point outputs against the reference engine, at the same inputs.
+
+    Each input is raw * num / den, one rounding (not raw * float(step), two): a raw
+    value on a term's corner given in decimals is then that corner's float exactly,
+    where a discontinuous norm (drastic_product, nilpotent_minimum) tests a degree
+    for 1 or a sum of degrees against 1."""
+    steps = [_step(v) for v in rb.inputs]
+    numerators = np.array([s.numerator for s in steps], dtype=np.int64)
+    denominators = np.array([s.denominator for s in steps], dtype=np.int64)
     steps_out = np.array([float(_step(v)) for v in rb.outputs])
     engine = ControllerEngine(rb) if isinstance(rb, model.Controller) else ReferenceEngine(rb)
-    exact = engine.evaluate(raw_in * steps_in)
+    physical = (raw_in * numerators) / denominators
+    exact = engine.evaluate(physical)
     error = np.abs(raw_out * steps_out - exact)
     hanging = np.zeros(error.shape, dtype=bool)
     # (only the rows more than one output step off can change, so only those are evaluated again)
@@ -198,7 +206,7 @@ def accuracy(rb: model.RuleBase, raw_in: np.ndarray, raw_out: np.ndarray) -> lis
         # instead of not at all, two maxima of a mean of maxima 1e-4 apart), no
         # compiled degree can resolve it: there the error is taken against the
         # reference with its strengths rounded to that resolution, and counted
-        rounded = np.abs(raw_out[far] * steps_out - engine.evaluate(raw_in[far] * steps_in, quantum=TABLE_TOLERANCE))
+        rounded = np.abs(raw_out[far] * steps_out - engine.evaluate(physical[far], quantum=TABLE_TOLERANCE))
         hanging[far] = rounded < error[far]
         error[far] = np.minimum(error[far], rounded)
     result = []

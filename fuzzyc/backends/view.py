@@ -50,3 +50,11 @@ def mask_integers(c: ir.Controller) -> list[list[int]]:
 def idle_integers(c: ir.Controller) -> list[int]:
     """Rules strategy: each input's idle mask as one integer of rule bits (for Python)."""
     return [_integer(words) for words in c.idle]
+
+
+def norm_view(c: ir.Controller) -> dict:
+    """How the rules' AND folds (ir: strength): wide_and, its strengths folded in Q30;
+    ordered, the literals folded in the order each condition names them (an AND that
+    rounds, and some condition that does not name its inputs in declaration order)."""
+    return dict(wide_and=c.and_op in ir.WIDE_ANDS,
+                ordered=c.and_op in ir.ORDERED_ANDS and any(list(r.order) != sorted(r.order) for r in c.rules))
