@@ -21,17 +21,22 @@ from fuzzyc import build, deploy
 
 from conftest import ROOT, RULES
 from random_bases import random_base
+from test_norms_rules import BASE as NORM_BASE
 from test_takagi_sugeno import NO_TERMS, VARIANTS
 
 DEVIATIONS = ROOT / "docs" / "misra.md"
 RANDOM_SEEDS = (0, 1, 2, 10, 52, 78)  # trapezoid corners with: centroid (overlaps, lifted), maxima, sampled
 # (max), sampled per rule, summed maxima, summed centroid
 # paths no file in rules/ takes: linear terms, sum aggregation's level shift, rule weights,
-# the weighted sum, an input without terms
+# the weighted sum, an input without terms, the other t-norms
 EXTRA_BASES = {
     "ts_sum": VARIANTS["sum"].rstrip()[:-1] + "    if y is far then z is flat weight 0.5\n}\n",
     "ts_weighted_sum": VARIANTS["weighted_sum"],
     "no_terms": NO_TERMS,
+    # the other t-norms' folds (ir: strength): exact in Q15, dividing in Q15 and in order, wide
+    "norm_bounded": NORM_BASE.format(norm="bounded_difference"),
+    "norm_hamacher": NORM_BASE.format(norm="hamacher_product"),
+    "norm_einstein": NORM_BASE.format(norm="einstein_product"),
 }
 FINDING = re.compile(r"^(?P<file>[^:]+):(?P<line>\d+):\d+:(?P<id>[^:]+):(?P<message>.*)$")
 
