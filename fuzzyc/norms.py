@@ -4,10 +4,11 @@ The names are fuzzyc's (the .fuzzy `inference` settings); the formulas are
 fuzzylite's, read from pyfuzzylite 8 (``fuzzylite/norm.py``), so that imported
 engines mean the same here.  Each takes two arrays of degrees in 0 .. 1.
 
-Only min/product (t-norms) and max/sum (aggregation) keep the output set
-piecewise linear; the reference engine integrates the others by the midpoint
-rule (see `reference.discrete_resolution`), and the rules strategy of the
-compiler tabulates min and product only (others compile to a control surface).
+As implications only min/product, and as aggregations max/sum, keep the
+output set piecewise linear; the reference engine integrates the others by the
+midpoint rule (see `reference.discrete_resolution`).  As the AND of the
+antecedents every t-norm here compiles to the rules strategy, folded in
+integers (`ir`, strength), as these formulas are.
 """
 
 from __future__ import annotations
