@@ -284,6 +284,13 @@ class Rule:
     order: tuple[int, ...] = ()  # the inputs the condition tests, in the order it names them
 
 
+def folds_in_rule_order(and_op: str, rules) -> bool:
+    """Whether the AND folds each rule's literals in the order its condition names them
+    (a per-rule order table; see strength): an AND that rounds, and some condition that
+    does not name its inputs in declaration order (else input order is that order)."""
+    return and_op in ORDERED_ANDS and any(list(r.order) != sorted(r.order) for r in rules)
+
+
 def concluding(rules, output: int) -> int:
     """How many of the rules set the output (the bound of what folds rule by rule into it)."""
     return sum(r.consequents[output] != NO_TERM for r in rules)

@@ -734,6 +734,8 @@ def _with_sizes(c: ir.Controller) -> ir.Controller:
         tables.append(("rule masks", 4 * c.mask_words * (sum(len(i.terms) for i in c.inputs) + idle)))
         tables.append(("rule literals", len(c.rules) * len(c.inputs)))
         tables.append(("rule consequents", len(c.rules) * len(c.outputs)))
+        if ir.folds_in_rule_order(c.and_op, c.rules):
+            tables.append(("rule order", len(c.rules) * len(c.inputs)))
         if any(r.weight != ir.ONE for r in c.rules):
             tables.append(("rule weights", 2 * len(c.rules)))
         for out in c.outputs:

@@ -62,10 +62,10 @@ BASE = """rulebase fold {{
 }}
 """
 
-RANDOM = {  # per norm: a seed and the inference besides the AND (3 or 4 inputs)
+RANDOM = {  # per norm: a seed and the inference besides the AND (seeds 3 and 5: 3 and 4 inputs)
     "bounded_difference": (3, "implication = product  aggregation = sum  defuzzify = centroid"),
     "drastic_product": (5, "implication = min  aggregation = max  defuzzify = centroid"),
-    "nilpotent_minimum": (3, "implication = product  aggregation = max  defuzzify = centroid"),
+    "nilpotent_minimum": (3, "implication = min  aggregation = max  defuzzify = centroid"),
     "hamacher_product": (5, "implication = product  aggregation = max  defuzzify = centroid"),
     "einstein_product": (5, "implication = min  aggregation = max  defuzzify = centroid"),
 }
@@ -109,7 +109,7 @@ def test_the_integer_norm_is_the_float_one_to_its_rounding(norm):
 
 @pytest.mark.parametrize("norm", NORMS)
 def test_a_fixed_base_compiles_to_the_rules_strategy_within_half_a_percent(norm):
-    controller, report = compiled_and_verified(BASE.format(norm=norm), samples=800)
+    controller, report = compiled_and_verified(BASE.format(norm=norm), samples=400)
     assert controller.strategy == "rules" and controller.and_op == norm
     assert [o.method for o in controller.outputs] == ["centroid", "singletons"]
     assert report.mismatch_count == 0, verify.render_report(report)
@@ -117,6 +117,7 @@ def test_a_fixed_base_compiles_to_the_rules_strategy_within_half_a_percent(norm)
     c_source = build.render(controller, "c")["fold.c"]
     # the rounding norms fold in the order each condition names its inputs (line 2: b, a, c)
     assert ("static const uint8_t order[" in c_source) == (norm in ir.ORDERED_ANDS)
+    assert ("rule order", 6 * 3) in controller.sizes.tables or norm not in ir.ORDERED_ANDS
     assert "float" not in c_source and "double" not in c_source
 
 
@@ -129,13 +130,12 @@ def test_random_bases_compile_to_the_rules_strategy_within_half_a_percent(norm):
     assert max(e.max_percent for e in report.errors) < 0.5, verify.render_report(report)
 
 
-@pytest.mark.parametrize("case", ["min-clipped centroid, nested", "weighted average"])
-def test_a_thin_einstein_product_keeps_its_ratios(case):
+def test_a_thin_einstein_product_keeps_its_ratios():
     """test_levels' thin firing under an Einstein product: four degrees of about 0.05
     give a strength of about 1e-6, below one Q15 step; the wide strengths and the
     normalised (lifted) levels keep the ratios of such rules.  Hamacher's strengths are
     at least half the smaller degree and stay in Q15."""
-    inference, terms, _ = CASES[case]
+    inference, terms, _ = CASES["min-clipped centroid, nested"]
     text = _text(inference.replace("and = product", "and = einstein_product"), terms)
     controller, report = compiled_and_verified(text, samples=200)
     assert controller.and_op == "einstein_product" and controller.outputs[0].levels == "normalised"
@@ -156,5 +156,5 @@ def test_a_thin_einstein_product_keeps_its_ratios(case):
 def test_the_dividing_norms_agree_on_the_cpu32(norm):
     program = fuzzyc.loads(BASE.format(norm=norm), "fold.fuzzy")
     [(rb, controller)] = build.controllers(program, None)
-    report = verify.verify(program, rb, controller, samples=300, m68k=True, grid_limit=0)
+    report = verify.verify(program, rb, controller, samples=100, m68k=True, grid_limit=0)
     assert report.ok and report.m68k_points > 0

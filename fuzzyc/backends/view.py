@@ -54,7 +54,5 @@ def idle_integers(c: ir.Controller) -> list[int]:
 
 def norm_view(c: ir.Controller) -> dict:
     """How the rules' AND folds (ir: strength): wide_and, its strengths folded in Q30;
-    ordered, the literals folded in the order each condition names them (an AND that
-    rounds, and some condition that does not name its inputs in declaration order)."""
-    return dict(wide_and=c.and_op in ir.WIDE_ANDS,
-                ordered=c.and_op in ir.ORDERED_ANDS and any(list(r.order) != sorted(r.order) for r in c.rules))
+    ordered, the literals folded in the order each condition names them."""
+    return dict(wide_and=c.and_op in ir.WIDE_ANDS, ordered=ir.folds_in_rule_order(c.and_op, c.rules))
