@@ -62,7 +62,7 @@ BASE = """rulebase fold {{
 }}
 """
 
-RANDOM = {  # per norm: a seed and the inference besides the AND (seeds 3 and 5: 3 and 4 inputs)
+RANDOM = {  # per norm: a seed and the inference besides the AND (seeds 3 and 5: 5 and 4 inputs)
     "bounded_difference": (3, "implication = product  aggregation = sum  defuzzify = centroid"),
     "drastic_product": (5, "implication = min  aggregation = max  defuzzify = centroid"),
     "nilpotent_minimum": (3, "implication = min  aggregation = max  defuzzify = centroid"),
