@@ -101,7 +101,6 @@ class ReferenceEngine:
                 d = degrees[name][:, index[live]]  # a copy (fancy indexing): free to fold into
                 folded = d if folded is None else self._and(folded, d, out=folded) if ufunc else self._and(folded, d)
             out[:, members[live]] = 1.0 if folded is None else folded  # None: a row with every input '-'
-
         return out if self._unweighted else out * self._weights
 
     # ------------------------------------------------------------ public API
@@ -231,10 +230,11 @@ class ReferenceEngine:
         aggregation = inference.aggregation
         if aggregation == "max" or var.terms[0].is_point or inference.defuzzify == "tsukamoto":
             pieces = []
-            fired = levels.any(axis=0)  # a table's rules mostly do not fire in a batch of neighbours
+            # under max, only the rules that fire: a table's rules mostly do not in a batch of neighbours
+            fired = levels.any(axis=0) if aggregation == "max" else None
             for term, mine in zip(var.terms, by_term):
-                if aggregation == "max":  # the same as the fold: max is exact in any order
-                    mine = mine[fired[positions[mine]]]  # (and 0 is the least level)
+                if fired is not None:  # the same as the fold: max is exact in any order, 0 the least level
+                    mine = mine[fired[positions[mine]]]
                 if not len(mine):
                     pieces.append((term, np.zeros(n)))
                 elif aggregation == "max":
