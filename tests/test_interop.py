@@ -14,8 +14,8 @@ import pytest
 
 import fuzzyc
 from fuzzyc.cli import _json_model
-from fuzzyc.interop import (export_fcl, export_fis, export_fll, import_fcl, import_fis, import_fcl_with_warnings, import_file, import_fll,
-                            import_fll_with_warnings)
+from fuzzyc.interop import (export_fcl, export_fis, export_fll, import_fcl, import_fcl_with_warnings, import_file,
+                            import_fis, import_fll, import_fll_with_warnings)
 from fuzzyc.reference import ReferenceEngine
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -566,6 +566,18 @@ def test_pyfuzzylite_matches_the_other_paper_rule_bases(name):
     assert (error / span).max() <= 5e-5
 
 
+def _random_program(seed: int):
+    """Random rule base `seed` (tests/random_bases.py) with `resolution = 1000` unless its
+    outputs are singletons: the reference then integrates by fuzzylite's midpoint rule."""
+    sys.path.insert(0, str(ROOT / "tests"))
+    from random_bases import random_base
+
+    text = random_base(seed)
+    if "weighted_average" not in text:
+        text = text.replace("inference { ", "inference { resolution = 1000  ", 1)
+    return fuzzyc.loads(text, f"random{seed}.fuzzy")
+
+
 @needs_fuzzylite
 def test_pyfuzzylite_matches_the_reference_engine_on_random_rule_bases():
     """Rule bases as users write them (tests/random_bases.py: 2-5 inputs, terms overlapping
@@ -576,16 +588,11 @@ def test_pyfuzzylite_matches_the_reference_engine_on_random_rule_bases():
     plateau whose samples tie to the last bit (test_random_bases.ILL_POSED); seeds
     0-99 and 100-399 were run, and the only other difference found was seed 275, where
     a triangle's peak falls on a midpoint and ties with a plateau (0.2% of range)."""
-    sys.path.insert(0, str(ROOT / "tests"))
-    from random_bases import random_base
     from test_random_bases import ILL_POSED
 
     checked = set()
     for seed in range(60):
-        text = random_base(seed)
-        if "weighted_average" not in text:
-            text = text.replace("inference { ", "inference { resolution = 1000  ", 1)
-        program = fuzzyc.loads(text, f"random{seed}.fuzzy")
+        program = _random_program(seed)
         rb = program.rulebases[0]
         if (rb.inference.aggregation, rb.inference.defuzzify) in ILL_POSED:
             continue
@@ -607,15 +614,9 @@ def test_fcl_fuzzylite_dialect_reads_in_fuzzylite_6_as_the_fll_export_does(fuzzy
     weighted average of singletons differ from fuzzylite 8's, which fuzzyc follows);
     fuzzyc reads the file back as the same model.  The .fis export of the centroid
     bases gives, through fuzzylite 6's FIS importer, the same numbers."""
-    sys.path.insert(0, str(ROOT / "tests"))
-    from random_bases import random_base
-
     centroids = 0
     for seed in range(24):
-        text = random_base(seed)
-        if "weighted_average" not in text:
-            text = text.replace("inference { ", "inference { resolution = 1000  ", 1)
-        program = fuzzyc.loads(text, f"random{seed}.fuzzy")
+        program = _random_program(seed)
         rb = program.rulebases[0]
         fcl_text = export_fcl(program, dialect="fuzzylite")
         assert "(*" not in fcl_text and "IS" not in fcl_text.split("RULEBLOCK")[1]
@@ -659,6 +660,18 @@ def _examples():
     return sorted(base.rglob("*.fll"))
 
 
+def _assert_same_as_fll(rb, path: Path) -> None:
+    """rb gives the outputs of the example at `path` as fuzzyc imports its FLL, at 100 random
+    points to float rounding, both integrated exactly (the FCL and .fis exports carry no
+    fuzzylite resolution)."""
+    expected = fuzzyc.loads(re.sub(r"\n\s*resolution = \d+", "", import_fll(path.read_text(), str(path)))).rulebases[0]
+    x = np.random.default_rng(0).uniform([v.lo for v in expected.inputs], [v.hi for v in expected.inputs],
+                                         (100, len(expected.inputs)))
+    span = np.array([v.hi - v.lo for v in expected.outputs])
+    got, want = ReferenceEngine(rb).evaluate(x), ReferenceEngine(expected).evaluate(x)
+    assert np.nanmax(np.abs(got - want) / span) <= 1e-9, path
+
+
 @needs_fuzzylite
 def test_fcl_that_fuzzylite_6_writes_of_its_examples_imports_as_their_fll(fuzzylite6, tmp_path):
     """Files another tool writes: fuzzylite 6's FclExporter (rules ended by their line, not
@@ -681,14 +694,7 @@ def test_fcl_that_fuzzylite_6_writes_of_its_examples_imports_as_their_fll(fuzzyl
         except fuzzyc.CompileError as error:
             assert FUZZYLITE6_FCL_NOT_READ.get(path.stem, "(none)") in str(error), path
             continue
-        # FCL carries no resolution: both integrated exactly
-        fll_text = re.sub(r"\n\s*resolution = \d+", "", import_fll(path.read_text(), str(path)))
-        expected = fuzzyc.loads(fll_text).rulebases[0]
-        x = np.random.default_rng(0).uniform([v.lo for v in expected.inputs], [v.hi for v in expected.inputs],
-                                             (100, len(expected.inputs)))
-        span = np.array([v.hi - v.lo for v in expected.outputs])
-        got, want = ReferenceEngine(rb).evaluate(x), ReferenceEngine(expected).evaluate(x)
-        assert np.nanmax(np.abs(got - want) / span) <= 1e-9, path
+        _assert_same_as_fll(rb, path)
         read.append(path.stem)
     assert len(read) >= 57 and not set(read) & set(FUZZYLITE6_FCL_NOT_READ)
 
@@ -717,13 +723,7 @@ def test_fis_that_fuzzylite_6_writes_of_its_examples_imports_as_their_fll(fuzzyl
         rb = fuzzyc.loads(re.sub(r"\n\s*(resolution = \d+|sampling = matlab)", "", text)).rulebases[0]
         if path.stem == "juggler":  # nine MFs named out1mf: the .fis rules name each by index, fuzzylite's
             continue  # FLL rules name the last one (its own conversion of MATLAB's file lost the other eight)
-        expected = fuzzyc.loads(re.sub(r"\n\s*resolution = \d+", "",
-                                       import_fll(path.read_text(), str(path)))).rulebases[0]
-        x = np.random.default_rng(0).uniform([v.lo for v in expected.inputs], [v.hi for v in expected.inputs],
-                                             (100, len(expected.inputs)))
-        span = np.array([v.hi - v.lo for v in expected.outputs])
-        got, want = ReferenceEngine(rb).evaluate(x), ReferenceEngine(expected).evaluate(x)
-        assert np.nanmax(np.abs(got - want) / span) <= 1e-9, path
+        _assert_same_as_fll(rb, path)
         read.append(path.stem)
     assert len(read) >= 38
 

@@ -412,8 +412,8 @@ def widen_to_points(src: Source, var: IVar, inputs: list[IVar], locked: bool) ->
     """fuzzylite does not bound an output without lock-range: its Constant and
     Linear terms may lie beyond the range, and so may the weighted average.  fuzzyc
     keeps every point term in its output's universe, so that universe grows to
-    hold them (a warning says so): the results are the same.  (FLL, and the FCL
-    fuzzylite writes.)"""
+    hold them (a warning says so): the results are the same.  (FLL, the FCL fuzzylite
+    writes, and .fis, whose evalfis does not bound a sugeno output either.)"""
     points = [t for t in var.terms if t.shape in terms.POINT_SHAPES and t.shape != "formula"]
     if not points:
         return

@@ -392,11 +392,6 @@ class _Importer:
                           "infinite and fuzzylite's result NaN; fuzzyc leaves a term of degree 0 out", where)
         var.settings["defuzzify"] = ("tsukamoto", where)
 
-    def widen(self, var: IVar) -> None:
-        """fuzzylite does not bound an output without lock-range (see widen_to_points)."""
-        widen_to_points(self.src, var, [v for v in self.vars.values() if v.kind == "input"],
-                        self.locked.get(var.name, False))
-
     def finish(self) -> str:
         if self.where is None:
             self.error("FLL: no 'Engine:' line", None)
@@ -414,7 +409,8 @@ class _Importer:
                     continue
                 var.terms.append(term)
             if var.kind == "output":
-                self.widen(var)
+                widen_to_points(self.src, var, [v for v in self.vars.values() if v.kind == "input"],
+                                self.locked.get(var.name, False))  # fuzzylite does not bound an unlocked output
                 if var.name in self.weighted:
                     self.tsukamoto(var)
                 none = var.settings.pop("_aggregation_none", None)
