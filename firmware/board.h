@@ -54,7 +54,10 @@ enum board_event {
     BOARD_EVENT_KNOWN = 10,     /* the size of an object put down already: leave it */
     BOARD_EVENT_GUARD = 11,     /* the front reflex turned the robot on the spot */
     BOARD_EVENT_DONE = 12,      /* the task is done: the robot stops */
-    BOARD_EVENT_OVERFLOW = 13   /* the side history was full: its oldest sample dropped */
+    BOARD_EVENT_OVERFLOW = 13,  /* the side history was full: its oldest sample dropped */
+    BOARD_EVENT_READY = 14,     /* the khepera board listens: the host may send its commands */
+    BOARD_EVENT_BAD_LINE = 15   /* the khepera board dropped a line: x = hostlink status, y = its
+                                   letter (the sil board exits instead) */
 };
 
 void board_init(void);

@@ -31,31 +31,84 @@
  *    it.  NOT confirmed: the unit (that program treats it as milliseconds;
  *    this board does too).
  *
- * NOT WRITTEN YET: the link to the host.  Commands and events (subgoals,
- * Replan, drop) would travel over the serial line or the radio turret with the
- * SIL board's line protocol; here board_command reports nothing and
- * board_report drops the event, so a program that waits for its path from the
- * host stands still.
+ *  - ser_reset() (the serial manager; it sets 9600 baud), ser_receive_byte()
+ *    (the next byte received, or -1 when none is waiting) and
+ *    ser_send_buffer(bytes, count): comm.c and main.c of the NRS Khepera II
+ *    program (H. Rosano and M. Howard, Edinburgh, 2005), which reads its host
+ *    with exactly this polling loop, and first drains the bytes left over from
+ *    the S-record download ("rm_srec_junk").  Confirmed: names, arguments, the
+ *    -1.  NOT confirmed: the return type of ser_send_buffer, the size of the
+ *    BIOS's receive buffer (about 48 bytes arrive in a period at 9600 baud,
+ *    and the board reads them each period), and the same calls on the first
+ *    Khepera's BIOS (that program is for the Khepera II).
+ *
+ * The host link is hostlink.c's line protocol, the SIL board's own, at 9600
+ * baud: `fuzzyc tether` is its host.  After draining the download's leftovers
+ * the board reports BOARD_EVENT_READY; the host then sends the start pose,
+ * settings and path, and answers a Replan with a path.  A line the board
+ * cannot take is dropped and reported (BOARD_EVENT_BAD_LINE); a Q line stops
+ * the program with the motors off.  The controller trace is not sent: at
+ * 9600 baud a line each 50 ms period would take the whole line.
  */
 #include <sys/kos.h>
 
 #include "board.h"
+#include "hostlink.h"
 
 static IRSENSOR *sensors;
 static uint32 start;
 static uint32 next;
+static char sent[HOSTLINK_EVENT_LINE];
+static int stop;                    /* the host sent Q */
+
+static void send(int32_t length)
+{
+    (void)ser_send_buffer((uint8 *)sent, (uint32)length);
+}
+
+/* Read what the host sent until one command waits (the rest stays in the BIOS's buffer). */
+static void receive(void)
+{
+    while ((hostlink_waiting() == 0) && (stop == 0)) {
+        int32 byte = ser_receive_byte();
+        int32_t status;
+        if (byte == -1) {
+            return;
+        }
+        status = hostlink_byte((char)byte);
+        if ((status == HOSTLINK_OTHER) && (hostlink_letter() == 'Q')) {
+            stop = 1;
+        } else if ((status < 0) || (status == HOSTLINK_OTHER)) {
+            send(hostlink_event(sent, (int32_t)sizeof sent, BOARD_EVENT_BAD_LINE, status, hostlink_letter(), 0u));
+        } else {
+            /* a command queued, or the line goes on */
+        }
+    }
+}
 
 void board_init(void)
 {
     sensors = sens_get_pointer();
     (void)mot_put_sensors_2m(0, 0);
+    hostlink_reset();
+    while (ser_receive_byte() != -1) {
+        /* what is left of the S-record download */
+    }
+    stop = 0;
     start = tim_get_ticcount();
     next = start;
+    send(hostlink_event(sent, (int32_t)sizeof sent, BOARD_EVENT_READY, 0, 0, 0u));
 }
 
 int board_wait_period(void)
 {
-    uint32 now = tim_get_ticcount();
+    uint32 now;
+    receive();
+    if (stop != 0) {
+        (void)mot_new_speed_2m(0, 0);
+        return 0;
+    }
+    now = tim_get_ticcount();
     next += BOARD_PERIOD_MS;
     if ((int32)(next - now) > 0) {
         tim_suspend_task(next - now);
@@ -102,23 +155,18 @@ void board_set_speeds(int16_t left, int16_t right)
 
 int board_command(board_command_t *cmd)
 {
-    cmd->kind = BOARD_CMD_NONE;
-    return 0;
+    receive();
+    return hostlink_command(cmd);
 }
 
 void board_report(int32_t event, int32_t x, int32_t y, uint32_t heading)
 {
-    (void)event;
-    (void)x;
-    (void)y;
-    (void)heading;
+    send(hostlink_event(sent, (int32_t)sizeof sent, event, x, y, heading));
 }
 
 void board_report_side(int32_t length, int32_t turn, int32_t side_heading)
 {
-    (void)length;
-    (void)turn;
-    (void)side_heading;
+    send(hostlink_side(sent, (int32_t)sizeof sent, length, turn, side_heading));
 }
 
 /* The gripper turret: NOT driven from this board; board_grasp answers "not
@@ -169,6 +217,7 @@ int main(void)
     sens_reset();
     str_reset();
     mot_reset();
+    ser_reset();
     if (install_task(task_name, 800, program_run) == -1) {
         return 1;
     }

@@ -517,6 +517,15 @@ def cmd_drive(args) -> int:
                  lockstep=args.lockstep, arm=(args.arm_down, args.arm_up))
 
 
+def cmd_tether(args) -> int:
+    from .khepera.tether import tether
+
+    if not Path(args.scenario).is_file():
+        raise UsageError(f"no scenario file {args.scenario}")
+    return tether(args.scenario, args.port, baud=args.baud, seconds=args.seconds, ready_seconds=args.ready,
+                  as_json=args.json)
+
+
 def cmd_sim_robot(args) -> int:
     from .khepera.simrobot import Fault, sim_robot
 
@@ -746,6 +755,17 @@ def _parser() -> argparse.ArgumentParser:
     drv.add_argument("--arm-up", type=int, default=kp.ARM_UP, metavar="POS",
                      help=f"exploration: the gripper arm's position to carry (default {kp.ARM_UP})")
     drv.set_defaults(run=cmd_drive)
+
+    tth = sub.add_parser("tether", help="be the host of a navigation program running on the robot (khepera board)",
+                         epilog=EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
+    tth.add_argument("scenario", metavar="SCENARIO.toml", help="its start pose, settings, path and map")
+    tth.add_argument("--port", required=True, metavar="DEVICE", help="the robot's serial line, e.g. /dev/ttyUSB0")
+    tth.add_argument("--baud", type=int, default=9600, help="the BIOS serial manager's rate (default 9600; 8N2)")
+    tth.add_argument("--seconds", type=float, metavar="S", help="give up (and stop the robot) after S s")
+    tth.add_argument("--ready", type=float, default=60.0, metavar="S",
+                     help="longest wait for the program's ready line after the port opens (default 60)")
+    tth.add_argument("--json", action="store_true", help="print the summary as JSON")
+    tth.set_defaults(run=cmd_tether)
 
     srb = sub.add_parser("sim-robot", help="the simulated Khepera behind the serial protocol, on a pty",
                          epilog=EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)

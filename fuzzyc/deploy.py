@@ -48,11 +48,11 @@ class Firmware:
     board: str
     files: dict[str, str]
     own_sources: tuple[str, ...]    # the robot's own code: program, controller, fixmath (not the board)
-    board_source: str
+    board_sources: tuple[str, ...]  # the board and the host link it speaks (hostlink.c)
 
     @property
     def sources(self) -> tuple[str, ...]:
-        return self.own_sources + (self.board_source,)
+        return self.own_sources + self.board_sources
 
 
 def _environment() -> jinja2.Environment:
@@ -159,16 +159,16 @@ def render(program_model: model.Program, name: str, program: str, board: str) ->
     # the exploration program needs no atan2 or square root (their 1 KiB table stays out of ROM)
     files["fixmath.c"] = env.get_template("fixmath.c.j2").render(**fixmath_tables(),
                                                                   geometry=program != "exploration")
-    for plain in ("board.h", "fixmath.h", f"board_{board}.c"):
+    for plain in ("board.h", "fixmath.h", "hostlink.h", "hostlink.c", f"board_{board}.c"):
         files[plain] = (firmware_dir / plain).read_text(encoding="utf-8")
     if board == "khepera":
         files[KOS_HEADER] = (firmware_dir / KOS_HEADER).read_text(encoding="utf-8")
     controller_sources = tuple(sorted(f for f in files if f.endswith(".c") and f not in
-                                      (program_file, "fixmath.c", f"board_{board}.c")))
+                                      (program_file, "fixmath.c", "hostlink.c", f"board_{board}.c")))
     files["Makefile"] = env.get_template("Makefile.j2").render(
         name=name, board=board, own=" ".join((program_file,) + controller_sources + ("fixmath.c",)))
     return Firmware(name, program, board, files, (program_file,) + controller_sources + ("fixmath.c",),
-                    f"board_{board}.c")
+                    (f"board_{board}.c", "hostlink.c"))
 
 
 def write(firmware: Firmware, directory: str | Path) -> list[Path]:

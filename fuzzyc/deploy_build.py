@@ -1,8 +1,9 @@
 """Building firmware (fuzzyc.deploy) and measuring it against the robot's budget.
 
-`build` compiles a written firmware folder: the robot's CPU32 objects always (strict C99, with
--fstack-usage), plus a SIL executable for the host or for the CPU32 (a static ELF that qemu-m68k
-runs).  `report` reads the objects' sections and stack frames, and, when a CPU32 SIL build runs,
+`build` compiles a written firmware folder: the robot's CPU32 objects always (strict C99, -Os:
+ROM is this target's tightest budget; with each function's frame and calls, -fcallgraph-info=su),
+plus a SIL executable for the host or for the CPU32 (a static ELF that qemu-m68k runs).  `sizes`
+reads the objects' sections and the deepest call chain's stack, and, when a CPU32 SIL build runs,
 the instructions per control period counted by a small qemu plugin (firmware/tools/qemu_periods.c)
 over the robot program's own code (program, controller, fixmath; the SIL board's stdio is not on
 the robot, the BIOS calls are not counted either).
@@ -22,7 +23,7 @@ from .resources import data_dir
 
 GCC68 = "m68k-linux-gnu-gcc"
 QEMU = "qemu-m68k"
-STRICT = ["-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic", "-O2"]
+STRICT = ["-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic", "-Os"]
 TARGETS = ("cpu32", "host")
 
 ROM_BUDGET = 16 * 1024          # bytes: .text + .rodata
@@ -51,12 +52,13 @@ def _include(fw: Firmware, directory: Path) -> list[str]:
 
 
 def build_objects(fw: Firmware, directory: Path) -> list[Path]:
-    """The CPU32 objects of every source (the robot's build), with .su stack files beside them."""
+    """The CPU32 objects of every source (the robot's build), with .su stack files and .ci call
+    graphs beside them."""
     objects = []
     for source in fw.sources:
         obj = directory / source.replace(".c", ".o")
-        _run([GCC68, *STRICT, "-mcpu=cpu32", *_include(fw, directory), "-fstack-usage", "-c",
-              str(directory / source), "-o", str(obj)])
+        _run([GCC68, *STRICT, "-mcpu=cpu32", *_include(fw, directory), "-fstack-usage",
+              "-fcallgraph-info=su", "-c", str(directory / source), "-o", str(obj)], cwd=directory)
         objects.append(obj)
     return objects
 
@@ -93,7 +95,8 @@ def link_srec(fw: Firmware, directory: Path, bios_lib: Path) -> Path:
 class Sizes:
     rom: int            # .text + .rodata of every object
     ram: int            # .data + .bss
-    stack: int          # upper bound: every frame of the robot's own code on one chain
+    stack: int          # the deepest call chain from program_run, board and host link included
+    chain: tuple[str, ...]  # its functions, outermost first
     per_object: dict[str, tuple[int, int]]
     float_symbols: tuple[str, ...]   # soft-float helpers the objects need (must be none)
 
@@ -119,12 +122,45 @@ def sizes(fw: Firmware, objects: list[Path]) -> Sizes:
         ram += data
         undefined = _run([f"{GCC68[:-3]}nm", "-u", str(obj)]).split()
         floats += [s for s in undefined if _FLOAT.search(s)]
-    stack = 0
-    for source in fw.own_sources:
-        su = objects[0].parent / source.replace(".c", ".su")
-        for line in su.read_text().splitlines():
-            stack += int(line.split("\t")[1])
-    return Sizes(rom, ram, stack, per_object, tuple(sorted(set(floats))))
+    stack, chain = deepest_chain([obj.with_suffix(".ci") for obj in objects])
+    return Sizes(rom, ram, stack, chain, per_object, tuple(sorted(set(floats))))
+
+
+_NODE = re.compile(r'^node: \{ title: "([^"]+)" label: "([^"]*)"')
+_EDGE = re.compile(r'^edge: \{ sourcename: "([^"]+)" targetname: "([^"]+)"')
+
+
+def deepest_chain(call_graphs: list[Path], root: str = "program_run") -> tuple[int, tuple[str, ...]]:
+    """The stack of the deepest call chain from ``root`` over gcc's call graphs (.ci files), and
+    its functions.  Functions outside them (the BIOS's, compiler builtins) count 0 bytes; a frame
+    gcc cannot bound, or recursion, has no bound and is a BuildError."""
+    frames: dict[str, int] = {}
+    calls: dict[str, set[str]] = {}
+    for path in call_graphs:
+        for line in path.read_text().splitlines():
+            node, edge = _NODE.match(line), _EDGE.match(line)
+            if node and " bytes (" in node.group(2):
+                size = node.group(2).split("\\n")[-1]
+                if "dynamic" in size and "bounded" not in size:
+                    raise BuildError(f"{node.group(1)}: a stack frame gcc cannot bound ({size})")
+                frames[node.group(1)] = int(size.split()[0])
+            elif edge:
+                calls.setdefault(edge.group(1), set()).add(edge.group(2))
+    if root not in frames:
+        raise BuildError(f"no {root} in the call graphs")
+    memo: dict[str, tuple[int, tuple[str, ...]]] = {}
+
+    def deepest(name: str, path: tuple[str, ...]) -> tuple[int, tuple[str, ...]]:
+        if name in path:
+            raise BuildError("recursion, so no stack bound: " + " -> ".join(path + (name,)))
+        if name not in memo:
+            below = [deepest(callee, path + (name,)) for callee in sorted(calls.get(name, ()))]
+            size, chain = max(below, default=(0, ()))
+            memo[name] = (frames.get(name, 0) + size, (name,) + chain)
+        return memo[name]
+
+    size, chain = deepest(root, ())
+    return size, tuple(c.split(":")[-1] for c in chain)
 
 
 @dataclass(frozen=True)

@@ -27,7 +27,7 @@ def report_lines(fw: deploy.Firmware, sizes: db.Sizes, periods: tuple[int, int, 
     lines = [f"firmware: controller {fw.name}, program {fw.program}, board {fw.board} (CPU32 objects)",
              f"  ROM  .text + .rodata     {_percent(sizes.rom, db.ROM_BUDGET)}",
              f"  RAM  .data + .bss        {_percent(sizes.ram, db.RAM_BUDGET)}",
-             f"       + stack <= {sizes.stack} (every frame of program, controller and fixmath on one chain):"
+             f"       + stack <= {sizes.stack} (the deepest call chain, {' -> '.join(sizes.chain)}):"
              f" {sizes.ram + sizes.stack} of {db.RAM_BUDGET}",
              "  objects: " + ", ".join(f"{n} {c}+{d}" for n, (c, d) in sizes.per_object.items()),
              "  float helpers needed: " + (" ".join(sizes.float_symbols) or "none")]
@@ -62,7 +62,7 @@ def firmware(path, name: str, program: str, board: str, output, target: str | No
             db.link_srec(fw, work, Path(bios_lib))
         periods = _measure(fw, path, name, program)
         written = deploy.write(fw, output)
-        for product in _PRODUCTS + tuple(s.replace(".c", ext) for s in fw.sources for ext in (".o", ".su")):
+        for product in _PRODUCTS + tuple(s.replace(".c", ext) for s in fw.sources for ext in (".o", ".su", ".ci")):
             if (work / product).exists():
                 shutil.copy2(work / product, work / f".{product}.new")
                 os.replace(work / f".{product}.new", Path(output) / product)

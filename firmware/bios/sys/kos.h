@@ -41,4 +41,10 @@ typedef struct {
 } IRSENSOR;
 IRSENSOR *sens_get_pointer(void);
 
+/* Serial line (the NRS Khepera II program's comm.c): ser_receive_byte gives -1 when no byte waits.
+   The return type of ser_send_buffer is NOT confirmed (the board casts its result to void). */
+void ser_reset(void);
+int32 ser_receive_byte(void);
+int32 ser_send_buffer(uint8 *buffer, uint32 count);
+
 #endif

@@ -1,0 +1,162 @@
+"""``fuzzyc tether``: the PC's end of a navigation program that runs on the robot.
+
+``fuzzyc firmware --board khepera`` builds the program that is flashed; its host link
+(firmware/hostlink.c: the SIL board's lines, over the robot's serial line) waits for a host, and
+this is that host.  It is the simulator's host (sim/sil.py FirmwareRun: the same start lines, the
+same planner answering a Replan) without the simulated world, which on the robot is the world:
+
+    robot                                   tether
+    E 14 0 0 0      ready                   P start pose, C settings, W path (the scenario's)
+    E 2 x y heading Replan                  plan again from that pose on the scenario's map: W path
+    E 1 ...         goal reached            the run ends
+    E 3 / E 15      stall / a dropped line  printed
+
+Every way out (the goal, ``seconds``, Ctrl-C, SIGTERM, the port gone) ends by sending Q, on which
+the board stops the motors and the program.  Only what the robot reports is known here: the poses
+are its odometry's.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import sys
+import time
+
+import numpy as np
+import serial
+
+from ..sim import sil
+from ..sim.scenario import load_scenario
+from . import protocol as p
+from .drive import _sigterm_raises, _Terminated
+
+EVENTS = {1: "goal reached", 2: "Replan", 3: "stall (every output at its default for 1 s)",
+          14: "ready", 15: "the robot dropped a line"}
+READY, GOAL, REPLAN, STALL, DROPPED = 14, 1, 2, 3, 15
+
+
+class TetherError(Exception):
+    """The port cannot be used, or the robot answered something else than the protocol."""
+
+
+class _Port:
+    """Lines to and from the robot at ``baud`` (8N2, as the BIOS's serial manager)."""
+
+    def __init__(self, port: str, baud: int):
+        self.name = port
+        try:
+            self.serial = serial.Serial(port, baudrate=baud, bytesize=p.BYTESIZE, parity=p.PARITY,
+                                        stopbits=p.STOPBITS, timeout=0.1, write_timeout=2.0)
+        except (serial.SerialException, OSError, ValueError) as error:
+            raise TetherError(f"port {port}: cannot open ({error})") from None
+        self.buffer = b""
+
+    def send(self, line: str) -> None:
+        try:
+            self.serial.write(line.encode() + b"\n")
+        except (serial.SerialException, OSError) as error:
+            raise TetherError(f"port {self.name}: lost while sending '{line}' ({error})") from None
+
+    def line(self) -> str | None:
+        """The next line from the robot, or None when none came within 0.1 s."""
+        while b"\n" not in self.buffer:
+            try:
+                chunk = self.serial.read(256)
+            except (serial.SerialException, OSError) as error:
+                raise TetherError(f"port {self.name}: lost ({error})") from None
+            if not chunk:
+                return None
+            self.buffer += chunk
+        raw, self.buffer = self.buffer.split(b"\n", 1)
+        return raw.decode("ascii", "replace").strip()
+
+    def close(self) -> None:
+        try:
+            self.send("Q")
+            self.serial.flush()
+            self.serial.close()
+        except (TetherError, serial.SerialException, OSError):
+            pass
+
+
+def _event(text: str) -> list[int]:
+    parts = text.split()
+    try:
+        values = [int(v) for v in parts[1:]]
+    except ValueError:
+        values = []
+    if parts[:1] != ["E"] or len(values) != 4:
+        raise TetherError(f"the robot sent '{text}', not an event line (E event x y heading)")
+    return values
+
+
+def tether(scenario_path, port: str, baud: int = p.BAUD, seconds: float | None = None,
+           ready_seconds: float = 60.0, as_json: bool = False, say=print) -> int:
+    """Host the onboard navigation program of ``scenario_path`` over ``port``: 0 when the robot
+    reports the goal, 1 when it does not within ``seconds`` (or is interrupted)."""
+    scenario = load_scenario(scenario_path)
+    host = sil.FirmwareRun(scenario, "host")        # the start lines and the planner; no world runs
+    try:
+        link = _Port(port, baud)
+    except TetherError as error:
+        print(f"fuzzyc tether: error: {error}", file=sys.stderr)
+        return 1
+    say(f"port {port} open ({baud} baud, 8N2): waiting for the robot's ready line; start the program on the robot")
+    counts = {"replans": 0, "stalls": 0, "dropped_lines": 0}
+    started = time.monotonic()
+    goal, why = False, ""
+    try:
+        with _sigterm_raises():
+            deadline = started + ready_seconds
+            while True:         # the board says when it listens (after the download's leftovers)
+                text = link.line()
+                if text is not None and text.split()[:2] == ["E", str(READY)]:
+                    break       # (what came before it, a banner or the download's echo, is not ours)
+                if time.monotonic() > deadline:
+                    raise TetherError(f"port {port}: the robot did not say it is ready (E 14) within "
+                                      f"{ready_seconds:g} s: is the program started?")
+            say(f"{_clock(started)} robot ready: sending the start pose, settings and a path of "
+                f"{len(host.task.paths[0])} points")
+            for line in host._start_lines():
+                link.send(line)
+            while not goal:
+                if seconds is not None and time.monotonic() - started > seconds:
+                    why = f"the goal was not reported within {seconds:g} s"
+                    break
+                text = link.line()
+                if text is None:
+                    continue
+                kind, x, y, heading = _event(text)
+                pose = np.array([x / 16, y / 16, (heading % (1 << 32)) / sil.TURN * 2 * math.pi])
+                where = f"at ({pose[0]:.0f}, {pose[1]:.0f}) mm, {math.degrees(pose[2]):.0f} deg"
+                say(f"{_clock(started)} {EVENTS.get(kind, f'event {kind}')} "
+                    + (where if kind in (GOAL, REPLAN, STALL) else f"({x} {y})"))
+                if kind == GOAL:
+                    goal = True
+                elif kind == REPLAN:
+                    counts["replans"] += 1
+                    host.task._replan(0, pose)
+                    link.send(host._path_line())
+                    say(f"{_clock(started)} sent a new path of {len(host.task.paths[0])} points")
+                elif kind == STALL:
+                    counts["stalls"] += 1
+                elif kind == DROPPED:
+                    counts["dropped_lines"] += 1
+    except (KeyboardInterrupt, _Terminated):
+        why = "interrupted"
+    except TetherError as error:
+        link.close()
+        print(f"fuzzyc tether: error: {error}; Q sent (the robot stops)", file=sys.stderr)
+        return 1
+    finally:
+        link.close()
+    summary = {"goal": goal, **counts, "seconds": round(time.monotonic() - started, 2)}
+    say(json.dumps(summary) if as_json else
+        ("goal reached" if goal else f"stopped: {why}") + f"; Q sent (the robot stops); replans "
+        f"{counts['replans']}, stalls {counts['stalls']}, dropped lines {counts['dropped_lines']}")
+    return 0 if goal else 1
+
+
+def _clock(started: float) -> str:
+    return f"{time.monotonic() - started:7.2f} s"

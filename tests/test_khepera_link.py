@@ -1,0 +1,151 @@
+"""The khepera board's host link (firmware/board_khepera.c over hostlink.c), run off the robot.
+
+A test double of the BIOS (tests/khepera_link/bios_stub.c) gives the serial line's bytes 48 per
+period, as 9600 baud does in 50 ms, so lines arrive split across periods; the board must hand the
+program exactly the commands the SIL board would, report what it drops, and stop on Q.  Built for
+this machine and, where the cross tools are, for the CPU32 under qemu (32-bit long, big-endian).
+"""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import threading
+import time
+from pathlib import Path
+
+import pytest
+
+from fuzzyc import deploy, deploy_build as db, load
+from fuzzyc.khepera.tether import tether
+
+REPO = Path(__file__).resolve().parents[1]
+STUB = REPO / "tests" / "khepera_link" / "bios_stub.c"
+STRICT = ["-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic", "-O2"]
+
+HOST_STREAM = (
+    "P 1 2 3000000000\n"                       # a heading past half a turn wraps, as a binary angle
+    "C 4 5 6 7\r\n"
+    "W 3 -1 -2 3 4 32752 -32752\n"
+    "\n"
+    "M 9\n"
+    "W 2 1 2 3\n"                               # a path one value short
+    "Z 1\n"                                     # not a command
+    "X " + " ".join(str(v) for v in range(1, 21)) + "\n"
+    "W " + "1 " * 200 + "\n"                    # longer than a line may be
+    "D -5 6\n"
+    "P 1 2 99999999999\n"                       # beyond 32 bits
+    "Q\n"
+    "M 1\n"                                     # after Q: never read
+)
+JUNK = "S00F0000fuzzyc\nP 9 9 9\n"              # what the S-record download leaves behind
+
+
+def _build(target: str, directory: Path) -> list[str]:
+    fw = deploy.render(load(REPO / "rules" / "navigation.fuzzy"), "navigation", "navigation", "khepera")
+    deploy.write(fw, directory)
+    sources = [str(directory / s) for s in fw.board_sources] + [str(STUB)]
+    include = ["-I", str(directory), "-I", str(directory / "bios")]
+    binary = directory / f"link.{target}"
+    if target == "host":
+        subprocess.run(["cc", *STRICT, *include, "-o", str(binary), *sources], check=True)
+        return [str(binary)]
+    subprocess.run([db.GCC68, *STRICT, "-mcpu=cpu32", "-static", *include, "-o", str(binary), *sources], check=True)
+    return [db.QEMU, "-cpu", "m68020", str(binary)]
+
+
+@pytest.fixture(scope="module")
+def host_link(tmp_path_factory) -> list[str]:
+    return _build("host", tmp_path_factory.mktemp("link_host"))
+
+
+@pytest.fixture(scope="module", params=["host", "cpu32"])
+def run(request, tmp_path_factory, host_link):
+    if request.param == "cpu32" and not db.available("cpu32"):
+        pytest.skip("needs m68k-linux-gnu-gcc and qemu-m68k")
+    command = host_link if request.param == "host" else _build("cpu32", tmp_path_factory.mktemp("link_cpu32"))
+    done = subprocess.run(command, input=HOST_STREAM, capture_output=True, text=True, timeout=60,
+                          env={"PATH": os.environ.get("PATH", ""), "KHEPERA_STUB_JUNK": JUNK})
+    assert done.returncode == 0, done.stderr
+    return done.stdout.splitlines(), done.stderr.splitlines()
+
+
+def test_the_board_says_it_listens_after_draining_the_download(run):
+    sent, program = run
+    assert sent[0] == "E 14 0 0 0"
+    assert not any(line.startswith("cmd 1 0 9 9 9") for line in program)
+
+
+def test_every_command_reaches_the_program_whole_and_in_order(run):
+    _, program = run
+    commands = [line for line in program if line.startswith("cmd ")]
+    assert commands == [
+        "cmd 1 0 1 2 -1294967296",
+        "cmd 3 0 4 5 6 7",
+        "cmd 2 3 -1 -2 3 4 32752 -32752",
+        "cmd 4 0 9",
+        "cmd 6 0 " + " ".join(str(v) for v in range(1, 21)),
+        "cmd 5 0 -5 6",
+    ]
+
+
+def test_lines_it_cannot_take_are_dropped_and_reported(run):
+    sent, _ = run
+    dropped = [line for line in sent if line.startswith("E 15 ")]
+    assert dropped == [f"E 15 {status} {ord(letter)} 0" for status, letter in
+                       ((-3, "W"), (1, "Z"), (-5, "W"), (-1, "P"))]
+
+
+def test_events_are_the_sil_boards_lines(run):
+    sent, _ = run
+    assert "E 2 9 -9 4000000000" in sent and "E 7 -7 8 -9" in sent
+    assert "E 2 1 2 3000000000" in sent         # the stub program's Replan on its first path
+
+
+def test_q_stops_the_program_with_the_motors_off(run):
+    _, program = run
+    assert program[-2:] == ["speeds 0 0", program[-1]] and program[-1].startswith("stopped after ")
+    assert "cmd 4 0 1" not in program
+
+
+# ------------------------------------------------------------------ fuzzyc tether, the host on the PC
+
+
+def test_tether_hosts_the_onboard_program_until_it_reports_the_goal(host_link):
+    """tether on one end of a pty, the board (with the stub's program) on the other: the start lines
+    go out on the ready line, a Replan is answered with a path, the goal ends the run with Q."""
+    master, slave = os.openpty()
+    port = os.ttyname(slave)
+    said: list[str] = []
+    result: list[int] = []
+    thread = threading.Thread(target=lambda: result.append(
+        tether(REPO / "scenarios" / "path_tracking.toml", port, seconds=60, ready_seconds=60, say=said.append)))
+    thread.start()
+    try:
+        deadline = time.monotonic() + 60
+        while not said and time.monotonic() < deadline:     # the port is open: start the robot
+            time.sleep(0.05)
+        os.set_blocking(master, False)
+        robot = subprocess.Popen(host_link, stdin=master, stdout=master, stderr=subprocess.PIPE, text=True,
+                                 env={"PATH": os.environ.get("PATH", "")})
+        thread.join(timeout=60)
+        _, program = robot.communicate(timeout=30)
+    finally:
+        os.close(master)
+        os.close(slave)
+    assert result == [0], said
+    commands = [line.split()[1] for line in program.splitlines() if line.startswith("cmd ")]
+    assert commands == ["1", "3", "2", "2"]             # P, C, W, and the W that answered the Replan
+    assert program.splitlines()[-2] == "speeds 0 0"     # Q: the board stopped the motors
+    assert any("Replan" in line for line in said) and "replans 1" in said[-1]
+
+
+def test_tether_says_when_the_robot_never_gets_ready(tmp_path, capsys):
+    master, slave = os.openpty()
+    try:
+        code = tether(REPO / "scenarios" / "path_tracking.toml", os.ttyname(slave), ready_seconds=0.3)
+    finally:
+        os.close(master)
+        os.close(slave)
+    assert code == 1
+    assert "did not say it is ready (E 14) within 0.3 s" in capsys.readouterr().err
