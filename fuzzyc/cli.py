@@ -522,8 +522,8 @@ def cmd_tether(args) -> int:
 
     if not Path(args.scenario).is_file():
         raise UsageError(f"no scenario file {args.scenario}")
-    return tether(args.scenario, args.port, baud=args.baud, seconds=args.seconds, ready_seconds=args.ready,
-                  as_json=args.json)
+    return _firmware_errors(lambda _: tether(args.scenario, args.port, baud=args.baud, seconds=args.seconds,
+                                             ready_seconds=args.ready, as_json=args.json))
 
 
 def cmd_sim_robot(args) -> int:

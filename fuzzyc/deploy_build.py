@@ -1,7 +1,8 @@
 """Building firmware (fuzzyc.deploy) and measuring it against the robot's budget.
 
-`build` compiles a written firmware folder: the robot's CPU32 objects always (strict C99, -Os:
-ROM is this target's tightest budget; with each function's frame and calls, -fcallgraph-info=su),
+`build` compiles a written firmware folder: the robot's CPU32 objects always (strict C99, -O1: the
+one level at which the exploration program with the host link meets both the ROM and the
+instruction budget; with each function's frame and calls, -fcallgraph-info=su),
 plus a SIL executable for the host or for the CPU32 (a static ELF that qemu-m68k runs).  `sizes`
 reads the objects' sections and the deepest call chain's stack, and, when a CPU32 SIL build runs,
 the instructions per control period counted by a small qemu plugin (firmware/tools/qemu_periods.c)
@@ -23,7 +24,7 @@ from .resources import data_dir
 
 GCC68 = "m68k-linux-gnu-gcc"
 QEMU = "qemu-m68k"
-STRICT = ["-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic", "-Os"]
+STRICT = ["-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic", "-O1"]
 TARGETS = ("cpu32", "host")
 
 ROM_BUDGET = 16 * 1024          # bytes: .text + .rodata

@@ -17,6 +17,7 @@ from pathlib import Path
 import pytest
 
 from fuzzyc import deploy, deploy_build as db, load
+from fuzzyc.cli import main
 from fuzzyc.khepera.tether import tether
 
 REPO = Path(__file__).resolve().parents[1]
@@ -149,3 +150,10 @@ def test_tether_says_when_the_robot_never_gets_ready(tmp_path, capsys):
         os.close(slave)
     assert code == 1
     assert "did not say it is ready (E 14) within 0.3 s" in capsys.readouterr().err
+
+
+def test_tether_refuses_what_it_cannot_host(capsys):
+    assert main(["tether", str(REPO / "scenarios" / "exploration.toml"), "--port", "/dev/null"]) == 2
+    assert "tether hosts the navigation program" in capsys.readouterr().err
+    assert main(["tether", str(REPO / "scenarios" / "path_tracking.toml"), "--port", "/nonexistent/tty"]) == 1
+    assert "port /nonexistent/tty: cannot open" in capsys.readouterr().err

@@ -26,6 +26,7 @@ import time
 import numpy as np
 import serial
 
+from ..deploy import FirmwareError
 from ..sim import sil
 from ..sim.scenario import load_scenario
 from . import protocol as p
@@ -96,6 +97,10 @@ def tether(scenario_path, port: str, baud: int = p.BAUD, seconds: float | None =
     """Host the onboard navigation program of ``scenario_path`` over ``port``: 0 when the robot
     reports the goal, 1 when it does not within ``seconds`` (or is interrupted)."""
     scenario = load_scenario(scenario_path)
+    if scenario.task["kind"] != "navigation":
+        raise FirmwareError(f"{scenario_path}: tether hosts the navigation program; the robot's "
+                            f"{scenario.task['kind']} program has no host yet (it grasps with the gripper, "
+                            "which the khepera board cannot drive: docs/firmware.md)")
     host = sil.FirmwareRun(scenario, "host")        # the start lines and the planner; no world runs
     try:
         link = _Port(port, baud)
@@ -146,7 +151,6 @@ def tether(scenario_path, port: str, baud: int = p.BAUD, seconds: float | None =
     except (KeyboardInterrupt, _Terminated):
         why = "interrupted"
     except TetherError as error:
-        link.close()
         print(f"fuzzyc tether: error: {error}; Q sent (the robot stops)", file=sys.stderr)
         return 1
     finally:
