@@ -112,15 +112,15 @@ def test_q_stops_the_program_with_the_motors_off(run):
 # ------------------------------------------------------------------ fuzzyc tether, the host on the PC
 
 
-def test_tether_hosts_the_onboard_program_until_it_reports_the_goal(host_link):
-    """tether on one end of a pty, the board (with the stub's program) on the other: the start lines
-    go out on the ready line, a Replan is answered with a path, the goal ends the run with Q."""
+def _tether_against_the_board(host_link, scenario: str) -> tuple[int, list[str], list[str]]:
+    """tether on one end of a pty, the board (with the stub's program) on the other, started once
+    the port is open: (tether's exit code, what it said, what the program wrote)."""
     master, slave = os.openpty()
     port = os.ttyname(slave)
     said: list[str] = []
     result: list[int] = []
     thread = threading.Thread(target=lambda: result.append(
-        tether(REPO / "scenarios" / "path_tracking.toml", port, seconds=60, ready_seconds=60, say=said.append)))
+        tether(REPO / "scenarios" / scenario, port, seconds=60, ready_seconds=60, say=said.append)))
     thread.start()
     try:
         deadline = time.monotonic() + 60
@@ -134,11 +134,25 @@ def test_tether_hosts_the_onboard_program_until_it_reports_the_goal(host_link):
     finally:
         os.close(master)
         os.close(slave)
-    assert result == [0], said
-    commands = [line.split()[1] for line in program.splitlines() if line.startswith("cmd ")]
+    return result[0] if result else None, said, program.splitlines()
+
+
+def test_tether_hosts_the_navigation_program_until_it_reports_the_goal(host_link):
+    """The start lines go out on the ready line, a Replan is answered with a path, the goal ends
+    the run with Q."""
+    code, said, program = _tether_against_the_board(host_link, "path_tracking.toml")
+    assert code == 0, said
+    commands = [line.split()[1] for line in program if line.startswith("cmd ")]
     assert commands == ["1", "3", "2", "2"]             # P, C, W, and the W that answered the Replan
-    assert program.splitlines()[-2] == "speeds 0 0"     # Q: the board stopped the motors
+    assert program[-2] == "speeds 0 0"                  # Q: the board stopped the motors
     assert any("Replan" in line for line in said) and "replans 1" in said[-1]
+
+
+def test_tether_hosts_the_exploration_program_until_it_is_done(host_link):
+    code, said, program = _tether_against_the_board(host_link, "exploration.toml")
+    assert code == 0, said
+    assert [line.split()[1] for line in program if line.startswith("cmd ")] == ["1", "6"]     # P, X
+    assert any("a side measured 66.8 mm" in line for line in said) and any("task done" in line for line in said)
 
 
 def test_tether_says_when_the_robot_never_gets_ready(tmp_path, capsys):
@@ -152,8 +166,6 @@ def test_tether_says_when_the_robot_never_gets_ready(tmp_path, capsys):
     assert "did not say it is ready (E 14) within 0.3 s" in capsys.readouterr().err
 
 
-def test_tether_refuses_what_it_cannot_host(capsys):
-    assert main(["tether", str(REPO / "scenarios" / "exploration.toml"), "--port", "/dev/null"]) == 2
-    assert "tether hosts the navigation program" in capsys.readouterr().err
+def test_tether_says_why_it_cannot_start(capsys):
     assert main(["tether", str(REPO / "scenarios" / "path_tracking.toml"), "--port", "/nonexistent/tty"]) == 1
     assert "port /nonexistent/tty: cannot open" in capsys.readouterr().err

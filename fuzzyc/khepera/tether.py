@@ -1,15 +1,20 @@
-"""``fuzzyc tether``: the PC's end of a navigation program that runs on the robot.
+"""``fuzzyc tether``: the PC's end of a robot program that runs on the robot.
 
 ``fuzzyc firmware --board khepera`` builds the program that is flashed; its host link
 (firmware/hostlink.c: the SIL board's lines, over the robot's serial line) waits for a host, and
-this is that host.  It is the simulator's host (sim/sil.py FirmwareRun: the same start lines, the
-same planner answering a Replan) without the simulated world, which on the robot is the world:
+this is that host.  It is the simulator's host (sim/sil.py FirmwareRun, sil_exploration.py
+ExplorationRun: the same start lines, the same planner answering a Replan) without the simulated
+world, which on the robot is the world:
 
     robot                                   tether
-    E 14 0 0 0      ready                   P start pose, C settings, W path (the scenario's)
+    E 14 0 0 0      ready                   navigation: P start pose, C settings, W path;
+                                            exploration: P start pose, X settings (the scenario's)
     E 2 x y heading Replan                  plan again from that pose on the scenario's map: W path
-    E 1 ...         goal reached            the run ends
-    E 3 / E 15      stall / a dropped line  printed
+    E 1 / E 12      goal reached / done     the run ends
+    any other E     stall, sides, ...       printed
+
+The exploration program's drop command is not sent: the khepera board cannot grasp (its gripper
+is not written, docs/firmware.md), so nothing is ever carried.
 
 Every way out (the goal, ``seconds``, Ctrl-C, SIGTERM, the port gone) ends by sending Q, on which
 the board stops the motors and the program.  Only what the robot reports is known here: the poses
@@ -26,15 +31,17 @@ import time
 import numpy as np
 import serial
 
-from ..deploy import FirmwareError
 from ..sim import sil
+from ..sim.sil_exploration import ExplorationRun
 from ..sim.scenario import load_scenario
 from . import protocol as p
 from .drive import _sigterm_raises, _Terminated
 
-EVENTS = {1: "goal reached", 2: "Replan", 3: "stall (every output at its default for 1 s)",
-          14: "ready", 15: "the robot dropped a line"}
-READY, GOAL, REPLAN, STALL, DROPPED = 14, 1, 2, 3, 15
+EVENTS = {1: "goal reached", 2: "Replan", 3: "stall (every output at its default for 1 s)", 4: "grasp",
+          5: "drop", 6: "following an outline", 7: "a side measured", 8: "outline rejected (too big)",
+          9: "outline lost", 10: "an object already put down", 11: "guard turn", 12: "task done",
+          13: "side history full", 14: "ready", 15: "the robot dropped a line"}
+GOAL, REPLAN, STALL, SIDE, DONE, READY, DROPPED = 1, 2, 3, 7, 12, 14, 15
 
 
 class TetherError(Exception):
@@ -94,14 +101,12 @@ def _event(text: str) -> list[int]:
 
 def tether(scenario_path, port: str, baud: int = p.BAUD, seconds: float | None = None,
            ready_seconds: float = 60.0, as_json: bool = False, say=print) -> int:
-    """Host the onboard navigation program of ``scenario_path`` over ``port``: 0 when the robot
-    reports the goal, 1 when it does not within ``seconds`` (or is interrupted)."""
+    """Host the onboard program of ``scenario_path`` (navigation or exploration) over ``port``: 0
+    when the robot reports the goal or the task done, 1 when it does not within ``seconds`` (or is
+    interrupted)."""
     scenario = load_scenario(scenario_path)
-    if scenario.task["kind"] != "navigation":
-        raise FirmwareError(f"{scenario_path}: tether hosts the navigation program; the robot's "
-                            f"{scenario.task['kind']} program has no host yet (it grasps with the gripper, "
-                            "which the khepera board cannot drive: docs/firmware.md)")
-    host = sil.FirmwareRun(scenario, "host")        # the start lines and the planner; no world runs
+    run = sil.FirmwareRun if scenario.task["kind"] == "navigation" else ExplorationRun    # (the schema's two)
+    host = run(scenario, "host")        # the start lines and the planner; no world runs
     try:
         link = _Port(port, baud)
     except TetherError as error:
@@ -121,8 +126,8 @@ def tether(scenario_path, port: str, baud: int = p.BAUD, seconds: float | None =
                 if time.monotonic() > deadline:
                     raise TetherError(f"port {port}: the robot did not say it is ready (E 14) within "
                                       f"{ready_seconds:g} s: is the program started?")
-            say(f"{_clock(started)} robot ready: sending the start pose, settings and a path of "
-                f"{len(host.task.paths[0])} points")
+            say(f"{_clock(started)} robot ready: sending the start pose and settings"
+                + (f" and a path of {len(host.task.paths[0])} points" if scenario.task["kind"] == "navigation" else ""))
             for line in host._start_lines():
                 link.send(line)
             while not goal:
@@ -135,9 +140,9 @@ def tether(scenario_path, port: str, baud: int = p.BAUD, seconds: float | None =
                 kind, x, y, heading = _event(text)
                 pose = np.array([x / 16, y / 16, (heading % (1 << 32)) / sil.TURN * 2 * math.pi])
                 where = f"at ({pose[0]:.0f}, {pose[1]:.0f}) mm, {math.degrees(pose[2]):.0f} deg"
-                say(f"{_clock(started)} {EVENTS.get(kind, f'event {kind}')} "
-                    + (where if kind in (GOAL, REPLAN, STALL) else f"({x} {y})"))
-                if kind == GOAL:
+                detail = f"{x / 10:.1f} mm" if kind == SIDE else where if kind != DROPPED else f"({x} {y})"
+                say(f"{_clock(started)} {EVENTS.get(kind, f'event {kind}')} {detail}")
+                if kind in (GOAL, DONE):
                     goal = True
                 elif kind == REPLAN:
                     counts["replans"] += 1

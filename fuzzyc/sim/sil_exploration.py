@@ -83,6 +83,12 @@ class ExplorationRun(SilRun):
         self.following = False
         self.spot = None
 
+    def _start_lines(self) -> list[str]:
+        """The start pose and the exploration settings (also what `fuzzyc tether` sends the robot)."""
+        x, y, th = self.batch.pose[0]
+        return [f"P {_sixteenths(x)} {_sixteenths(y)} {_angle(th)}",
+                "X " + " ".join(str(v) for v in settings(self.task, self.batch.dt))]
+
     def _drop_line(self) -> list[str]:
         """The user's drop command when it is due (tasks.py _control_one's CARRY test)."""
         task, b = self.task, self.batch
@@ -201,9 +207,7 @@ class ExplorationRun(SilRun):
     def _loop(self, link: Link, period_done) -> None:
         b, task = self.batch, self.task
         n_in, n_out = len(self.module.INPUTS), len(self.module.OUTPUTS)
-        x, y, th = b.pose[0]
-        pending = [f"P {_sixteenths(x)} {_sixteenths(y)} {_angle(th)}",
-                   "X " + " ".join(str(v) for v in settings(task, b.dt))]
+        pending = self._start_lines()
         while not task.finished():
             link.period = self.steps
             readings = b.sense()

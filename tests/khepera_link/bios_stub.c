@@ -109,7 +109,8 @@ int32 ser_send_buffer(uint8 *buffer, uint32 count)
 }
 
 /* The program: each command as "cmd KIND COUNT VALUES..."; a mode answered with a Replan and a
-   side, the first path with a Replan at the start pose, the second with the goal. */
+   side, the first path with a Replan at the start pose, the second with the goal, the
+   exploration settings with a side of 66.8 mm and the task done. */
 void program_run(void)
 {
     static const int values[] = { 0, 3, 0, 4, 1, 2, 20 };      /* by enum board_command_kind */
@@ -137,8 +138,11 @@ void program_run(void)
                 ++paths;
                 board_report((paths == 1) ? BOARD_EVENT_REPLAN : BOARD_EVENT_GOAL, pose.value[0], pose.value[1],
                              (uint32_t)pose.value[2]);
+            } else if (c.kind == BOARD_CMD_EXPLORE) {
+                board_report_side(668, 1, 2);
+                board_report(BOARD_EVENT_DONE, pose.value[0], pose.value[1], (uint32_t)pose.value[2]);
             } else {
-                /* settings, drops, exploration settings: written only */
+                /* settings, drops: written only */
             }
         }
     }
