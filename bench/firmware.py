@@ -4,7 +4,7 @@
                              [--targets host,cpu32] [--markdown]
 
 First the `fuzzyc firmware --board khepera --build cpu32` reports of both programs (ROM, RAM, stack, instructions
-per period).  Then each scenario and seed with the firmware in the loop: task met, collisions,
+per period), and what the khepera board's host link costs on the CPU32 per period.  Then each scenario and seed with the firmware in the loop: task met, collisions,
 controller mismatches, the most instructions in a period (cpu32), the largest pose difference
 from the Python task on the same seed (and the metrics that differ), and the speed: simulated time over the wall time of the
 loop (the firmware is built once per target, untimed; the cpu32 runs count instructions with the
@@ -16,7 +16,9 @@ machine inflates the wall clock, not this).  Target: >= 20x real time under qemu
 from __future__ import annotations
 
 import argparse
+import re
 import resource
+import subprocess
 import tempfile
 import time
 from pathlib import Path
@@ -43,6 +45,40 @@ def robot_report(program: str = "navigation") -> list[str]:
         deploy.write(fw, tmp)
         sizes = db.sizes(fw, db.build_objects(fw, Path(tmp)))
     return report_lines(fw, sizes, _measure(fw, rules, program, program))
+
+
+def link_cost(scenario_name: str = "integrated") -> str:
+    """The khepera board's host link on the CPU32: instructions of board_khepera.c and hostlink.c per
+    period while the scenario's start lines and one replanned path arrive at 48 bytes a period (the
+    board over tests/khepera_link/bios_stub.c under qemu, counted by the same plugin)."""
+    host = sil.FirmwareRun(load_scenario(ROOT / "scenarios" / f"{scenario_name}.toml"), "host")
+    stream = "\n".join(host._start_lines() + [host._path_line(), "Q"]) + "\n"
+    fw = deploy.render(load(NAV), "navigation", "navigation", "khepera")
+    with tempfile.TemporaryDirectory() as tmp:
+        d = Path(tmp)
+        deploy.write(fw, d)
+        objects = []
+        for source in (d / "hostlink.c", d / "board_khepera.c", ROOT / "tests" / "khepera_link" / "bios_stub.c"):
+            objects.append(str(d / f"{source.stem}.o"))
+            db._run([db.GCC68, *db.STRICT, "-mcpu=cpu32", "-I", str(d), "-I", str(d / "bios"), "-c", str(source),
+                     "-o", objects[-1]])
+        binary, plugin, log = d / "link.m68k", d / "plugin.so", d / "insns.log"
+        db._run([db.GCC68, "-mcpu=cpu32", "-static", f"-Wl,-Map,{d / 'link.map'}", "-o", str(binary), *objects])
+        db._run(["cc", "-O2", "-shared", "-fPIC", "-fvisibility=hidden", "-o", str(plugin),
+                 str(ROOT / "firmware" / "tools" / "qemu_periods.c")])
+        ranges = [(int(m.group(1), 16), int(m.group(2), 16)) for m in
+                  (re.match(r"^\s*\.text\s+0x([0-9a-f]+)\s+0x([0-9a-f]+)\s+\S*(hostlink|board_khepera)\.o$", line)
+                   for line in (d / "link.map").read_text().splitlines()) if m]
+        mark = next(int(line.split()[0], 16) for line in db._run([f"{db.GCC68[:-3]}nm", str(binary)]).splitlines()
+                    if line.split()[-1] == "board_wait_period")
+        lo, hi = min(a for a, _ in ranges), max(a + n for a, n in ranges)
+        subprocess.run(["env", "-i", db.QEMU, "-cpu", "m68020", "-plugin", f"{plugin},lo={lo:#x},hi={hi:#x},mark={mark:#x}",
+                        "-d", "plugin", "-D", str(log), str(binary)], input=stream, capture_output=True, text=True,
+                       check=True)
+        periods, worst, total = db.read_counts(log)
+    return (f"host link (board_khepera.c + hostlink.c on the CPU32): {scenario_name}'s start lines and a replanned "
+            f"path, {len(stream)} bytes at 48 a period: {periods} periods, at most {worst} instructions in one, "
+            f"{total / len(stream):.0f} per byte")
 
 
 def _firmware_run(scenario, target, seed, binary, counting):
@@ -74,6 +110,8 @@ def main() -> None:
     for program in PROGRAMS:
         print("\n".join(robot_report(program)))
         print()
+    print(link_cost())
+    print()
     header = ("scenario", "target", "seed", "met", "coll.", "mismatches", "insn max", "pose diff mm",
               "heading diff deg", "speed (wall)", "speed (CPU)", "metric differences")
     print(("| " + " | ".join(header) + " |") if args.markdown else "  ".join(header))
