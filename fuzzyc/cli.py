@@ -756,7 +756,7 @@ def _parser() -> argparse.ArgumentParser:
                      help=f"exploration: the gripper arm's position to carry (default {kp.ARM_UP})")
     drv.set_defaults(run=cmd_drive)
 
-    tth = sub.add_parser("tether", help="be the host of a navigation program running on the robot (khepera board)",
+    tth = sub.add_parser("tether", help="be the PC host of a robot program flashed with the khepera board (navigation, exploration)",
                          epilog=EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
     tth.add_argument("scenario", metavar="SCENARIO.toml", help="its start pose, settings, path and map")
     tth.add_argument("--port", required=True, metavar="DEVICE", help="the robot's serial line, e.g. /dev/ttyUSB0")
