@@ -523,7 +523,7 @@ def cmd_tether(args) -> int:
     if not Path(args.scenario).is_file():
         raise UsageError(f"no scenario file {args.scenario}")
     return _firmware_errors(lambda _: tether(args.scenario, args.port, baud=args.baud, seconds=args.seconds,
-                                             ready_seconds=args.ready, as_json=args.json))
+                                             ready_seconds=args.ready, as_json=args.json, log_path=args.log))
 
 
 def cmd_sim_robot(args) -> int:
@@ -764,6 +764,7 @@ def _parser() -> argparse.ArgumentParser:
     tth.add_argument("--seconds", type=float, metavar="S", help="give up (and stop the robot) after S s")
     tth.add_argument("--ready", type=float, default=60.0, metavar="S",
                      help="longest wait for the program's ready line after the port opens (default 60)")
+    tth.add_argument("--log", metavar="RUN.csv", help="every line both ways, with its time (flushed as it goes)")
     tth.add_argument("--json", action="store_true", help="print the summary as JSON")
     tth.set_defaults(run=cmd_tether)
 

@@ -8,6 +8,7 @@ this machine and, where the cross tools are, for the CPU32 under qemu (32-bit lo
 
 from __future__ import annotations
 
+import csv
 import os
 import subprocess
 import threading
@@ -112,7 +113,7 @@ def test_q_stops_the_program_with_the_motors_off(run):
 # ------------------------------------------------------------------ fuzzyc tether, the host on the PC
 
 
-def _tether_against_the_board(host_link, scenario: str) -> tuple[int, list[str], list[str]]:
+def _tether_against_the_board(host_link, scenario: str, log=None) -> tuple[int, list[str], list[str]]:
     """tether on one end of a pty, the board (with the stub's program) on the other, started once
     the port is open: (tether's exit code, what it said, what the program wrote)."""
     master, slave = os.openpty()
@@ -120,7 +121,7 @@ def _tether_against_the_board(host_link, scenario: str) -> tuple[int, list[str],
     said: list[str] = []
     result: list[int] = []
     thread = threading.Thread(target=lambda: result.append(
-        tether(REPO / "scenarios" / scenario, port, seconds=60, ready_seconds=60, say=said.append)))
+        tether(REPO / "scenarios" / scenario, port, seconds=60, ready_seconds=60, log_path=log, say=said.append)))
     thread.start()
     try:
         deadline = time.monotonic() + 60
@@ -137,15 +138,20 @@ def _tether_against_the_board(host_link, scenario: str) -> tuple[int, list[str],
     return result[0] if result else None, said, program.splitlines()
 
 
-def test_tether_hosts_the_navigation_program_until_it_reports_the_goal(host_link):
+def test_tether_hosts_the_navigation_program_until_it_reports_the_goal(host_link, tmp_path):
     """The start lines go out on the ready line, a Replan is answered with a path, the goal ends
-    the run with Q."""
-    code, said, program = _tether_against_the_board(host_link, "path_tracking.toml")
+    the run with Q; the log has every line both ways."""
+    code, said, program = _tether_against_the_board(host_link, "path_tracking.toml", tmp_path / "run.csv")
     assert code == 0, said
     commands = [line.split()[1] for line in program if line.startswith("cmd ")]
     assert commands == ["1", "3", "2", "2"]             # P, C, W, and the W that answered the Replan
     assert program[-2] == "speeds 0 0"                  # Q: the board stopped the motors
     assert any("Replan" in line for line in said) and "replans 1" in said[-1]
+    rows = list(csv.reader((tmp_path / "run.csv").open()))
+    assert [(who, line.split()[0]) for _, who, line in rows] == [
+        ("robot", "E"), ("host", "P"), ("host", "C"), ("host", "W"), ("robot", "E"), ("host", "W"),
+        ("robot", "E"), ("host", "Q")]
+    assert [float(t) for t, _, _ in rows] == sorted(float(t) for t, _, _ in rows)
 
 
 def test_tether_hosts_the_exploration_program_until_it_is_done(host_link):

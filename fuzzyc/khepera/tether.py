@@ -23,6 +23,7 @@ are its odometry's.
 
 from __future__ import annotations
 
+import csv
 import json
 import math
 import sys
@@ -49,10 +50,14 @@ class TetherError(Exception):
 
 
 class _Port:
-    """Lines to and from the robot at ``baud`` (8N2, as the BIOS's serial manager)."""
+    """Lines to and from the robot at ``baud`` (8N2, as the BIOS's serial manager), each one
+    written to ``transcript`` (a CSV: seconds, who sent it, the line; flushed as it goes) if given."""
 
-    def __init__(self, port: str, baud: int):
+    def __init__(self, port: str, baud: int, transcript=None):
         self.name = port
+        self.transcript = csv.writer(transcript) if transcript else None
+        self.file = transcript
+        self.started = time.monotonic()
         try:
             self.serial = serial.Serial(port, baudrate=baud, bytesize=p.BYTESIZE, parity=p.PARITY,
                                         stopbits=p.STOPBITS, timeout=0.1, write_timeout=2.0)
@@ -60,11 +65,17 @@ class _Port:
             raise TetherError(f"port {port}: cannot open ({error})") from None
         self.buffer = b""
 
+    def _note(self, who: str, line: str) -> None:
+        if self.transcript:
+            self.transcript.writerow([f"{time.monotonic() - self.started:.3f}", who, line])
+            self.file.flush()
+
     def send(self, line: str) -> None:
         try:
             self.serial.write(line.encode() + b"\n")
         except (serial.SerialException, OSError) as error:
             raise TetherError(f"port {self.name}: lost while sending '{line}' ({error})") from None
+        self._note("host", line)
 
     def line(self) -> str | None:
         """The next line from the robot, or None when none came within 0.1 s."""
@@ -77,7 +88,9 @@ class _Port:
                 return None
             self.buffer += chunk
         raw, self.buffer = self.buffer.split(b"\n", 1)
-        return raw.decode("ascii", "replace").strip()
+        text = raw.decode("ascii", "replace").strip()
+        self._note("robot", text)
+        return text
 
     def close(self) -> None:
         try:
@@ -86,6 +99,8 @@ class _Port:
             self.serial.close()
         except (TetherError, serial.SerialException, OSError):
             pass
+        if self.file:
+            self.file.close()
 
 
 def _event(text: str) -> list[int]:
@@ -100,7 +115,7 @@ def _event(text: str) -> list[int]:
 
 
 def tether(scenario_path, port: str, baud: int = p.BAUD, seconds: float | None = None,
-           ready_seconds: float = 60.0, as_json: bool = False, say=print) -> int:
+           ready_seconds: float = 60.0, as_json: bool = False, log_path=None, say=print) -> int:
     """Host the onboard program of ``scenario_path`` (navigation or exploration) over ``port``: 0
     when the robot reports the goal or the task done, 1 when it does not within ``seconds`` (or is
     interrupted)."""
@@ -108,7 +123,12 @@ def tether(scenario_path, port: str, baud: int = p.BAUD, seconds: float | None =
     run = sil.FirmwareRun if scenario.task["kind"] == "navigation" else ExplorationRun    # (the schema's two)
     host = run(scenario, "host")        # the start lines and the planner; no world runs
     try:
-        link = _Port(port, baud)
+        transcript = open(log_path, "w", newline="") if log_path else None
+    except OSError as error:
+        print(f"fuzzyc tether: error: cannot write the log {log_path}: {error.strerror}", file=sys.stderr)
+        return 1
+    try:
+        link = _Port(port, baud, transcript)
     except TetherError as error:
         print(f"fuzzyc tether: error: {error}", file=sys.stderr)
         return 1
