@@ -331,6 +331,16 @@ int32_t hostlink_speeds(char *buf, int32_t size, int16_t left, int16_t right)
     return end(&w);
 }
 
+int32_t hostlink_readings(char *buf, int32_t size, const int16_t ir[BOARD_N_IR])
+{
+    int32_t k;
+    writer_t w = start(buf, size, 'I');
+    for (k = 0; k < BOARD_N_IR; ++k) {
+        put_signed(&w, ir[k]);
+    }
+    return end(&w);
+}
+
 int32_t hostlink_trace(char *buf, int32_t size, const int16_t *in, int32_t n_in, const int16_t *out,
                        int32_t n_out)
 {

@@ -15,7 +15,7 @@
 
 #define HOSTLINK_LINE 320       /* longest line with its newline and '\0': a 16-point path, the
                                    exploration settings, a controller trace of 40 values */
-#define HOSTLINK_EVENT_LINE 56  /* room for an event line (E and four 32-bit values) */
+#define HOSTLINK_EVENT_LINE 64  /* room for an event line (E and four 32-bit values, I and eight 16-bit) */
 #define HOSTLINK_WORDS 48       /* the queue, in int32 words: a command takes 2 + its values, so
                                    the start pose (5), settings (6) and a 16-point path (35) fit */
 
@@ -46,10 +46,11 @@ int32_t hostlink_waiting(void);
 /* 1 and the oldest queued command in *cmd, else 0. */
 int hostlink_command(board_command_t *cmd);
 /* A line, with its newline and a '\0', into buf of size bytes (cut short if it does not fit):
-   its length.  HOSTLINK_EVENT_LINE holds any event, side or speeds line. */
+   its length.  HOSTLINK_EVENT_LINE holds any event, side, speeds or readings line. */
 int32_t hostlink_event(char *buf, int32_t size, int32_t event, int32_t x, int32_t y, uint32_t heading);
 int32_t hostlink_side(char *buf, int32_t size, int32_t length, int32_t turn, int32_t side_heading);
 int32_t hostlink_speeds(char *buf, int32_t size, int16_t left, int16_t right);
+int32_t hostlink_readings(char *buf, int32_t size, const int16_t ir[BOARD_N_IR]);
 int32_t hostlink_trace(char *buf, int32_t size, const int16_t *in, int32_t n_in, const int16_t *out,
                        int32_t n_out);
 /* What a negative status means, for a message. */
