@@ -67,6 +67,9 @@ floors for negative numbers too, written portably in C):
               implication under max aggregation keeps the wide levels (levels = "wide"): its
               samples are min(h, mu << 15), in Q30, and the adaptive shift s of the sampled
               arithmetic below scales them back, so that thin clipped sets keep their ratios.
+              A centre of sums (centroid of summed clipped sets) under a wide AND keeps
+              them wide too (levels = "wide"): it reads no levels, but lifts each rule's
+              wide strength (see centroid).
   centroid    for every term with level h > 0:
                   area   += (G0 - ((G1 * h) >> 15)) * h
                   moment += (P0 + ASR((P1 + ASR(P2 * h, 15)) * h, 15)) * h
@@ -87,6 +90,13 @@ floors for negative numbers too, written portably in C):
               no levels: each firing rule adds ASR(its term's area at h, rule_shift) and
               ASR(moment, rule_shift), h its Q15 strength, rule_shift the bit length of
               the number of rules concluding the output (the sums stay within 2^30).
+              Under a wide AND (levels = "wide") h is the rule's wide strength w lifted
+              instead: the output keeps a lift L (30 before its first rule); a rule
+              with w > 0 first lowers L to the largest L' <= L with w <= 2^30 >> L'
+              (and shifts the sums so far right by L - L'), then h = w << (L - 15)
+              (L >= 15) or (w + 2^(14-L)) >> (15 - L), and its area and moment are
+              taken at h with lift L as above: the sums are 2^L times the true ones,
+              L fitted to the strongest rule so far, so thin firing keeps 15 bits.
               Moment is clamped to 0 .. area.
   points      Y[term] is the term's position: a constant (singleton), or for a linear term
               Y = clamp(ASR(A + B_1 g_1 + ... + B_n g_n + 2^13, LINEAR_SHIFT), 0, 2^14) (weighted

@@ -185,7 +185,8 @@ def _with_level_format(inf: model.Inference, output: ir.Output) -> ir.Output:
     of small degrees) then keeps all 15 bits of its levels' ratios.
 
     Per AND: the wide ones (product, einstein_product: about a product / 2 for small
-    degrees) lift clipped levels, as their wide strengths hold more than Q15 can; the
+    degrees) lift clipped levels, as their wide strengths hold more than Q15 can (a
+    centre of sums, folded rule by rule, lifts each rule's wide strength: "wide"); the
     Q15 ones (min, and bounded_difference, drastic_product, nilpotent_minimum, whose
     strengths are exact multiples of a Q15 step, and hamacher_product, never below half
     the smaller degree, so as coarse as min) have nothing below a step to lift."""
@@ -196,6 +197,8 @@ def _with_level_format(inf: model.Inference, output: ir.Output) -> ir.Output:
         return replace(output, levels="normalised")  # clipped: lifted (ir: centroid, maxima)
     if output.method == "sampled" and inf.implication == "min" and inf.aggregation == "max":
         return replace(output, levels="wide")
+    if output.method == "centroid" and output.sample_aggregation == "sum" and inf.and_ in ir.WIDE_ANDS:
+        return replace(output, levels="wide")  # the centre of sums lifts its rules' wide strengths (ir: centroid)
     return output
 
 

@@ -7,9 +7,14 @@ sampling, a few bytes a term.  Terms here overlap three deep, one is a rectangle
 
 from __future__ import annotations
 
-from fuzzyc import ir, verify
+import numpy as np
+import pytest
+
+import fuzzyc
+from fuzzyc import build, ir, m68k, verify
 
 from conftest import compiled_and_verified
+from random_bases import random_base
 
 SOURCE = """rulebase cs {
     inference { and = product implication = product aggregation = sum defuzzify = centroid }
@@ -54,3 +59,56 @@ def test_centre_of_sums_of_clipped_sets_is_exact_rule_by_rule():
     assert output.rule_shift == 3  # six rules conclude y: each rule's share shifted by 3 bits
     assert report.mismatch_count == 0, verify.render_report(report)
     assert report.errors[0].max_percent < 0.1, report.errors
+
+
+THIN = """rulebase thin {
+    inference { and = product  implication = min  aggregation = sum  defuzzify = centroid }
+    input a 0 .. 100 { term lo = triangle(0, 0, 100)  term hi = triangle(0, 100, 100) }
+    input b 0 .. 100 { term lo = triangle(0, 0, 100)  term hi = triangle(0, 100, 100) }
+    input c 0 .. 100 { term lo = triangle(0, 0, 100)  term hi = triangle(0, 100, 100) }
+    output y 0 .. 10 {
+        term left = triangle(0, 2, 4)
+        term right = triangle(6, 8, 10)
+        default 5
+    }
+    if a is lo and b is lo and c is lo then y is left
+    if a is lo and b is lo then y is right
+}
+"""
+
+
+def test_a_thin_centre_of_sums_under_a_product_and_keeps_its_ratio():
+    """At a = b = 99, c = 50 the two rules fire at 5e-5 and 1e-4, 1.6 and 3.3 Q15 steps:
+    rounded to 2 and 3 steps they would give 5.6 for the exact 6.0.  Each rule's wide
+    strength is lifted by the output's running lift instead (ir: centroid, summed), so
+    the ratio keeps 15 bits; the one-row path (the scalar Python) sums as the batch does."""
+    controller, report = compiled_and_verified(THIN, samples=2000)
+    [output] = controller.outputs
+    assert output.method == "centroid" and output.sample_aggregation == "sum" and output.levels == "wide"
+    assert report.mismatch_count == 0, verify.render_report(report)
+    assert report.errors[0].max_percent < 0.5, report.errors
+    python = verify.load_python_module(build.render(controller, "python")["thin.py"], "thin")
+    assert python.evaluate(a=99, b=99, c=50) == {"y": 6.0}
+    raw = np.array([[990, 990, 500], [1000, 0, 0], [0, 0, 0], [3, 999, 1000], [999, 999, 999], [500, 1, 777]])
+    assert [python.eval_raw(row).tolist() for row in raw] == python.eval_raw(raw).tolist()
+
+
+@pytest.mark.parametrize("seed", [115, 134])
+def test_random_bases_that_fire_thinly_compile_within_half_a_percent(seed):
+    """Seeds 115 and 134 (out of test_random_bases' sample): a product AND over 4 and 5
+    inputs, min implication, sum aggregation.  With Q15 rule strengths they were 0.70%
+    and 6.8% off (the default compile refused them); lifted, 0.20% and 0.30%."""
+    text = random_base(seed)
+    assert "and = product  implication = min  aggregation = sum  defuzzify = centroid" in text
+    controller, report = compiled_and_verified(text, samples=1000)
+    assert {o.levels for o in controller.outputs} == {"wide"}
+    assert report.mismatch_count == 0, verify.render_report(report)
+    assert max(e.max_percent for e in report.errors) < 0.5, verify.render_report(report)
+
+
+@pytest.mark.skipif(not m68k.available(), reason="needs m68k-linux-gnu-gcc and qemu-m68k (.ci/run installs them)")
+def test_the_lifted_centre_of_sums_agrees_on_the_cpu32():
+    program = fuzzyc.loads(THIN, "thin.fuzzy")
+    [(rb, controller)] = build.controllers(program, None)
+    report = verify.verify(program, rb, controller, samples=200, m68k=True, grid_limit=0)
+    assert report.ok and report.m68k_points > 0

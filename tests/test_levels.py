@@ -5,8 +5,9 @@ Under product AND the strength of a rule over four inputs each at degree 0.05 is
 there and answer its default.  The wide strengths keep such products, a weighted
 average or a product-implied set is normalised (scaled to a top near ONE, which
 does not change its value), the exact centroid of sets clipped by min is normalised
-too (each power of a level shifted back by the scale), and a sampled set clipped by
-min keeps its levels wide.  Each
+too (each power of a level shifted back by the scale), a sampled set clipped by
+min keeps its levels wide, and a centre of sums of clipped sets lifts each rule's wide
+strength as it sums them.  Each
 case is compiled, proven C == Python, and measured against the reference at the
 thin points themselves.
 """
@@ -46,6 +47,9 @@ CASES = {
                                    "normalised"),
     "min-clipped bisector, nested": ("and = product implication = min defuzzify = bisector",
                                      POINTS + "        term d = triangle(2, 5, 8)\n", "wide"),
+    # (summed rule by rule: each rule's wide strength lifted by the output's running lift)
+    "min-clipped centre of sums, nested": ("and = product implication = min aggregation = sum defuzzify = centroid",
+                                           POINTS + "        term d = triangle(2, 5, 8)\n", "wide"),
 }
 
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from .. import ir
-from .view import environment, norm_view, strides
+from .view import environment, lifted_sums, norm_view, strides
 
 
 @dataclass(frozen=True)
@@ -103,6 +103,7 @@ def _rules_view(c: ir.Controller) -> dict:
         per_rule=any(o.sample_aggregation != "max" for o in sampled),
         summed_maxima=bool(summed),
         summed_centroids=bool(summed_centroids),
+        lifted_sums=lifted_sums(c),
         rule_shifts=[o.rule_shift if o in summed_centroids else 0xFF for o in c.outputs],
         summed_first=_offsets(concluding[o.index] if o in summed else 0 for o in c.outputs),
         summed_rules=max(1, sum(concluding[o.index] for o in summed)),

@@ -56,3 +56,9 @@ def norm_view(c: ir.Controller) -> dict:
     """How the rules' AND folds (ir: strength): wide_and, its strengths folded in Q30;
     ordered, the literals folded in the order each condition names them."""
     return dict(wide_and=c.and_op in ir.WIDE_ANDS, ordered=ir.folds_in_rule_order(c.and_op, c.rules))
+
+
+def lifted_sums(c: ir.Controller) -> bool:
+    """Whether the centres of sums lift their rules' wide strengths (ir: centroid): under a
+    wide AND (levels "wide"), all of them, as the AND is the controller's."""
+    return any(o.method == "centroid" and o.sample_aggregation != "max" and o.levels == "wide" for o in c.outputs)
