@@ -69,6 +69,9 @@ void board_set_speeds(int16_t left, int16_t right);    /* 1/100 Khepera units */
 int board_command(board_command_t *cmd);
 /* An event for the host, with the pose (1/16 mm, 2^32 per turn) it happened at. */
 void board_report(int32_t event, int32_t x, int32_t y, uint32_t heading);
+/* The eight IR readings of this period, sent after a BOARD_EVENT_REPLAN: the host marks what
+   they see as the dead end to plan round (fuzzyc/sim/dead_end.py). */
+void board_report_readings(const int16_t ir[BOARD_N_IR]);
 /* A side of the outline measured: its length (0.1 mm), the turn of the corner
    that ended it and the side's heading (both in halves of right - left pulses). */
 void board_report_side(int32_t length, int32_t turn, int32_t side_heading);

@@ -114,6 +114,11 @@ void board_report(int32_t event, int32_t x, int32_t y, uint32_t heading)
     (void)heading;
 }
 
+void board_report_readings(const int16_t ir[BOARD_N_IR])
+{
+    (void)ir;
+}
+
 void board_report_side(int32_t length, int32_t turn, int32_t side_heading)
 {
     (void)length;

@@ -8,6 +8,7 @@
  *   P x y heading       start pose         O n_in in... n_out out...  controller I/O
  *   C sr gr thr steps   task settings      E event x y heading        an event
  *   W n x1 y1 .. xn yn  a path             V left right               speeds; ends a period
+ *                                          I ir0 .. ir7       the readings, after E 2 (Replan)
  *   M mode   D turn reach (drop)   Q (stop)
  *   X v0 .. v19         exploration settings
  *   S ir0 .. ir7 left right                one period: readings and counters
@@ -179,6 +180,16 @@ void board_trace(const int16_t *in, int32_t n_in, const int16_t *out, int32_t n_
     (void)printf(" %ld", (long)n_out);
     for (k = 0; k < n_out; ++k) {
         (void)printf(" %d", (int)out[k]);
+    }
+    (void)printf("\n");
+}
+
+void board_report_readings(const int16_t ir[BOARD_N_IR])
+{
+    int k;
+    (void)printf("I");
+    for (k = 0; k < BOARD_N_IR; ++k) {
+        (void)printf(" %d", (int)ir[k]);
     }
     (void)printf("\n");
 }

@@ -104,6 +104,8 @@ def _program_view(controller: ir.Controller | ir.Composite, navigation: bool = T
             # tasks.py: Replan > 0.5 in physical units, K at its default 1 (K >= 0.9995)
             replan_threshold_raw=round(0.5 * replan.step_den / replan.step_num),
             k_one=round(1.0 * k.step_den / k.step_num),
+            replan_turn_speed_raw=round(100 * tasks.REPLAN_TURN_SPEED),
+            replan_turn_release=round(10 * tasks.REPLAN_TURN_RELEASE),
         )
     return view
 

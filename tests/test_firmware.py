@@ -157,9 +157,12 @@ def test_sil_cpu32_gives_the_host_run_and_counts_instructions(name, host_firmwar
 
 def test_replan_raised_by_the_firmware_is_answered_by_the_host(host_firmware):
     """No paper scenario raises Replan (README); with the threshold at 0.2 the integrated scenario
-    does, and the firmware's Replan events give the Python task's replans on the same seed."""
+    does, and the firmware's Replan events (with their readings) give the Python task's replans,
+    the marks and the turns toward the new paths on the same seed.  3 s: in period 61 a subgoal
+    comes within 40.0 mm to a hair, which the float task and the fixed-point program then decide
+    a period apart, and the runs part from there."""
     scenario = load_scenario(SCENARIOS / "integrated.toml")
-    scenario = dataclasses.replace(scenario, task=dict(scenario.task, replan_threshold=0.2, time_limit=40))
+    scenario = dataclasses.replace(scenario, task=dict(scenario.task, replan_threshold=0.2, time_limit=3))
     run = sil.FirmwareRun(scenario, "host", seed=0, binary=host_firmware)
     metrics = run.run()
     python = Run(scenario, 1, seed=0)

@@ -1,19 +1,26 @@
 """The gap rows (issue 16, part 2): rules/collision_avoidance_gaps.fuzzy is a separate rule
 base, NOT the paper's, beside an unchanged transcription of appendix C; controller
 navigation_gaps uses it.  It checks and verifies, none of its rows repeats a row of appendix C,
-and on a generated box (fuzzyc/sim/generate.py, the training seed) the paper's navigation stalls
-where the gap rows reach the goal.  tests/test_verify.py verifies both files fully (every file
+on a generated box (fuzzyc/sim/generate.py, the training seed) the paper's navigation stalls
+where the gap rows reach the goal, and on a generated pocket the gap rows reach the goal
+through the main program's replan (sim/dead_end.py: the mark, the retreat, the turn toward the
+new path), where the former replan (a 40 mm circle ahead, the path from where the robot stands,
+path tracking left to turn it) left the robot at the mouth.  tests/test_verify.py verifies both files fully (every file
 in rules/); here a short verify keeps the link to this file's claim."""
 
 from __future__ import annotations
 
 import hashlib
 
+import numpy as np
+
 import pytest
 
 import fuzzyc
 from fuzzyc import build, verify
 from fuzzyc.sim import generate
+from fuzzyc.sim import robot as kh
+from fuzzyc.sim import tasks
 from fuzzyc.sim.scenario import scenario_from_text
 from fuzzyc.tune_eval import simulate
 from fuzzyc.sim.controller import generated_module
@@ -34,7 +41,7 @@ def test_gap_rows_check_verify_and_are_not_the_papers():
     gaps = fuzzyc.load(RULES / "collision_avoidance_gaps.fuzzy").rulebase("collision_avoidance_gaps")
     paper = fuzzyc.load(RULES / "collision_avoidance.fuzzy").rulebase("collision_avoidance")
     assert "NOT the paper" in gaps.description
-    assert len(gaps.rules) == 20 and len(paper.rules) == 78
+    assert len(gaps.rules) == 24 and len(paper.rules) == 78
     conditions = [r.antecedent for r in paper.rules]
     for rule in gaps.rules:
         assert rule.antecedent not in conditions, rule
@@ -59,3 +66,31 @@ def test_a_generated_box_the_gap_rows_pass_and_the_paper_does_not(modules, kind,
     gap_text = generate.with_controller(text, "navigation_gaps")
     gaps = simulate(scenario_from_text(gap_text, ROOT / "scenarios" / f"{name}.toml"), modules["navigation_gaps"], 7)
     assert gaps["task_met"] and gaps["collisions"] == 0, gaps
+
+
+def _former_replan(self, i, pose=None, readings=None):
+    """Navigation._replan before issue 16's pocket work (f9de3d9; its start point copied, as now), for
+    the comparison below."""
+    self.replan_count[i] += 1
+    if self.planners[i] is None:
+        self.planners[i] = tasks.Planner(self._base.width, self._base.height, [], self._base.inflation)
+        self.planners[i].polygons = list(self._base.polygons)
+    p = np.array(self.pose()[i], dtype=float)
+    front = min(float(kh.ir_distance(max(self.b.readings[i, 2], self.b.readings[i, 3]))), kh.IR_RANGE)
+    ahead = p[:2] + (kh.RADIUS + front + self.mark_radius) * np.array([np.cos(p[2]), np.sin(p[2])])
+    self.planners[i].add_circle(ahead, self.mark_radius)
+    path = self.planners[i].plan(p[:2], self.goal)
+    if path is not None:
+        self.paths[i], self.index[i] = path, 0
+        self._refresh()
+
+
+# pocket_1_2 of the training seed: 71 mm wide, 132 mm deep; the mouth rows raise Replan
+def test_a_generated_pocket_the_replan_now_gets_round(modules, monkeypatch):
+    name, text = generate.scenarios("pocket", 3, seed=1)[2]
+    scenario = scenario_from_text(generate.with_controller(text, "navigation_gaps"), ROOT / "scenarios" / f"{name}.toml")
+    now = simulate(scenario, modules["navigation_gaps"], 7)
+    assert now["task_met"] and now["collisions"] == 0 and now["replans"] >= 1, now
+    monkeypatch.setattr(tasks.Navigation, "_replan", _former_replan)
+    before = simulate(scenario, modules["navigation_gaps"], 7)
+    assert before["replans"] >= 1 and not before["goal_reached"], before

@@ -6,7 +6,7 @@ true configuration-space obstacle.  Nodes are the start, the goal and the inflat
 lie inside the arena shrunk by the same amount and in no other inflated obstacle; an edge joins two
 nodes when the segment between them crosses no inflated obstacle's interior.  The path's interior
 nodes are the subgoals.  Extra obstacles (e.g. places where the robot met a dead end) can be added
-as circles.  Unknown obstacles are never given to the planner.
+as circles, or as the convex hull of points the robot saw.  Unknown obstacles are never given to the planner.
 """
 
 from __future__ import annotations
@@ -39,7 +39,12 @@ class Planner:
         self.polygons.append(inflate(Obstacle("mark", "circle", center=np.asarray(center, float),
                                               radius=radius), self.inflation))
 
-    def _inside_arena(self, p) -> bool:
+    def add_polygon(self, points) -> None:
+        """An obstacle the robot found (sim/dead_end.py): the convex hull of ``points``."""
+        hull = g.convex_hull(np.asarray(points, float))
+        self.polygons.append(inflate(Obstacle("mark", "polygon", points=hull), self.inflation))
+
+    def inside_arena(self, p) -> bool:
         m = self.inflation
         return m <= p[0] <= self.width - m and m <= p[1] <= self.height - m
 
@@ -124,7 +129,7 @@ class Planner:
         nodes = [start, goal]
         for i, poly in enumerate(self.polygons):
             for v in poly:
-                if self._inside_arena(v) and not [j for j in self.blocked_by(v) if j != i]:
+                if self.inside_arena(v) and not [j for j in self.blocked_by(v) if j != i]:
                     nodes.append(v)
         n = len(nodes)
         vis = self._visibility(np.array(nodes), ignore)

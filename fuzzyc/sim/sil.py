@@ -10,7 +10,8 @@ the firmware:
     inputs, controller, control             the firmware: "O in out", "E ..." events, "V left right"
     physics                                 b.step(left, right)
     update (subgoals, goal)                 the firmware, at the start of its next period
-    _replan (the planner is the host's)     on "E 2 x y heading": plan from that pose, send "W path"
+    _replan (the planner is the host's)     on "E 2 x y heading" and "I ir0 .. ir7": mark what those
+                                            readings see from that pose, plan, send "W path"
 
 The firmware's controller I/O of every period is run through the generated Python module too;
 ``controller_mismatches`` counts the periods where they differ.  A firmware that exits, sends
@@ -122,7 +123,8 @@ def _ints(link: Link, text: str) -> list[int]:
 
 
 def exchange(link: Link, lines: list[str], n_in: int, n_out: int):
-    """Send this period's lines; (inputs, outputs, events, speeds) of the answer."""
+    """Send this period's lines; (inputs, outputs, events, speeds) of the answer.  A Replan event
+    (kind 2) carries the eight readings of its "I" line after its pose."""
     link.send(lines)
     trace, events = None, []
     while True:
@@ -133,6 +135,8 @@ def exchange(link: Link, lines: list[str], n_in: int, n_out: int):
             trace = (values[1:n_in + 1], values[n_in + 2:])
         elif kind == "E" and len(values) == 4:
             events.append(values)
+        elif kind == "I" and len(values) == 8 and events and events[-1][0] == 2:
+            events[-1] = events[-1] + values       # the readings the Replan event was raised with
         elif kind == "V" and len(values) == 2:
             return trace, events, values
         else:
@@ -260,10 +264,12 @@ class FirmwareRun(SilRun):
             if [int(v) for v in self.module.eval_raw(np.array(raw_in, dtype=np.int64))] != raw_out:
                 self.mismatches += 1
             task.replan_max[0] = max(task.replan_max[0], raw_out[out_index["Replan"]] * replan_step)
-            for kind, x, y, heading in events:
+            for kind, x, y, heading, *readings in events:
                 pose = np.array([x / 16, y / 16, (heading % (1 << 32)) / TURN * 2 * math.pi])
                 if kind == 2:
-                    task._replan(0, pose)
+                    if len(readings) != 8:
+                        raise link.fault("sent a Replan event without its readings")
+                    task._replan(0, pose, np.array(readings))
                     pending.append(self._path_line())
                 elif kind == 3:
                     task.uncovered[0].add(_term_pattern(self.scenario.lca_rulebase, raw_in[2:7]))

@@ -12,9 +12,15 @@ next subgoal) the task computes
         the segment, so that "d is Z and a is N -> Steer is P" (steer right) turns back onto it,
 and feeds them with the five sensor inputs to `controller navigation`.  Within ``subgoal_radius``
 of a subgoal it switches to the next segment; within ``goal_radius`` of the goal it stops.  When
-Replan stays above ``replan_threshold`` for ``replan_steps`` periods, it marks a circle of
-``mark_radius`` where the front sensors see the obstacle as blocked and plans again from the
-odometry pose.  The pose it uses is the odometry (``localisation = "odometry"``, the default: what
+Replan stays above ``replan_threshold`` for ``replan_steps`` periods, it marks the dead end as
+blocked (sim/dead_end.py: what the sensors reading at least ``mark_level`` see, that again
+``mark_depth`` mm further on, and a circle of ``mark_radius`` where the front sensors see the
+obstacle), plans again from the odometry pose, through a retreat straight back when the robot
+stands within the planner's margin of the mark, and turns on the spot toward the new path
+(REPLAN_TURN_SPEED, until the path is within REPLAN_TURN_RELEASE of the heading: the rules
+answer the sensors at a pocket's mouth with Speed VL or nothing, so path tracking could not
+turn the robot round) before the controller drives again; on a replanned path it turns so at
+each subgoal too (from the retreat, path tracking's wide turn missed the next subgoal).  The pose it uses is the odometry (``localisation = "odometry"``, the default: what
 the Khepera knows) or the true pose (``"true"``).
 
 The same program in C for the robot is firmware/navigation.c.j2 (`fuzzyc firmware`): its
@@ -85,8 +91,13 @@ import math
 import numpy as np
 
 from . import geometry as g
+from . import dead_end
 from . import robot as kh
 from .planner import Planner
+
+# The turn toward a new path after a replan (firmware/navigation.c.j2 has them from deploy.py):
+REPLAN_TURN_SPEED = 3.0      # Khepera speed units (8 mm/s each), the wheels opposite
+REPLAN_TURN_RELEASE = 15.0   # deg: |a| at most this ends the turn
 
 
 def _clearance(value: float):
@@ -114,6 +125,8 @@ class Navigation:
         self.replan_threshold = float(spec.get("replan_threshold", 0.5))
         self.replan_steps = int(spec.get("replan_steps", 5))
         self.mark_radius = float(spec.get("mark_radius", 40.0))
+        self.mark_level = float(spec.get("mark_level", 40.0))
+        self.mark_depth = float(spec.get("mark_depth", 150.0))
         self.localisation = spec.get("localisation", "odometry")
         margin = float(spec.get("planner_margin", 25.0))
         self.use_planner = bool(spec.get("planner", True))
@@ -138,6 +151,8 @@ class Navigation:
         self.replan_count = np.zeros(n, dtype=int)
         self.replan_run = np.zeros(n, dtype=int)
         self.replan_max = np.zeros(n)                # the highest Replan the rules gave
+        self.turning = np.zeros(n, dtype=bool)       # turning toward the path after a replan
+        self.replanned = np.zeros(n, dtype=bool)     # on a replanned path: turn at each subgoal too
         self.stall_time = np.zeros(n)
         self.uncovered: list[set] = [set() for _ in range(n)]
         self.last = {}
@@ -205,7 +220,15 @@ class Navigation:
         if stall >= 1.0 and stall - dt < 1.0:
             values = [self.last_inputs[n][0] for n in kh.LOGICAL]
             self.uncovered[0].add(_term_pattern(self.s.lca_rulebase, values))
-        run = int(self.replan_run[0]) + 1 if replan > self.replan_threshold and not done else 0
+        turning = bool(self.turning[0]) and not done
+        if turning:
+            a = float(self.last_inputs["a"][0])
+            turning = abs(a) > REPLAN_TURN_RELEASE
+            self.turning[0] = turning
+            if turning:
+                left, right = (-REPLAN_TURN_SPEED, REPLAN_TURN_SPEED) if a > 0 else (REPLAN_TURN_SPEED,
+                                                                                     -REPLAN_TURN_SPEED)
+        run = int(self.replan_run[0]) + 1 if replan > self.replan_threshold and not done and not turning else 0
         if run >= self.replan_steps:
             self._replan(0)
             run = 0
@@ -224,32 +247,43 @@ class Navigation:
             if self.stall_time[i] - self.b.dt < 1.0:
                 values = [self.last_inputs[n][i] for n in kh.LOGICAL]
                 self.uncovered[i].add(_term_pattern(self.s.lca_rulebase, values))
+        # the turn toward a new path (_control_one, step for step)
+        a = self.last_inputs["a"]
+        self.turning &= ~self.done & (np.abs(a) > REPLAN_TURN_RELEASE)
+        spin = np.where(a > 0, REPLAN_TURN_SPEED, -REPLAN_TURN_SPEED)
+        left = np.where(self.turning, -spin, left)
+        right = np.where(self.turning, spin, right)
         # replanning
         np.maximum(self.replan_max, out["Replan"], out=self.replan_max)
         high = out["Replan"] > self.replan_threshold
-        self.replan_run = np.where(high & ~self.done, self.replan_run + 1, 0)
+        self.replan_run = np.where(high & ~self.done & ~self.turning, self.replan_run + 1, 0)
         for i in np.flatnonzero(self.replan_run >= self.replan_steps):
             self._replan(i)
             self.replan_run[i] = 0
         return left, right
 
-    def _replan(self, i: int, pose: np.ndarray | None = None):
-        """Plan again from ``pose`` (default: the task's own); the firmware in the loop (sim/sil.py)
-        passes the pose its odometry reported with the Replan event."""
+    def _replan(self, i: int, pose: np.ndarray | None = None, readings: np.ndarray | None = None):
+        """Plan again from ``pose`` and ``readings`` (default: the task's own); the firmware in the
+        loop (sim/sil.py) passes the pose its odometry and the readings it reported with the
+        Replan event.  The robot then turns toward the new path (``turning``; the firmware
+        starts its turn when the host's path arrives)."""
         self.replan_count[i] += 1
+        self.turning[i] = self.replanned[i] = True
         if not self.use_planner:
             return
         if self.planners[i] is None:
             self.planners[i] = Planner(self._base.width, self._base.height, [], self._base.inflation)
             self.planners[i].polygons = list(self._base.polygons)
-        p = self.pose()[i] if pose is None else pose
-        front = kh.ir_distance(max(self.b.readings[i, 2], self.b.readings[i, 3]))
-        front = min(float(front), kh.IR_RANGE)
-        ahead = p[:2] + (kh.RADIUS + front + self.mark_radius) * np.array([np.cos(p[2]), np.sin(p[2])])
-        self.planners[i].add_circle(ahead, self.mark_radius)
-        path = self.planners[i].plan(p[:2], self.goal)
+        # a copy: the path's first point must stay where the robot was (a view of the odometry
+        # moved with the robot, and the firmware, given the numbers, did not)
+        p = np.array(self.pose()[i] if pose is None else pose, dtype=float)
+        r = self.b.readings[i] if readings is None else readings
+        planner = self.planners[i]
+        planner.add_polygon(dead_end.mark(p, r, self.mark_level, self.mark_depth, self.mark_radius))
+        back = dead_end.retreat(planner, p)
+        path = planner.plan(p[:2] if back is None else back, self.goal)
         if path is not None:
-            self.paths[i] = path
+            self.paths[i] = path if back is None else [p[:2]] + path
             self.index[i] = 0
             self._refresh()
 
@@ -262,6 +296,7 @@ class Navigation:
             if self.last_segment[0] or math.hypot(x - bx, y - by) >= self.subgoal_radius:
                 break
             self.index[0] += 1
+            self.turning[0] |= self.replanned[0]
             self._refresh()
         if math.hypot(x - self.goal[0], y - self.goal[1]) < self.goal_radius:
             self.time[0] = self.b.t
@@ -278,6 +313,7 @@ class Navigation:
             if not switch.any():
                 break
             self.index[switch] += 1
+            self.turning |= switch & self.replanned
             self._refresh()
         near = np.hypot(*(p - self.goal).T)
         arrived = (near < self.goal_radius) & ~self.done
