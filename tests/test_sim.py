@@ -174,7 +174,7 @@ def test_controller_wrapper_converts_units():
 
 
 # ---------------------------------------------------------------------- scenarios
-@pytest.mark.parametrize("name", ["path_tracking", "avoid_obstacle", "integrated"])
+@pytest.mark.parametrize("name", ["path_tracking", "avoid_obstacle", "integrated", "dead_end_gaps"])
 def test_navigation_scenarios_meet_their_task(name):
     sc = load_scenario(SCENARIOS / f"{name}.toml")
     assert sc.noise.ir_sigma > 0 and sc.noise.slip_sigma > 0
@@ -358,7 +358,11 @@ def test_replan_marks_the_dead_end_and_plans_round_it():
     mark = task.planners[0].polygons[-1]
     after = np.array(task.paths[0])
     assert not np.allclose(after[1], before[1]) or len(after) != len(before)
-    assert task.planners[0].free(after[0], after[1])
+    planner = task.planners[0]
+    # standing within the mark's margin, the robot first retreats straight back, out of it
+    first = 1 if planner.blocked_by(after[0]) else 0
+    assert not planner.blocked_by(after[first])
+    assert planner.free(after[first], after[first + 1])
     assert g.point_in_convex(mark.mean(0), mark)
 
 

@@ -57,9 +57,8 @@ TABLES = {
 REQUIRED = {"arena": {"size": "size = [W, H]"}, "task": {"kind": 'kind = "navigation" or "exploration"'}}
 TASK = {"kind": _one_of("navigation", "exploration"), "expect": TEXT, "time_limit": POSITIVE}
 NAVIGATION = {"goal": POINT, "subgoals": POINTS, "subgoal_radius": POSITIVE, "goal_radius": POSITIVE,
-              "replan_threshold": NONNEGATIVE, "replan_steps": WHOLE, "mark_radius": NONNEGATIVE, "mark_level": NONNEGATIVE,
-              "mark_depth": NONNEGATIVE,
-              "localisation": TEXT, "planner": FLAG, "planner_margin": NONNEGATIVE}
+              "replan_threshold": NONNEGATIVE, "replan_steps": WHOLE, "mark_radius": NONNEGATIVE,
+              "mark_level": NONNEGATIVE, "mark_depth": NONNEGATIVE, "localisation": TEXT, "planner": FLAG, "planner_margin": NONNEGATIVE}
 EXPLORATION = {
     **{key: NONNEGATIVE for key in (
         "max_side", "follow_time", "lost_time", "leave_time", "drop_after", "settle", "guard_level",
