@@ -88,7 +88,8 @@ def _former_replan(self, i, pose=None, readings=None):
 # pocket_1_2 of the training seed: 71 mm wide, 132 mm deep; the mouth rows raise Replan
 def test_a_generated_pocket_the_replan_now_gets_round(modules, monkeypatch):
     name, text = generate.scenarios("pocket", 3, seed=1)[2]
-    scenario = scenario_from_text(generate.with_controller(text, "navigation_gaps"), ROOT / "scenarios" / f"{name}.toml")
+    gap_text = generate.with_controller(text, "navigation_gaps")
+    scenario = scenario_from_text(gap_text, ROOT / "scenarios" / f"{name}.toml")
     now = simulate(scenario, modules["navigation_gaps"], 7)
     assert now["task_met"] and now["collisions"] == 0 and now["replans"] >= 1, now
     monkeypatch.setattr(tasks.Navigation, "_replan", _former_replan)

@@ -20,8 +20,9 @@ stands within the planner's margin of the mark, and turns on the spot toward the
 (REPLAN_TURN_SPEED, until the path is within REPLAN_TURN_RELEASE of the heading: the rules
 answer the sensors at a pocket's mouth with Speed VL or nothing, so path tracking could not
 turn the robot round) before the controller drives again; on a replanned path it turns so at
-each subgoal too (from the retreat, path tracking's wide turn missed the next subgoal).  The pose it uses is the odometry (``localisation = "odometry"``, the default: what
-the Khepera knows) or the true pose (``"true"``).
+each subgoal too (from the retreat, path tracking's wide turn missed the next subgoal).  The pose
+it uses is the odometry (``localisation = "odometry"``, the default: what the Khepera knows) or
+the true pose (``"true"``).
 
 The same program in C for the robot is firmware/navigation.c.j2 (`fuzzyc firmware`): its
 odometry(), update(), geometry() and control() are _step_one's encoder lines, _update_one,
