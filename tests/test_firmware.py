@@ -172,6 +172,21 @@ def test_replan_raised_by_the_firmware_is_answered_by_the_host(host_firmware):
     assert sil.compare(run, python)["max_position_difference_mm"] < 1.0
 
 
+def test_the_firmware_gets_round_the_dead_end_with_the_gap_rows():
+    """scenarios/dead_end_gaps.toml (the gap rows, NOT the paper's): the firmware raises Replan
+    at the mouth, sends its readings, and backs out, turns and drives round the pocket the host
+    marked, as the Python task does on the same seed (seed 1 parts by about 15 mm, a decision a
+    period apart, and meets it too)."""
+    scenario = load_scenario(SCENARIOS / "dead_end_gaps.toml")
+    run = sil.FirmwareRun(scenario, "host", seed=0)
+    metrics = run.run()
+    python = Run(scenario, 1, seed=0)
+    expected = python.run()[0]
+    assert metrics["task_met"] and metrics["collisions"] == 0 and metrics["replans"] == expected["replans"] == 1
+    assert metrics["firmware"]["controller_mismatches"] == 0
+    assert sil.compare(run, python)["max_position_difference_mm"] < 1.0
+
+
 def test_mismatch_counter_catches_an_altered_table(tmp_path):
     fw = _written("sil", tmp_path)
     source = tmp_path / "navigation.c"     # the controller: its wheel table, left speed at full Speed straight ahead
