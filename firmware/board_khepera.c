@@ -164,6 +164,11 @@ void board_report(int32_t event, int32_t x, int32_t y, uint32_t heading)
     send(hostlink_event(sent, (int32_t)sizeof sent, event, x, y, heading));
 }
 
+void board_report_readings(const int16_t ir[BOARD_N_IR])
+{
+    (void)ir;
+}
+
 void board_report_side(int32_t length, int32_t turn, int32_t side_heading)
 {
     send(hostlink_side(sent, (int32_t)sizeof sent, length, turn, side_heading));
