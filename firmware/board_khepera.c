@@ -45,7 +45,8 @@
  * The host link is hostlink.c's line protocol, the SIL board's own, at 9600
  * baud: `fuzzyc tether` is its host.  After draining the download's leftovers
  * the board reports BOARD_EVENT_READY; the host then sends the start pose,
- * settings and path, and answers a Replan with a path.  A line the board
+ * settings and path, and answers a Replan (its event and the readings line
+ * that follows) with a path.  A line the board
  * cannot take is dropped and reported (BOARD_EVENT_BAD_LINE); a Q line stops
  * the program with the motors off.  The controller trace is not sent: at
  * 9600 baud a line each 50 ms period would take the whole line.
@@ -166,7 +167,7 @@ void board_report(int32_t event, int32_t x, int32_t y, uint32_t heading)
 
 void board_report_readings(const int16_t ir[BOARD_N_IR])
 {
-    (void)ir;
+    send(hostlink_readings(sent, (int32_t)sizeof sent, ir));
 }
 
 void board_report_side(int32_t length, int32_t turn, int32_t side_heading)

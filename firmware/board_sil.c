@@ -137,12 +137,9 @@ void board_trace(const int16_t *in, int32_t n_in, const int16_t *out, int32_t n_
 
 void board_report_readings(const int16_t ir[BOARD_N_IR])
 {
-    int k;
-    (void)printf("I");
-    for (k = 0; k < BOARD_N_IR; ++k) {
-        (void)printf(" %d", (int)ir[k]);
-    }
-    (void)printf("\n");
+    char line[HOSTLINK_EVENT_LINE];
+    (void)hostlink_readings(line, (int32_t)sizeof line, ir);
+    put(line);
 }
 
 void board_report_side(int32_t length, int32_t turn, int32_t side_heading)

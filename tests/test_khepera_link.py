@@ -101,7 +101,7 @@ def test_lines_it_cannot_take_are_dropped_and_reported(run):
 def test_events_are_the_sil_boards_lines(run):
     sent, _ = run
     assert "E 2 9 -9 4000000000" in sent and "E 7 -7 8 -9" in sent
-    assert "E 2 1 2 3000000000" in sent         # the stub program's Replan on its first path
+    assert sent[sent.index("E 2 1 2 3000000000") + 1] == "I 0 12 300 900 1023 40 0 7"   # its first path's Replan
 
 
 def test_q_stops_the_program_with_the_motors_off(run):
@@ -149,7 +149,7 @@ def test_tether_hosts_the_navigation_program_until_it_reports_the_goal(host_link
     assert any("Replan" in line for line in said) and "replans 1" in said[-1]
     rows = list(csv.reader((tmp_path / "run.csv").open()))
     assert [(who, line.split()[0]) for _, who, line in rows] == [
-        ("robot", "E"), ("host", "P"), ("host", "C"), ("host", "W"), ("robot", "E"), ("host", "W"),
+        ("robot", "E"), ("host", "P"), ("host", "C"), ("host", "W"), ("robot", "E"), ("robot", "I"), ("host", "W"),
         ("robot", "E"), ("host", "Q")]
     assert [float(t) for t, _, _ in rows] == sorted(float(t) for t, _, _ in rows)
 

@@ -9,7 +9,8 @@ world, which on the robot is the world:
     robot                                   tether
     E 14 0 0 0      ready                   navigation: P start pose, C settings, W path;
                                             exploration: P start pose, X settings (the scenario's)
-    E 2 x y heading Replan                  plan again from that pose on the scenario's map: W path
+    E 2 x y heading Replan, then            mark what those readings see from that pose on the
+    I ir0 .. ir7    its readings            scenario's map (sim/dead_end.py), plan again: W path
     E 1 / E 12      goal reached / done     the run ends
     any other E     stall, sides, ...       printed
 
@@ -114,6 +115,18 @@ def _event(text: str) -> list[int]:
     return values
 
 
+def _readings(link: _Port, wait: float = 2.0) -> np.ndarray:
+    """The readings line that follows a Replan event."""
+    deadline = time.monotonic() + wait
+    while (text := link.line()) is None:
+        if time.monotonic() > deadline:
+            raise TetherError(f"port {link.name}: a Replan event without its readings line (I) within {wait:g} s")
+    parts = text.split()
+    if parts[:1] != ["I"] or len(parts) != 9 or not all(v.lstrip("-").isdigit() for v in parts[1:]):
+        raise TetherError(f"the robot sent '{text}' after a Replan event, not its readings (I ir0 .. ir7)")
+    return np.array([int(v) for v in parts[1:]])
+
+
 def tether(scenario_path, port: str, baud: int = p.BAUD, seconds: float | None = None,
            ready_seconds: float = 60.0, as_json: bool = False, log_path=None, say=print) -> int:
     """Host the onboard program of ``scenario_path`` (navigation or exploration) over ``port``: 0
@@ -166,7 +179,7 @@ def tether(scenario_path, port: str, baud: int = p.BAUD, seconds: float | None =
                     goal = True
                 elif kind == REPLAN:
                     counts["replans"] += 1
-                    host.task._replan(0, pose)
+                    host.task._replan(0, pose, _readings(link))
                     link.send(host._path_line())
                     say(f"{_clock(started)} sent a new path of {len(host.task.paths[0])} points")
                 elif kind == STALL:

@@ -109,7 +109,7 @@ int32 ser_send_buffer(uint8 *buffer, uint32 count)
 }
 
 /* The program: each command as "cmd KIND COUNT VALUES..."; a mode answered with a Replan and a
-   side, the first path with a Replan at the start pose, the second with the goal, the
+   side, the first path with a Replan (and readings) at the start pose, the second with the goal, the
    exploration settings with a side of 66.8 mm and the task done. */
 void program_run(void)
 {
@@ -135,9 +135,13 @@ void program_run(void)
             } else if (c.kind == BOARD_CMD_POSE) {
                 pose = c;
             } else if (c.kind == BOARD_CMD_PATH) {
+                static const int16_t seen[BOARD_N_IR] = { 0, 12, 300, 900, 1023, 40, 0, 7 };
                 ++paths;
                 board_report((paths == 1) ? BOARD_EVENT_REPLAN : BOARD_EVENT_GOAL, pose.value[0], pose.value[1],
                              (uint32_t)pose.value[2]);
+                if (paths == 1) {
+                    board_report_readings(seen);
+                }
             } else if (c.kind == BOARD_CMD_EXPLORE) {
                 board_report_side(668, 1, 2);
                 board_report(BOARD_EVENT_DONE, pose.value[0], pose.value[1], (uint32_t)pose.value[2]);
