@@ -52,7 +52,7 @@ def link_cost(scenario_name: str = "integrated") -> str:
     period while the scenario's start lines and one replanned path arrive at 48 bytes a period (the
     board over tests/khepera_link/bios_stub.c under qemu, counted by the same plugin)."""
     host = sil.FirmwareRun(load_scenario(ROOT / "scenarios" / f"{scenario_name}.toml"), "host")
-    stream = "\n".join(host._start_lines() + [host._path_line(), "Q"]) + "\n"
+    stream = "\n".join(host.start_lines() + [host.path_line(), "Q"]) + "\n"
     fw = deploy.render(load(NAV), "navigation", "navigation", "khepera")
     with tempfile.TemporaryDirectory() as tmp:
         d = Path(tmp)

@@ -161,7 +161,7 @@ def tether(scenario_path, port: str, baud: int = p.BAUD, seconds: float | None =
                                       f"{ready_seconds:g} s: is the program started?")
             say(f"{_clock(started)} robot ready: sending the start pose and settings"
                 + (f" and a path of {len(host.task.paths[0])} points" if scenario.task["kind"] == "navigation" else ""))
-            for line in host._start_lines():
+            for line in host.start_lines():
                 link.send(line)
             while not goal:
                 if seconds is not None and time.monotonic() - started > seconds:
@@ -180,7 +180,7 @@ def tether(scenario_path, port: str, baud: int = p.BAUD, seconds: float | None =
                 elif kind == REPLAN:
                     counts["replans"] += 1
                     host.task._replan(0, pose, _readings(link))
-                    link.send(host._path_line())
+                    link.send(host.path_line())
                     say(f"{_clock(started)} sent a new path of {len(host.task.paths[0])} points")
                 elif kind == STALL:
                     counts["stalls"] += 1

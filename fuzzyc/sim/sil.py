@@ -223,7 +223,8 @@ class FirmwareRun(SilRun):
                                        "beyond the navigation program's fixed-point range")
         super().__init__(scenario, target, Navigation, seed, timeout, binary, counting, module)
 
-    def _start_lines(self) -> list[str]:
+    def start_lines(self) -> list[str]:
+        """The start pose, the task settings and the path (also what `fuzzyc tether` sends the robot)."""
         spec, b = self.scenario.task, self.batch
         x, y, th = b.pose[0]
         replan = next(v for v in self.module.OUTPUTS if v["name"] == "Replan")
@@ -231,9 +232,10 @@ class FirmwareRun(SilRun):
         return [f"P {_sixteenths(x)} {_sixteenths(y)} {_angle(th)}",
                 f"C {_sixteenths(self.task.subgoal_radius)} {_sixteenths(self.task.goal_radius)} {threshold} "
                 f"{self.task.replan_steps}",
-                self._path_line()]
+                self.path_line()]
 
-    def _path_line(self) -> str:
+    def path_line(self) -> str:
+        """The task's current path as a W line."""
         path = self.task.paths[0]
         if len(path) > deploy.board_max_points():
             raise deploy.FirmwareError(f"{self.scenario.name}: a path of {len(path)} points, more than the "
@@ -245,7 +247,7 @@ class FirmwareRun(SilRun):
         n_in, n_out = len(self.module.INPUTS), len(self.module.OUTPUTS)
         out_index = {v["name"]: v["index"] for v in self.module.OUTPUTS}
         replan_step = self.module.OUTPUTS[out_index["Replan"]]["step"]
-        pending = self._start_lines()
+        pending = self.start_lines()
         while not task.finished():
             link.period = self.steps
             readings = b.sense()
@@ -270,7 +272,7 @@ class FirmwareRun(SilRun):
                     if len(readings) != 8:
                         raise link.fault("sent a Replan event without its readings")
                     task._replan(0, pose, np.array(readings))
-                    pending.append(self._path_line())
+                    pending.append(self.path_line())
                 elif kind == 3:
                     task.uncovered[0].add(_term_pattern(self.scenario.lca_rulebase, raw_in[2:7]))
             b.step(np.array([left / 100]), np.array([right / 100]))

@@ -83,7 +83,7 @@ class ExplorationRun(SilRun):
         self.following = False
         self.spot = None
 
-    def _start_lines(self) -> list[str]:
+    def start_lines(self) -> list[str]:
         """The start pose and the exploration settings (also what `fuzzyc tether` sends the robot)."""
         x, y, th = self.batch.pose[0]
         return [f"P {_sixteenths(x)} {_sixteenths(y)} {_angle(th)}",
@@ -207,7 +207,7 @@ class ExplorationRun(SilRun):
     def _loop(self, link: Link, period_done) -> None:
         b, task = self.batch, self.task
         n_in, n_out = len(self.module.INPUTS), len(self.module.OUTPUTS)
-        pending = self._start_lines()
+        pending = self.start_lines()
         while not task.finished():
             link.period = self.steps
             readings = b.sense()
