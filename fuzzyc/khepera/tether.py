@@ -143,6 +143,8 @@ def tether(scenario_path, port: str, baud: int = p.BAUD, seconds: float | None =
     try:
         link = _Port(port, baud, transcript)
     except TetherError as error:
+        if transcript:
+            transcript.close()
         print(f"fuzzyc tether: error: {error}", file=sys.stderr)
         return 1
     say(f"port {port} open ({baud} baud, 8N2): waiting for the robot's ready line; start the program on the robot")
