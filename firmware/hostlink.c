@@ -143,10 +143,16 @@ static int32_t check(int32_t kind, const int32_t *v, int32_t n)
     return (n == expected[kind]) ? HOSTLINK_QUEUED : HOSTLINK_BAD_COUNT;
 }
 
+/* Where the line's values go: the queue's free end, after the two words of its head.  With no
+   room (max 0) nothing is written, and the pointer stays inside the queue. */
+static int32_t *free_end(void)
+{
+    return (reading.max > 0) ? &queue[used + 2] : queue;
+}
+
 /* The line read so far ends: queue its command, or say why not. */
 static int32_t line_end(void)
 {
-    int32_t *values = &queue[used + 2];
     int32_t status;
     if (reading.kind < 0) {
         status = HOSTLINK_OTHER;
@@ -158,7 +164,7 @@ static int32_t line_end(void)
         status = (reading.max < LONGEST) ? HOSTLINK_FULL
             : ((reading.kind == BOARD_CMD_PATH) ? HOSTLINK_BAD_PATH : HOSTLINK_BAD_COUNT);
     } else {
-        status = check(reading.kind, values, reading.values.n);
+        status = check(reading.kind, free_end(), reading.values.n);
     }
     if (status == HOSTLINK_QUEUED) {
         queue[used] = reading.kind;
@@ -178,7 +184,7 @@ int32_t hostlink_byte(char c)
             return HOSTLINK_MORE;
         }
         if (reading.kind > 0) {
-            numbers_char(&reading.values, c, &queue[used + 2], reading.max);    /* the last value */
+            numbers_char(&reading.values, c, free_end(), reading.max);     /* the last value */
         }
         return line_end();
     }
@@ -186,10 +192,10 @@ int32_t hostlink_byte(char c)
         int32_t room = HOSTLINK_WORDS - used - 2;
         reading.letter = c;
         reading.kind = command_kind(c);
-        reading.max = (room < LONGEST) ? room : LONGEST;
+        reading.max = (room < 0) ? 0 : ((room < LONGEST) ? room : LONGEST);
         numbers_start(&reading.values);
     } else if (reading.kind > 0) {
-        numbers_char(&reading.values, c, &queue[used + 2], reading.max);
+        numbers_char(&reading.values, c, free_end(), reading.max);
     } else {
         /* not a command: the board reads it itself */
     }

@@ -175,3 +175,30 @@ def test_tether_says_when_the_robot_never_gets_ready(tmp_path, capsys):
 def test_tether_says_why_it_cannot_start(capsys):
     assert main(["tether", str(REPO / "scenarios" / "path_tracking.toml"), "--port", "/nonexistent/tty"]) == 1
     assert "port /nonexistent/tty: cannot open" in capsys.readouterr().err
+
+
+# ------------------------------------------------------------------ the same parser on the SIL board
+
+
+@pytest.fixture(scope="module")
+def sil_host(tmp_path_factory) -> Path:
+    directory = tmp_path_factory.mktemp("sil_link")
+    fw = deploy.render(load(REPO / "rules" / "navigation.fuzzy"), "navigation", "navigation", "sil")
+    deploy.write(fw, directory)
+    return db.build_sil(fw, directory, "host")
+
+
+@pytest.mark.parametrize("lines, reason", [
+    # 5 + 6 + 22 + 5 + 6 + 3 words queued; the drop's 4 do not fit, nor the 3 after it
+    (["P 0 0 0", "C 1 2 3 4", "X " + " ".join(["1"] * 20), "P 0 0 0", "C 1 2 3 4", "M 1", "D 0 0", "M 2"],
+     "too many commands in one period: D 0 0"),
+    (["P 1 2 99999999999"], "bad line: P 1 2 99999999999"),
+    (["W 17 " + " ".join(["1"] * 34)], "bad path: W 17"),
+    (["C 1 2 3"], "wrong number of values: C 1 2 3"),
+    (["Z 1"], "unknown line: Z 1"),
+])
+def test_the_sil_board_stops_on_a_line_it_cannot_take(sil_host, lines, reason):
+    done = subprocess.run([str(sil_host)], input="\n".join(lines + ["S 0 0 0 0 0 0 0 0 0 0"]) + "\n",
+                          capture_output=True, text=True, timeout=30)
+    assert done.returncode == 3
+    assert done.stderr.startswith(f"sil board: {reason}")
