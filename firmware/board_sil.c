@@ -38,6 +38,20 @@ static void fail(const char *what, const char *line)
     exit(3);
 }
 
+/* What a hostlink status means, for the message (only this board prints one: the khepera board
+   reports the number, and its ROM keeps no strings). */
+static const char *reason(int32_t status)
+{
+    switch (status) {
+    case HOSTLINK_BAD_LINE: return "bad line";
+    case HOSTLINK_BAD_COUNT: return "wrong number of values";
+    case HOSTLINK_BAD_PATH: return "bad path";
+    case HOSTLINK_FULL: return "too many commands in one period";
+    case HOSTLINK_TOO_LONG: return "line too long";
+    default: return "unknown line";
+    }
+}
+
 static void put(const char *line)
 {
     (void)fputs(line, stdout);
@@ -64,11 +78,11 @@ int board_wait_period(void)
         int32_t status;
         int k;
         if ((strchr(line, '\n') == NULL) && (strlen(line) == ((sizeof line) - 1u))) {
-            fail(hostlink_reason(HOSTLINK_TOO_LONG), line);
+            fail(reason(HOSTLINK_TOO_LONG), line);
         }
         status = hostlink_line(line);
         if (status < 0) {
-            fail(hostlink_reason(status), line);
+            fail(reason(status), line);
         }
         if (status == HOSTLINK_QUEUED) {
             continue;

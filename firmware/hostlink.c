@@ -362,15 +362,3 @@ int32_t hostlink_trace(char *buf, int32_t size, const int16_t *in, int32_t n_in,
     }
     return end(&w);
 }
-
-const char *hostlink_reason(int32_t status)
-{
-    switch (status) {
-    case HOSTLINK_BAD_LINE: return "bad line";
-    case HOSTLINK_BAD_COUNT: return "wrong number of values";
-    case HOSTLINK_BAD_PATH: return "bad path";
-    case HOSTLINK_FULL: return "too many commands in one period";
-    case HOSTLINK_TOO_LONG: return "line too long";
-    default: return "unknown line";
-    }
-}

@@ -53,7 +53,5 @@ int32_t hostlink_speeds(char *buf, int32_t size, int16_t left, int16_t right);
 int32_t hostlink_readings(char *buf, int32_t size, const int16_t ir[BOARD_N_IR]);
 int32_t hostlink_trace(char *buf, int32_t size, const int16_t *in, int32_t n_in, const int16_t *out,
                        int32_t n_out);
-/* What a negative status means, for a message. */
-const char *hostlink_reason(int32_t status);
 
 #endif /* HOSTLINK_H */
