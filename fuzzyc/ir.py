@@ -52,7 +52,35 @@ floors for negative numbers too, written portably in C):
                                     w = (q << 15) + ((((n - q e) << 15) + (e >> 1)) / e):
                                     w d / (1 + (1 - w)(1 - d)) to 2^-16 of itself
               with the weight and the wide/Q15 strengths as under min (Q15 ANDS) or product
-              (WIDE_ANDS).  The exact ones give the same integers in any order; the literals
+              (WIDE_ANDS).  A rule whose condition is an OR of conjunctions that cannot be
+              split into one rule per conjunction (an OR other than max, or an output that
+              does not aggregate by max) is one row per conjunction, in the condition's
+              order: every row but the last has or_next set and concludes nothing, and its
+              wide strength w (before the weight) is OR-ed into A (0 before a rule's first
+              row) and the row ends; the last row's own w becomes OR(A, w), then A = 0,
+              and the weight and what follows apply to it (Q15 ANDS: strength = (w + 2^14)
+              >> 15).  OR (or_op) on wide strengths, S(0, b) = b, S(a, 0) = a, else:
+                max                 max(a, b)                                (exact)
+                bounded_sum, normalized_sum  min(2^30, a + b)                (exact)
+                drastic_sum         2^30                                     (exact)
+                nilpotent_maximum   2^30 if a + b >= 2^30 - 2^17, else max(a, b): 1 where the
+                                    degrees sum to 1 within four Q15 steps (their rounding puts
+                                    a sum of exactly 1 a step either side)
+                probabilistic_sum   min(2^30, a + wide_product(b, ((2^30 - a) + 2^14) >> 15))
+                einstein_sum        (uint32) n = a + b, e = ONE + ((wide_product(a, (b + 2^14)
+                                    >> 15) + 2^14) >> 15), q = n / e, min(2^30, (q << 15) +
+                                    ((((n - q e) << 15) + (e >> 1)) / e))
+                hamacher_sum        m = wide_product(a, (b + 2^14) >> 15);  m <= 2^29: n =
+                                    max(0, (a - m) + (b - m)), e = ONE - ((m + 2^14) >> 15),
+                                    the quotient n / e as above;  else the dual 1 - H(p, r)
+                                    of p = 2^30 - a, r = 2^30 - b (2^30 if p or r is 0):
+                                    n = wide_product(p, (r + 2^14) >> 15), e = p + r - n, k the
+                                    smallest shift with e >> k < 2^16, n' = n >> k, e' = e >> k,
+                                    q = (n' << 15) / e', H = (q << 15) + ((((n' << 15) - q e')
+                                    << 15) + (e' >> 1)) / e'
+              each within a Q15 step of the exact value (the products round one operand to
+              Q15); a rule's rows are candidates together: the last row's mask bits are the
+              union of its rows' bits, and a row that is no candidate has w = 0.  The exact ones give the same integers in any order; the literals
               of hamacher and einstein fold in the order the condition names them (rule
               order, as the reference engine folds), the others in input order.
   levels      wide levels: level[output][term] = the max of the wide strengths of the rules
@@ -292,6 +320,7 @@ class Rule:
     weight: int  # Q15
     line: int  # in the source, for reports
     order: tuple[int, ...] = ()  # the inputs the condition tests, in the order it names them
+    or_next: bool = False  # an alternative OR-ed into the next row (see strength)
 
 
 def folds_in_rule_order(and_op: str, rules) -> bool:
@@ -353,6 +382,7 @@ class Controller:
     surface: tuple[tuple[int, ...], ...] = ()  # [output] -> int16 values, input 0 varying slowest
     sizes: Sizes = Sizes(0, 0, ())
     why: str = ""  # surface strategy: why the rules strategy was not taken
+    or_op: str = "max"  # the s-norm of the rows that have or_next (see strength)
 
 
 @dataclass(frozen=True)

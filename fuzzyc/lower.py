@@ -160,6 +160,7 @@ def _lower_rules(rb: model.RuleBase, path: str, sha: str) -> ir.Controller:
     )
     controller = ir.Controller(
         name=rb.name, source_path=path, source_sha256=sha, strategy="rules", and_op=rb.inference.and_,
+        or_op=rb.inference.or_,
         inputs=inputs, outputs=outputs, rules=rules, masks=masks, mask_words=words,
         idle=tuple(_mask(rules, i, -1, words) for i in range(len(rb.inputs))),
         aggregation=aggregation, sum_shift=_sum_shift(rules) if aggregation == "sum" else 0,
@@ -457,8 +458,8 @@ def _dnf(expr: model.Expr, negate: bool, inf: model.Inference) -> list[dict[str,
     if isinstance(expr, model.Not):
         return _dnf(expr.operand, not negate, inf)
     is_and = isinstance(expr, model.And) != negate  # De Morgan
-    if negate and inf.and_ != "min":
-        raise Unsupported("'not' of a compound condition needs 'and = min' (De Morgan)")
+    if negate and (inf.and_ != "min" or inf.or_ != "max"):
+        raise Unsupported("'not' of a compound condition needs 'and = min' and 'or = max' (De Morgan)")
     parts = [_dnf(o, negate, inf) for o in expr.operands]
     if is_and:
         result = [{}]
@@ -467,9 +468,6 @@ def _dnf(expr: model.Expr, negate: bool, inf: model.Inference) -> list[dict[str,
                 raise Unsupported("'or' inside 'and' needs 'or = max' (distributivity)")
             result = [_merge(a, b) for a in result for b in alternatives]
         return result
-    if inf.or_ != "max" or inf.aggregation != "max":
-        raise Unsupported("an 'or' condition needs 'or = max' and 'aggregation = max', so that it can be "
-                          "split into one rule per alternative")
     return [conj for alternatives in parts for conj in alternatives]
 
 
@@ -480,12 +478,22 @@ def _merge(a: dict, b: dict) -> dict:
     return {**a, **b}
 
 
+def _splits(rb: model.RuleBase) -> bool:
+    """Whether a rule whose condition is an OR may be one rule per alternative: under
+    'or = max' where every output aggregates by max, the strongest alternative decides
+    alike (else its rows are OR-ed into one strength, ir: strength)."""
+    return rb.inference.or_ == "max" and all(rb.inference_for(v).aggregation == "max" for v in rb.outputs)
+
+
 def _rules(rb: model.RuleBase):
-    """The IR rules, one per conjunction of each antecedent; under an AND that rounds
-    (ir.ORDERED_ANDS) each keeps the order its condition names the inputs in."""
+    """The IR rules, one per conjunction of each antecedent (split, or alternatives
+    OR-ed into the last: see _splits); under an AND that rounds (ir.ORDERED_ANDS)
+    each keeps the order its condition names the inputs in."""
     column = {var.name: i for i, var in enumerate(rb.inputs)}
+    splits = _splits(rb)
     for rule in rb.rules:
-        for conj in _dnf(rule.antecedent, False, rb.inference):
+        conjunctions = _dnf(rule.antecedent, False, rb.inference)
+        for k, conj in enumerate(conjunctions):
             literals = []
             for var in rb.inputs:
                 if var.name not in conj:
@@ -493,21 +501,26 @@ def _rules(rb: model.RuleBase):
                 else:
                     term, negated = conj[var.name]
                     literals.append(var.term_index(term) | (ir.NEGATED if negated else 0))
-            then = rule.consequents
+            or_next = not splits and k + 1 < len(conjunctions)
+            then = {} if or_next else rule.consequents
             consequents = tuple(var.term_index(then[var.name]) if var.name in then else ir.NO_TERM
                                 for var in rb.outputs)
             order = tuple(column[name] for name in conj) if rb.inference.and_ in ir.ORDERED_ANDS else ()
-            yield ir.Rule(tuple(literals), consequents, round(rule.weight * ir.ONE), rule.line, order)
+            weight = ir.ONE if or_next else round(rule.weight * ir.ONE)
+            yield ir.Rule(tuple(literals), consequents, weight, rule.line, order, or_next)
 
 
 def _mask(rules, input_index: int, term: int, words: int) -> tuple[int, ...]:
     """The rules that term `term` of the input can make fire (term -1: the rules
     that need none of its terms)."""
     bits = 0
+    earlier = False  # an earlier row of the same rule fits: its last row is a candidate too
     for r, rule in enumerate(rules):
         literal = rule.literals[input_index]
-        if literal == ir.DONT_CARE or literal & ir.NEGATED or literal == term:
+        fits = literal == ir.DONT_CARE or bool(literal & ir.NEGATED) or literal == term
+        if fits or (earlier and not rule.or_next):
             bits |= 1 << r
+        earlier = (earlier or fits) and rule.or_next
     return tuple((bits >> (32 * w)) & 0xFFFFFFFF for w in range(words))
 
 

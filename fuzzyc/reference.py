@@ -80,7 +80,7 @@ class ReferenceEngine:
             result.append((names, np.array([i for i, _ in members]), terms))
         return result
 
-    def _conjunctive_firing(self, x: np.ndarray) -> np.ndarray:
+    def _conjunctive_firing(self, x: np.ndarray, quantum: float | None) -> np.ndarray:
         """`firing` for plain conjunctions: each input term's degrees once, then the
         AND folded over the tested inputs in the rules' own order (the same numbers
         as the expression walk, a column of rules at a time).  Only the rules whose
@@ -89,6 +89,8 @@ class ReferenceEngine:
         neighbouring rows (`evaluate` sorts them) leaves most of a table's rules out."""
         degrees = {var.name: np.stack([t.membership(x[:, self._column[var.name]]) for t in var.terms]
                                       + [np.ones(len(x))], axis=1) for var in self.rulebase.inputs}
+        if quantum is not None:
+            degrees = {name: np.round(d / quantum) * quantum for name, d in degrees.items()}
         alive = {name: d.any(axis=0) for name, d in degrees.items()}
         ufunc = isinstance(self._and, np.ufunc)  # min, product: folded in place
         out = np.zeros((len(x), len(self.rulebase.rules)))
@@ -111,23 +113,25 @@ class ReferenceEngine:
             raise ValueError(f"expected {len(self.input_names)} input columns, got {x.shape[1]}")
         return np.clip(x, self._lo, self._hi)
 
-    def firing(self, x) -> np.ndarray:
+    def firing(self, x, quantum: float | None = None) -> np.ndarray:
         """Firing strength of every rule (weight applied, before its conclusions'
         hedges): shape (N, rules).  A rule whose conditions read an output's
         degrees is evaluated after the rules that give them (the checker rules
-        out loops)."""
+        out loops).  With `quantum`, every input term's (hedged) degree is first
+        rounded to a multiple of it (see evaluate)."""
         x = self.clamp(x)
         rules = self.rulebase.rules
         if not rules:
             return np.zeros((len(x), 0))
         if self._conjunctions is not None:
-            return self._conjunctive_firing(x)
+            return self._conjunctive_firing(x, quantum)
         strengths: dict[int, np.ndarray] = {}
         memberships: dict[tuple[str, str], np.ndarray] = {}  # each input term's degrees, once per call
 
         def strength(i: int) -> np.ndarray:
             if i not in strengths:
-                strengths[i] = rules[i].weight * self._strength(rules[i].antecedent, x, degree, memberships)
+                strengths[i] = rules[i].weight * self._strength(rules[i].antecedent, x, degree, memberships,
+                                                                quantum)
             return strengths[i]
 
         def degree(output: str, term: str) -> np.ndarray:
@@ -140,9 +144,12 @@ class ReferenceEngine:
 
     def evaluate(self, x, quantum: float | None = None) -> np.ndarray:
         """Crisp outputs for each input row: shape (N, outputs).  With `quantum`,
-        every rule strength is first rounded to a multiple of it: what a machine
-        whose degrees have that resolution can at best compute (verify measures
-        against it where the exact answer hangs on a smaller difference)."""
+        every input term's degree and every rule strength is first rounded to a
+        multiple of it: what a machine whose degrees have that resolution can at
+        best compute (verify measures against it where the exact answer hangs on a
+        smaller difference: thin strengths, and the sums of degrees that a
+        nilpotent or drastic norm tests against 1, which float rounding puts a
+        hair's breadth either side)."""
         x = self.clamp(x)
         chunk = max(256, min(_CHUNK, (1 << 21) // max(1, len(self.rulebase.rules))))  # bounds the memory
         if len(x) <= chunk:
@@ -156,7 +163,7 @@ class ReferenceEngine:
         out = np.empty((len(x), len(self.output_names)))
         for start in range(0, len(x), chunk):
             rows = x[start:start + chunk]
-            strengths = self.firing(rows)
+            strengths = self.firing(rows, quantum)
             if quantum is not None:
                 strengths = np.round(strengths / quantum) * quantum
             columns = {name: rows[:, i] for i, name in enumerate(self.input_names)}
@@ -175,7 +182,8 @@ class ReferenceEngine:
 
     # ------------------------------------------------------------ antecedents
 
-    def _strength(self, expr: model.Expr, x: np.ndarray, degree, memberships: dict) -> np.ndarray:
+    def _strength(self, expr: model.Expr, x: np.ndarray, degree, memberships: dict,
+                  quantum: float | None = None) -> np.ndarray:
         """The degree of a condition; `degree(output, term)` gives an output's."""
         if isinstance(expr, model.Is):
             if expr.term is None:  # `is any`
@@ -189,12 +197,14 @@ class ReferenceEngine:
                         x[:, self._column[expr.variable]])
                 mu = memberships[key]
             mu = hedges.apply(expr.hedges, mu)
+            if quantum is not None and not expr.output:
+                mu = np.round(mu / quantum) * quantum
             return 1.0 - mu if expr.negated else mu
         if isinstance(expr, model.Not):
-            return 1.0 - self._strength(expr.operand, x, degree, memberships)
+            return 1.0 - self._strength(expr.operand, x, degree, memberships, quantum)
         if not expr.operands:  # a table row with every input '-': always applies
             return np.ones(len(x))
-        values = [self._strength(o, x, degree, memberships) for o in expr.operands]
+        values = [self._strength(o, x, degree, memberships, quantum) for o in expr.operands]
         return norms.fold(self._and if isinstance(expr, model.And) else self._or, values)
 
     # ------------------------------------------------------------ consequents

@@ -111,11 +111,28 @@ def test_unknown_hedge_is_a_diagnostic_with_a_suggestion():
     assert "a rule needs 'then'" in str(info.value) or "not a hedge" in str(info.value)
 
 
-def test_hedged_and_curved_operator_bases_compile_to_a_verified_surface(write):
-    text = (BASE.replace("AND", "einstein_product").replace("OR", "max").replace("IMPLICATION", "min")
-            .replace("AGGREGATION", "probabilistic_sum"))
+@pytest.mark.parametrize("operators", [CASES[0], CASES[1], CASES[4], ("einstein_product", "max", "min",
+                                                                      "probabilistic_sum")])
+def test_an_or_under_any_s_norm_and_aggregation_compiles_table_driven(operators):
+    """The second rule's 'or' cannot be split into two rules under these ORs and
+    aggregations: its two rows are OR-ed into one strength (ir: strength)."""
+    text = BASE
+    for name, value in zip(("AND", "OR", "IMPLICATION", "AGGREGATION"), operators):
+        text = text.replace(name, value)
+    program = fuzzyc.loads(text, "ops.fuzzy")
+    ((rb, controller),) = build.controllers(program, None)
+    assert controller.strategy == "rules", controller.why
+    assert [r.or_next for r in controller.rules] == [False, True, False, False]
+    report = verify.verify(program, rb, controller, samples=500, seed=1, grid_limit=0)
+    assert report.mismatch_count == 0, verify.render_report(report)
+    assert report.errors[0].max_percent < 0.5, report.errors
+
+
+def test_operator_bases_the_rules_strategy_cannot_take_compile_to_a_verified_surface(write):
+    text = (BASE.replace("AND", "bounded_difference").replace("OR", "bounded_sum")
+            .replace("IMPLICATION", "einstein_product").replace("AGGREGATION", "bounded_sum"))
     program = fuzzyc.load(write("ops.fuzzy", text))
     ((rb, controller),) = build.controllers(program, None)
-    assert controller.strategy == "surface"
+    assert controller.strategy == "surface" and "implication = einstein_product" in controller.why
     report = verify.verify(program, rb, controller, samples=500, seed=1, grid_limit=0)
     assert report.mismatch_count == 0, verify.render_report(report)

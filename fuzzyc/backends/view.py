@@ -53,9 +53,15 @@ def idle_integers(c: ir.Controller) -> list[int]:
 
 
 def norm_view(c: ir.Controller) -> dict:
-    """How the rules' AND folds (ir: strength): wide_and, its strengths folded in Q30;
-    ordered, the literals folded in the order each condition names them."""
-    return dict(wide_and=c.and_op in ir.WIDE_ANDS, ordered=ir.folds_in_rule_order(c.and_op, c.rules))
+    """How the rules' AND and OR fold (ir: strength): wide_and, its strengths folded in
+    Q30; ordered, the literals folded in the order each condition names them;
+    or_groups, some rule's alternatives OR-ed by or_op into one strength; wide_products,
+    whether the wide_product helper is used (by the AND or the OR)."""
+    or_groups = any(r.or_next for r in c.rules)
+    return dict(wide_and=c.and_op in ir.WIDE_ANDS, ordered=ir.folds_in_rule_order(c.and_op, c.rules),
+                or_groups=or_groups, or_op=c.or_op,
+                wide_products=c.and_op in ir.WIDE_ANDS or (
+                    or_groups and c.or_op in ("probabilistic_sum", "einstein_sum", "hamacher_sum")))
 
 
 def lifted_sums(c: ir.Controller) -> bool:
