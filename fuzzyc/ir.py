@@ -140,8 +140,16 @@ floors for negative numbers too, written portably in C):
               equal cells of the universe, from each term's degrees mu[t][k] (Q15, tabulated):
               implied v = min(h, mu) (wide levels: min(h, mu << 15)) or (mu * h + 2^14) >> 15;  max aggregation: per term,
               h its level, a[k] = max(a[k], v); otherwise per firing rule, h its strength,
-              a[k] += v (sum), min(ONE, a[k] + v) (bounded_sum), a[k] + v - ((a[k] v + 2^14) >> 15)
-              (probabilistic_sum);  then b[k] = a[k] >> s, s the smallest shift with (max of a) >> s
+              a[k] += v (sum), min(ONE, a[k] + v) (bounded_sum, normalized_sum), a[k] + v - ((a[k] v
+              + 2^14) >> 15) (probabilistic_sum);  the other t-norms as implication T(mu, h) and
+              s-norms as aggregation S(a[k], v), in Q15 (p = (x y + 2^14) >> 15 of the operands x, y):
+                bounded_difference, drastic_product, nilpotent_minimum, hamacher_product as under strength
+                einstein_product    x, y > 0: e = 2 ONE - (x + y - p), (x y + (e >> 1)) / e
+                drastic_sum         x if y = 0, y if x = 0, else ONE
+                einstein_sum        e = ONE + p, (((x + y) << 15) + (e >> 1)) / e (uint32)
+                hamacher_sum        e = ONE - p (0: ONE), min(ONE, ((max(0, x + y - 2p) << 15) + (e >> 1)) / e)
+                nilpotent_maximum   ONE if x + y >= ONE - 4 (as the OR), else max(x, y)
+              then b[k] = a[k] >> s, s the smallest shift with (max of a) >> s
               <= sample_limit = floor(2^30 / 2N^2) (no sum below can overflow), and
                 centroid   moment = sum (2k + 1) b[k], area = 2N sum b[k]
                 bisector   k the first with 2 (b[0] + .. + b[k]) >= T, T = sum b[k], c = b[0] + .. + b[k-1]:
@@ -189,10 +197,14 @@ RATIO_ONE = 1 << 16
 SURFACE_FRAC_BITS = 12
 
 # sampled outputs: the codes the backends switch on
-SAMPLED_IMPLICATIONS = {"min": 0, "product": 1}
+# (2: min on a wide level; 3 and up: the other t-norms in Q15, see sampled)
+SAMPLED_IMPLICATIONS = {"min": 0, "product": 1, "bounded_difference": 3, "drastic_product": 4,
+                        "nilpotent_minimum": 5, "hamacher_product": 6, "einstein_product": 7}
 # max folds per term (every t-norm is monotone: the strongest rule per term decides);
-# the others fold rule by rule, as the reference engine does
-SAMPLED_AGGREGATIONS = {"max": 0, "sum": 1, "bounded_sum": 2, "probabilistic_sum": 3}
+# the others fold rule by rule, as the reference engine does (a normalized sum of two is
+# a bounded sum; 4 and up: the other s-norms in Q15, see sampled)
+SAMPLED_AGGREGATIONS = {"max": 0, "sum": 1, "bounded_sum": 2, "probabilistic_sum": 3, "normalized_sum": 2,
+                        "drastic_sum": 4, "einstein_sum": 5, "hamacher_sum": 6, "nilpotent_maximum": 7}
 SAMPLED_DEFUZZIFIERS = {"centroid": 0, "bisector": 1, "mean_of_maxima": 2, "smallest_of_maxima": 3,
                         "largest_of_maxima": 4}
 

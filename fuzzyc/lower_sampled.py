@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import ir, model, terms
+from . import ir, model, norms, terms
 from .reference import ReferenceEngine, discrete_resolution, midpoints
 
 SAMPLE_COUNTS = (32, 64, 128, 256, 512)
@@ -127,7 +127,7 @@ def _emulate(rb: model.RuleBase, var: model.Variable, inf: model.Inference, stre
     """The sampled method in floating point (its sampling error, not its rounding)."""
     x = midpoints(0.0, 1.0, count)
     mu = [t.membership(midpoints(var.lo, var.hi, count)) for t in var.terms]
-    implied = (lambda h, m: np.minimum(h, m)) if inf.implication == "min" else (lambda h, m: h * m)
+    implied = norms.T_NORMS[inf.implication]
     n = len(strengths)
     agg = np.zeros((n, count))
     if inf.aggregation == "max":
@@ -139,8 +139,7 @@ def _emulate(rb: model.RuleBase, var: model.Variable, inf: model.Inference, stre
         for i, r in enumerate(rb.rules):
             if var.name in r.consequents:
                 v = implied(strengths[:, i:i + 1], mu[var.term_index(r.consequents[var.name])][None, :])
-                agg = {"sum": agg + v, "bounded_sum": np.minimum(1.0, agg + v),
-                       "probabilistic_sum": agg + v - agg * v}[inf.aggregation]
+                agg = norms.AGGREGATIONS[inf.aggregation](agg, v)
     total = agg.sum(axis=1)
     with np.errstate(invalid="ignore", divide="ignore"):
         if inf.defuzzify == "centroid":

@@ -22,6 +22,8 @@ from fuzzyc import build, deploy
 from conftest import ROOT, RULES
 from random_bases import random_base
 from test_norms_rules import BASE as NORM_BASE
+from test_operators import BASE as OPERATOR_BASE
+from test_or_alternatives import ALTERNATIVES
 from test_takagi_sugeno import NO_TERMS, VARIANTS
 
 DEVIATIONS = ROOT / "docs" / "misra.md"
@@ -37,6 +39,13 @@ EXTRA_BASES = {
     "norm_bounded": NORM_BASE.format(norm="bounded_difference"),
     "norm_hamacher": NORM_BASE.format(norm="hamacher_product"),
     "norm_einstein": NORM_BASE.format(norm="einstein_product"),
+    # a rule's alternatives OR-ed (ir: strength): Hamacher's two branches on Q15 strengths,
+    # Einstein's quotient on wide ones
+    "or_hamacher": ALTERNATIVES.replace("and = product", "and = min").replace("probabilistic_sum", "hamacher_sum"),
+    "or_einstein": ALTERNATIVES.replace("probabilistic_sum", "einstein_sum"),
+    # the sampled sets' other t-norms and s-norms (ir: sampled)
+    "sampled_norms": OPERATOR_BASE.replace("AND", "min").replace("OR", "max")
+    .replace("IMPLICATION", "hamacher_product").replace("AGGREGATION", "einstein_sum"),
 }
 FINDING = re.compile(r"^(?P<file>[^:]+):(?P<line>\d+):\d+:(?P<id>[^:]+):(?P<message>.*)$")
 

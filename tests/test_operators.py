@@ -111,11 +111,16 @@ def test_unknown_hedge_is_a_diagnostic_with_a_suggestion():
     assert "a rule needs 'then'" in str(info.value) or "not a hedge" in str(info.value)
 
 
-@pytest.mark.parametrize("operators", [CASES[0], CASES[1], CASES[4], ("einstein_product", "max", "min",
-                                                                      "probabilistic_sum")])
-def test_an_or_under_any_s_norm_and_aggregation_compiles_table_driven(operators):
-    """The second rule's 'or' cannot be split into two rules under these ORs and
-    aggregations: its two rows are OR-ed into one strength (ir: strength)."""
+@pytest.mark.parametrize("operators", CASES + [("einstein_product", "max", "min", "probabilistic_sum"),
+                                                ("min", "max", "hamacher_product", "einstein_sum"),
+                                                ("product", "max", "drastic_product", "hamacher_sum"),
+                                                ("min", "max", "bounded_difference", "nilpotent_maximum")])
+def test_every_operator_compiles_table_driven(operators):
+    """Every t-norm as AND and as implication, every s-norm as OR and as aggregation: the
+    second rule's 'or' cannot be split into two rules under these ORs and aggregations, so
+    its two rows are OR-ed into one strength (ir: strength); the implications and
+    aggregations beyond min, product, max and the sums fold the sampled sets in Q15
+    (ir: sampled)."""
     text = BASE
     for name, value in zip(("AND", "OR", "IMPLICATION", "AGGREGATION"), operators):
         text = text.replace(name, value)
@@ -126,13 +131,3 @@ def test_an_or_under_any_s_norm_and_aggregation_compiles_table_driven(operators)
     report = verify.verify(program, rb, controller, samples=500, seed=1, grid_limit=0)
     assert report.mismatch_count == 0, verify.render_report(report)
     assert report.errors[0].max_percent < 0.5, report.errors
-
-
-def test_operator_bases_the_rules_strategy_cannot_take_compile_to_a_verified_surface(write):
-    text = (BASE.replace("AND", "bounded_difference").replace("OR", "bounded_sum")
-            .replace("IMPLICATION", "einstein_product").replace("AGGREGATION", "bounded_sum"))
-    program = fuzzyc.load(write("ops.fuzzy", text))
-    ((rb, controller),) = build.controllers(program, None)
-    assert controller.strategy == "surface" and "implication = einstein_product" in controller.why
-    report = verify.verify(program, rb, controller, samples=500, seed=1, grid_limit=0)
-    assert report.mismatch_count == 0, verify.render_report(report)

@@ -64,6 +64,15 @@ def norm_view(c: ir.Controller) -> dict:
                     or_groups and c.or_op in ("probabilistic_sum", "einstein_sum", "hamacher_sum")))
 
 
+def sampled_norms(c: ir.Controller) -> dict:
+    """Whether some sampled output implies by a t-norm other than min and product
+    (sampled_t_norms) or aggregates by an s-norm other than max and the sums
+    (sampled_s_norms): their Q15 folds are emitted only then (ir: sampled)."""
+    sampled = [o for o in c.outputs if o.method == "sampled"]
+    return dict(sampled_t_norms=any(ir.SAMPLED_IMPLICATIONS[o.implication] >= 3 for o in sampled),
+                sampled_s_norms=any(ir.SAMPLED_AGGREGATIONS[o.sample_aggregation] >= 4 for o in sampled))
+
+
 def lifted_sums(c: ir.Controller) -> bool:
     """Whether the centres of sums lift their rules' wide strengths (ir: centroid): under a
     wide AND (levels "wide"), all of them, as the AND is the controller's."""
