@@ -106,6 +106,8 @@ def _program_view(controller: ir.Controller | ir.Composite, navigation: bool = T
             k_one=round(1.0 * k.step_den / k.step_num),
             replan_turn_speed_raw=round(100 * tasks.REPLAN_TURN_SPEED),
             replan_turn_release=round(10 * tasks.REPLAN_TURN_RELEASE),
+            guard_level=round(tasks.GUARD_LEVEL), guard_release=round(tasks.GUARD_RELEASE),
+            guard_speed_raw=round(100 * tasks.GUARD_SPEED),
         )
     return view
 

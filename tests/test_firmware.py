@@ -13,7 +13,7 @@ import pytest
 
 from fuzzyc import deploy, deploy_build as db, load
 from fuzzyc.cli import main
-from fuzzyc.sim import sil
+from fuzzyc.sim import sil, tasks
 from fuzzyc.sim.scenario import Run, load_scenario
 
 REPO = Path(__file__).resolve().parents[1]
@@ -183,6 +183,24 @@ def test_the_firmware_gets_round_the_dead_end_with_the_gap_rows():
     python = Run(scenario, 1, seed=0)
     expected = python.run()[0]
     assert metrics["task_met"] and metrics["collisions"] == 0 and metrics["replans"] == expected["replans"] == 1
+    assert metrics["firmware"]["controller_mismatches"] == 0
+    assert sil.compare(run, python)["max_position_difference_mm"] < 1.0
+
+
+def test_the_firmware_guard_turns_as_the_python_task(monkeypatch):
+    """scenarios/avoid_box.toml (the paper's rules): the guard (tasks.py, a front sensor at 900 or
+    more turns the robot on the spot) acts for some periods and takes the robot round the box;
+    the firmware's guard does it the same way, on the same seed, within a millimetre."""
+    scenario = load_scenario(SCENARIOS / "avoid_box.toml")
+    run = sil.FirmwareRun(scenario, "host", seed=0)
+    metrics = run.run()
+    turns = []
+    guard_one = tasks.Navigation._guard_one
+    monkeypatch.setattr(tasks.Navigation, "_guard_one", lambda self, g: turns.append(guard_one(self, g)) or turns[-1])
+    python = Run(scenario, 1, seed=0)
+    expected = python.run()[0]
+    assert sum(1 for t in turns if t) > 5
+    assert metrics["task_met"] and expected["task_met"] and metrics["collisions"] == 0
     assert metrics["firmware"]["controller_mismatches"] == 0
     assert sil.compare(run, python)["max_position_difference_mm"] < 1.0
 

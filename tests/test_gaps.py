@@ -5,7 +5,9 @@ on a generated box (fuzzyc/sim/generate.py, the training seed) the paper's navig
 where the gap rows reach the goal, and on a generated pocket the gap rows reach the goal
 through the main program's replan (sim/dead_end.py: the mark, the retreat, the turn toward the
 new path), where the former replan (a 40 mm circle ahead, the path from where the robot stands,
-path tracking left to turn it) left the robot at the mouth.  tests/test_verify.py verifies both files fully (every file
+path tracking left to turn it) left the robot at the mouth; and on generated boxes the main
+program's guard (tasks.py) keeps the robot off the corner it turns away from, which it hit
+without the guard.  tests/test_verify.py verifies both files fully (every file
 in rules/); here a short verify keeps the link to this file's claim."""
 
 from __future__ import annotations
@@ -56,9 +58,11 @@ def modules():
     return {name: generated_module(RULES / f"{name}.fuzzy", name) for name in ("navigation", "navigation_gaps")}
 
 
-# box_1_0 of the training seed: 111 x 97 mm, flat face ahead, 19 mm off the path; the paper's
-# rules stall before it in HIGH VH VH VL VL (no row of appendix C), the gap rows turn away
-@pytest.mark.parametrize("kind, index", [("box", 0)])
+# box_1_13 of the training seed: 85 x 86 mm, flat face ahead, 50 mm off the path; the paper's
+# rules stall before it in VL HIGH LOW VL VL (no row of appendix C; the guard does not act, no
+# front sensor reads 900), the gap rows turn away.  (box_1_0, this test's box before the guard,
+# the paper's rules now pass: the guard turns the robot away from the face they stall at.)
+@pytest.mark.parametrize("kind, index", [("box", 13)])
 def test_a_generated_box_the_gap_rows_pass_and_the_paper_does_not(modules, kind, index):
     name, text = generate.scenarios(kind, index + 1, seed=1)[index]
     paper = simulate(scenario_from_text(text, ROOT / "scenarios" / f"{name}.toml"), modules["navigation"], 7)
@@ -66,6 +70,21 @@ def test_a_generated_box_the_gap_rows_pass_and_the_paper_does_not(modules, kind,
     gap_text = generate.with_controller(text, "navigation_gaps")
     gaps = simulate(scenario_from_text(gap_text, ROOT / "scenarios" / f"{name}.toml"), modules["navigation_gaps"], 7)
     assert gaps["task_met"] and gaps["collisions"] == 0, gaps
+
+
+# box_1_4 (132 x 72 mm, flat face ahead, 58 mm off the path) and box_1_5 (72 x 77 mm, turned
+# -33 deg, 2 mm off) of the training seed: without the guard the robot, turning away from the
+# box with collision avoidance leading, pivots about its inner wheel into the near corner
+@pytest.mark.parametrize("index", [4, 5])
+def test_the_guard_keeps_the_robot_off_the_corner_it_turns_away_from(modules, monkeypatch, index):
+    name, text = generate.scenarios("box", index + 1, seed=1)[index]
+    scenario = scenario_from_text(generate.with_controller(text, "navigation_gaps"),
+                                  ROOT / "scenarios" / f"{name}.toml")
+    now = simulate(scenario, modules["navigation_gaps"], 7)
+    assert now["task_met"] and now["collisions"] == 0 and now["min_clearance_mm"] > 0, now
+    monkeypatch.setattr(tasks, "GUARD_LEVEL", kh.IR_MAX + 1.0)     # no reading reaches it: no guard
+    before = simulate(scenario, modules["navigation_gaps"], 7)
+    assert before["collisions"] >= 1 and not before["task_met"], before
 
 
 def _former_replan(self, i, pose=None, readings=None):

@@ -174,7 +174,7 @@ def test_controller_wrapper_converts_units():
 
 
 # ---------------------------------------------------------------------- scenarios
-@pytest.mark.parametrize("name", ["path_tracking", "avoid_obstacle", "integrated", "dead_end_gaps"])
+@pytest.mark.parametrize("name", ["path_tracking", "avoid_obstacle", "avoid_box", "integrated", "dead_end_gaps"])
 def test_navigation_scenarios_meet_their_task(name):
     sc = load_scenario(SCENARIOS / f"{name}.toml")
     assert sc.noise.ir_sigma > 0 and sc.noise.slip_sigma > 0
@@ -186,10 +186,11 @@ def test_navigation_scenarios_meet_their_task(name):
     assert not failures
 
 
-@pytest.mark.parametrize("name", ["avoid_box", "dead_end"])
+@pytest.mark.parametrize("name", ["dead_end"])
 def test_known_failures_stall_in_an_uncovered_situation(name):
-    """The paper's LCA base has no rule for the situations in front of a flat face or at the mouth of
-    a pocket: the robot stops (K = 1, Speed = 0) and the stall is reported, not hidden."""
+    """The paper's LCA base has no rule for the situation at the mouth of a pocket: the robot stops
+    (K = 1, Speed = 0) and the stall is reported, not hidden.  (avoid_box, in front of a flat face,
+    was the other known failure until the main program's guard, tasks.py: it passes now.)"""
     sc = load_scenario(SCENARIOS / f"{name}.toml")
     assert sc.task.get("expect") == "fail"
     m = Run(sc, 1, seed=0, record=False).run()[0]
@@ -328,7 +329,7 @@ def test_simulate_and_plot_commands(tmp_path, capsys):
     assert simulate(SCENARIOS / "path_tracking.toml", seed=1, plot=png, as_json=True, progress=False) == 0
     assert png.stat().st_size > 10_000
     assert '"goal_reached": true' in capsys.readouterr().out
-    assert simulate(SCENARIOS / "avoid_box.toml", seed=0, progress=False) == 1
+    assert simulate(SCENARIOS / "dead_end.toml", seed=0, progress=False) == 1
     surf = tmp_path / "surface.png"
     assert plot_surface(ROOT / "rules" / "contour_tracking.fuzzy", "contour_tracking", "SL85", "SR85", "Steer",
                         {"SL45": 0, "SLR0": 0, "SR45": 0}, surf) == 0

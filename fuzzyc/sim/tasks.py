@@ -20,7 +20,16 @@ stands within the planner's margin of the mark, and turns on the spot toward the
 (REPLAN_TURN_SPEED, until the path is within REPLAN_TURN_RELEASE of the heading: the rules
 answer the sensors at a pocket's mouth with Speed VL or nothing, so path tracking could not
 turn the robot round) before the controller drives again; on a replanned path it turns so at
-each subgoal too (from the retreat, path tracking's wide turn missed the next subgoal).  The pose
+each subgoal too (from the retreat, path tracking's wide turn missed the next subgoal).  Its one
+reflex is exploration's guard (the GUARD_* constants): a front sensor (SL45, SLR0, SR45) at
+GUARD_LEVEL or more turns the robot on the spot, away from the side that reads more, until the
+three read below GUARD_RELEASE; the controller then drives again.  Without it the robot hit box
+corners it was turning away from (issue 16: every collision of the held-out boxes of
+bench/gap_rows.py, with either rule base, was with K at 0.93 or more, collision avoidance
+leading): at VL speed and a steer of 30 to 60 deg the robot pivots about its inner wheel and the
+front quarter on the outer side sweeps forward into the corner; a turn on the spot cannot
+touch anything (the body is round and turns about its centre).  The guard does not act during
+the turn toward a new path, nor does it change how Replan is counted.  The pose
 it uses is the odometry (``localisation = "odometry"``, the default: what the Khepera knows) or
 the true pose (``"true"``).
 
@@ -99,6 +108,10 @@ from .planner import Planner
 # The turn toward a new path after a replan (firmware/navigation.c.j2 has them from deploy.py):
 REPLAN_TURN_SPEED = 3.0      # Khepera speed units (8 mm/s each), the wheels opposite
 REPLAN_TURN_RELEASE = 15.0   # deg: |a| at most this ends the turn
+# Navigation's guard (firmware/navigation.c.j2 has them from deploy.py), exploration's defaults:
+GUARD_LEVEL = 900.0          # counts (about 9.5 mm): a front sensor at this or more starts the turn
+GUARD_RELEASE = 300.0        # counts: the three front sensors below this end it
+GUARD_SPEED = 3.0            # Khepera speed units, the wheels opposite
 
 
 def _clearance(value: float):
@@ -154,6 +167,7 @@ class Navigation:
         self.replan_max = np.zeros(n)                # the highest Replan the rules gave
         self.turning = np.zeros(n, dtype=bool)       # turning toward the path after a replan
         self.replanned = np.zeros(n, dtype=bool)     # on a replanned path: turn at each subgoal too
+        self.guard = np.zeros(n)                     # the guard's turn: +1 right, -1 left, 0 off
         self.stall_time = np.zeros(n)
         self.uncovered: list[set] = [set() for _ in range(n)]
         self.last = {}
@@ -229,12 +243,27 @@ class Navigation:
             if turning:
                 left, right = (-REPLAN_TURN_SPEED, REPLAN_TURN_SPEED) if a > 0 else (REPLAN_TURN_SPEED,
                                                                                      -REPLAN_TURN_SPEED)
+        guard = 0.0 if done or turning else self._guard_one(float(self.guard[0]))
+        self.guard[0] = guard
+        if guard != 0.0:
+            left, right = GUARD_SPEED * guard, -GUARD_SPEED * guard
         run = int(self.replan_run[0]) + 1 if replan > self.replan_threshold and not done and not turning else 0
         if run >= self.replan_steps:
             self._replan(0)
             run = 0
         self.replan_run[0] = run
         return np.array([left]), np.array([right])
+
+    def _guard_one(self, guard: float) -> float:
+        """The guard's turn this period (+1 right, -1 left, 0 off; see the module docstring),
+        from last period's and the front sensors."""
+        x = [float(self.last_inputs[n][0]) for n in kh.LOGICAL]
+        front = max(x[1], x[2], x[3])
+        if guard == 0.0 and front >= GUARD_LEVEL:
+            return 1.0 if x[0] + x[1] >= x[3] + x[4] else -1.0
+        if guard != 0.0 and front < GUARD_RELEASE:
+            return 0.0
+        return guard
 
     def control(self, out: dict) -> tuple[np.ndarray, np.ndarray]:
         if self.b.one:
@@ -254,6 +283,14 @@ class Navigation:
         spin = np.where(a > 0, REPLAN_TURN_SPEED, -REPLAN_TURN_SPEED)
         left = np.where(self.turning, -spin, left)
         right = np.where(self.turning, spin, right)
+        # the guard (_guard_one, step for step)
+        x = np.stack([self.last_inputs[n] for n in kh.LOGICAL], 1)
+        front = x[:, 1:4].max(1)
+        side = np.where(x[:, 0] + x[:, 1] >= x[:, 3] + x[:, 4], 1.0, -1.0)
+        self.guard = np.where((self.guard == 0) & (front >= GUARD_LEVEL), side, self.guard)
+        self.guard[(front < GUARD_RELEASE) | self.done | self.turning] = 0.0
+        left = np.where(self.guard != 0, GUARD_SPEED * self.guard, left)
+        right = np.where(self.guard != 0, -GUARD_SPEED * self.guard, right)
         # replanning
         np.maximum(self.replan_max, out["Replan"], out=self.replan_max)
         high = out["Replan"] > self.replan_threshold
