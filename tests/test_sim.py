@@ -200,6 +200,30 @@ def test_known_failures_stall_in_an_uncovered_situation(name):
         assert m["replans"] == 0 and m["max_replan"] <= 0.5
 
 
+def test_the_navigation_guard_is_the_same_in_the_batch_and_the_one_robot_path():
+    """tasks.Navigation's guard (a front sensor at GUARD_LEVEL or more turns the robot on the
+    spot until the three read below GUARD_RELEASE) exists twice, in _control_one and in the batch
+    control: fed the same readings and outputs, the two give the same wheels and the same turn."""
+    sc = load_scenario(SCENARIOS / "avoid_box.toml")
+    one = Run(sc, 1, seed=0, record=False).task
+    batch = Run(sc, 1, seed=0, record=False).task
+    batch.b.one = False                 # the same task through its batch path
+    rng = np.random.default_rng(3)
+    levels = np.concatenate([np.linspace(0, 1023, 25), np.linspace(1023, 0, 25)] * 3)
+    out = {"K": np.array([1.0]), "Speed": np.array([1.0]), "Steer": np.array([30.0]),
+           "Replan": np.array([0.0]), "left": np.array([1.2]), "right": np.array([0.4])}
+    turns = []
+    for k, level in enumerate(levels):
+        x = rng.integers(0, 400, 5).astype(float)
+        x[1 + k % 3] = level            # SL45, SLR0 or SR45 sweeps up and down
+        ins = {"d": np.array([0.0]), "a": np.array([20.0]), **{n: np.array([v]) for n, v in zip(kh.LOGICAL, x)}}
+        one.last_inputs = batch.last_inputs = ins
+        assert [float(w[0]) for w in one.control(out)] == [float(w[0]) for w in batch.control(out)]
+        assert one.guard[0] == batch.guard[0]
+        turns.append(float(one.guard[0]))
+    assert {-1.0, 0.0, 1.0} <= set(turns)
+
+
 def test_replan_rises_inside_a_narrow_pocket():
     """Appendix C's nine "dead end" rows (Replan HIGH) need both side sensors at HIGH or VH and the
     45-deg ones about VH: the robot inside a pocket at most about 90 mm wide.  There the generated
