@@ -59,8 +59,8 @@ def modules():
 
 
 # box_1_13 of the training seed: 85 x 86 mm, flat face ahead, 50 mm off the path; the paper's
-# rules stall before it in VL HIGH LOW VL VL (no row of appendix C; the guard does not act, no
-# front sensor reads 900), the gap rows turn away.  (box_1_0, this test's box before the guard,
+# rules stall before it in VL HIGH LOW VL VL (no row of appendix C, and no front sensor near
+# the guard's 900), the gap rows turn away.  (box_1_0, this test's box before the guard,
 # the paper's rules now pass: the guard turns the robot away from the face they stall at.)
 @pytest.mark.parametrize("kind, index", [("box", 13)])
 def test_a_generated_box_the_gap_rows_pass_and_the_paper_does_not(modules, kind, index):
