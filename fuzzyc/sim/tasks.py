@@ -108,7 +108,8 @@ from .planner import Planner
 # The turn toward a new path after a replan (firmware/navigation.c.j2 has them from deploy.py):
 REPLAN_TURN_SPEED = 3.0      # Khepera speed units (8 mm/s each), the wheels opposite
 REPLAN_TURN_RELEASE = 15.0   # deg: |a| at most this ends the turn
-# Navigation's guard (firmware/navigation.c.j2 has them from deploy.py), exploration's defaults:
+# The guard (firmware/navigation.c.j2 has them from deploy.py); exploration's defaults, which its
+# [task] keys guard_level, guard_release and guard_speed override (navigation has no such keys):
 GUARD_LEVEL = 900.0          # counts (about 9.5 mm): a front sensor at this or more starts the turn
 GUARD_RELEASE = 300.0        # counts: the three front sensors below this end it
 GUARD_SPEED = 3.0            # Khepera speed units, the wheels opposite
@@ -587,9 +588,9 @@ class Exploration:
         self.min_grasps = int(spec.get("min_grasps", 1))
         self.settle = float(spec.get("settle", 25.0))
         # the main program's reflexes (see the module docstring)
-        self.guard_level = float(spec.get("guard_level", 900.0))
-        self.guard_release = float(spec.get("guard_release", 300.0))
-        self.guard_speed = float(spec.get("guard_speed", 3.0))
+        self.guard_level = float(spec.get("guard_level", GUARD_LEVEL))
+        self.guard_release = float(spec.get("guard_release", GUARD_RELEASE))
+        self.guard_speed = float(spec.get("guard_speed", GUARD_SPEED))
         self.backoff_time = float(spec.get("backoff_time", 1.0))
         self.backoff_speed = float(spec.get("backoff_speed", 3.0))
         self.drop_room = float(spec.get("drop_room", 140.0))
