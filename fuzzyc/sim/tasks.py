@@ -24,9 +24,9 @@ each subgoal too (from the retreat, path tracking's wide turn missed the next su
 reflex is exploration's guard (the GUARD_* constants): a front sensor (SL45, SLR0, SR45) at
 GUARD_LEVEL or more turns the robot on the spot, away from the side that reads more, until the
 three read below GUARD_RELEASE; the controller then drives again.  Without it the robot hit box
-corners it was turning away from (issue 16: every collision of the held-out boxes of
-bench/gap_rows.py, with either rule base, was with K at 0.93 or more, collision avoidance
-leading): at VL speed and a steer of 30 to 60 deg the robot pivots about its inner wheel and the
+corners it was turning away from (issue 16: in the 16 collisions of bench/gap_rows.py's held-out
+boxes with the gap rows, collision avoidance led, K at 0.93 or more over the last 2 s in 15 of
+them; docs/self-optimisation.md): at VL speed and a steer of 30 to 60 deg the robot pivots about its inner wheel and the
 front quarter on the outer side sweeps forward into the corner; a turn on the spot cannot
 touch anything (the body is round and turns about its centre).  The guard does not act during
 the turn toward a new path, nor does it change how Replan is counted.  The pose
