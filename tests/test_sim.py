@@ -174,7 +174,7 @@ def test_controller_wrapper_converts_units():
 
 
 # ---------------------------------------------------------------------- scenarios
-@pytest.mark.parametrize("name", ["path_tracking", "avoid_obstacle", "integrated", "dead_end_gaps"])
+@pytest.mark.parametrize("name", ["path_tracking", "avoid_obstacle", "avoid_box", "integrated", "dead_end_gaps"])
 def test_navigation_scenarios_meet_their_task(name):
     sc = load_scenario(SCENARIOS / f"{name}.toml")
     assert sc.noise.ir_sigma > 0 and sc.noise.slip_sigma > 0
@@ -186,10 +186,11 @@ def test_navigation_scenarios_meet_their_task(name):
     assert not failures
 
 
-@pytest.mark.parametrize("name", ["avoid_box", "dead_end"])
+@pytest.mark.parametrize("name", ["dead_end"])
 def test_known_failures_stall_in_an_uncovered_situation(name):
-    """The paper's LCA base has no rule for the situations in front of a flat face or at the mouth of
-    a pocket: the robot stops (K = 1, Speed = 0) and the stall is reported, not hidden."""
+    """The paper's LCA base has no rule for the situation at the mouth of a pocket: the robot stops
+    (K = 1, Speed = 0) and the stall is reported, not hidden.  (avoid_box, in front of a flat face,
+    was the other known failure until the main program's guard, tasks.py: it passes now.)"""
     sc = load_scenario(SCENARIOS / f"{name}.toml")
     assert sc.task.get("expect") == "fail"
     m = Run(sc, 1, seed=0, record=False).run()[0]
@@ -197,6 +198,30 @@ def test_known_failures_stall_in_an_uncovered_situation(name):
     assert m["uncovered_stalls"]
     if name == "dead_end":           # stalled at the mouth, the dead-end rows never win
         assert m["replans"] == 0 and m["max_replan"] <= 0.5
+
+
+def test_the_navigation_guard_is_the_same_in_the_batch_and_the_one_robot_path():
+    """tasks.Navigation's guard (a front sensor at GUARD_LEVEL or more turns the robot on the
+    spot until the three read below GUARD_RELEASE) exists twice, in _control_one and in the batch
+    control: fed the same readings and outputs, the two give the same wheels and the same turn."""
+    sc = load_scenario(SCENARIOS / "avoid_box.toml")
+    one = Run(sc, 1, seed=0, record=False).task
+    batch = Run(sc, 1, seed=0, record=False).task
+    batch.b.one = False                 # the same task through its batch path
+    rng = np.random.default_rng(3)
+    levels = np.concatenate([np.linspace(0, 1023, 25), np.linspace(1023, 0, 25)] * 3)
+    out = {"K": np.array([1.0]), "Speed": np.array([1.0]), "Steer": np.array([30.0]),
+           "Replan": np.array([0.0]), "left": np.array([1.2]), "right": np.array([0.4])}
+    turns = []
+    for k, level in enumerate(levels):
+        x = rng.integers(0, 400, 5).astype(float)
+        x[1 + k % 3] = level            # SL45, SLR0 or SR45 sweeps up and down
+        ins = {"d": np.array([0.0]), "a": np.array([20.0]), **{n: np.array([v]) for n, v in zip(kh.LOGICAL, x)}}
+        one.last_inputs = batch.last_inputs = ins
+        assert [float(w[0]) for w in one.control(out)] == [float(w[0]) for w in batch.control(out)]
+        assert one.guard[0] == batch.guard[0]
+        turns.append(float(one.guard[0]))
+    assert {-1.0, 0.0, 1.0} <= set(turns)
 
 
 def test_replan_rises_inside_a_narrow_pocket():
@@ -328,7 +353,7 @@ def test_simulate_and_plot_commands(tmp_path, capsys):
     assert simulate(SCENARIOS / "path_tracking.toml", seed=1, plot=png, as_json=True, progress=False) == 0
     assert png.stat().st_size > 10_000
     assert '"goal_reached": true' in capsys.readouterr().out
-    assert simulate(SCENARIOS / "avoid_box.toml", seed=0, progress=False) == 1
+    assert simulate(SCENARIOS / "dead_end.toml", seed=0, progress=False) == 1
     surf = tmp_path / "surface.png"
     assert plot_surface(ROOT / "rules" / "contour_tracking.fuzzy", "contour_tracking", "SL85", "SR85", "Steer",
                         {"SL45": 0, "SLR0": 0, "SR45": 0}, surf) == 0
