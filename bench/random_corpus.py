@@ -3,6 +3,7 @@
     python bench/random_corpus.py                 # 100 random bases, CPU32 figures for 12 of them
     python bench/random_corpus.py --count 20 --cpu32 4
     python bench/random_corpus.py --scale         # also the 100 / 1,000 / 6,561-rule tables
+    python bench/random_corpus.py --full --count 12 --cpu32 0   # every setting the language has
 
 Each base comes from `tests/random_bases.py` (2-5 inputs, 2-7 triangles or trapezoids per
 variable overlapping freely, 3-30 rules, every inference setting the rules strategy takes).
@@ -12,7 +13,10 @@ points against the exact reference engine).  For the first --cpu32 bases that co
 for the issue's cost case (5 inputs, 7 overlapping terms a variable, 50 rules, two centroid
 outputs), `bench/run.py`'s Bench proves host C == Python and measures the CPU32 object and
 the instructions of one evaluation under qemu (mean and max over its sample and its overlap
-probes).  --scale times the default compile (with its error check) of full 4-input tables of
+probes).  --full takes `random_full_base` instead: any t-norm as AND and implication,
+any s-norm as OR and aggregation, every area defuzzifier, conditions with 'or', 'not',
+hedges and weights (slow: the reference integrates most of these by 10^4 midpoints).
+--scale times the default compile (with its error check) of full 4-input tables of
 9 terms, 100 / 1,000 / 6,561 rules, as a child process: wall time and peak memory.
 """
 
@@ -35,7 +39,7 @@ sys.path.insert(0, str(ROOT / "bench"))
 import fuzzyc  # noqa: E402
 from fuzzyc import build, verify  # noqa: E402
 from fuzzyc.progress import Stages  # noqa: E402
-from random_bases import random_base  # noqa: E402
+from random_bases import random_base, random_full_base  # noqa: E402
 
 COST_CASE = dict(inputs=5, terms=7, rules=50, outputs=2,
                  settings="and = min  implication = min  aggregation = max  defuzzify = centroid")
@@ -75,6 +79,7 @@ def main(argv=None) -> int:
     parser.add_argument("--count", type=int, default=100)
     parser.add_argument("--cpu32", type=int, default=12, help="bases measured on the CPU32 (default 12)")
     parser.add_argument("--scale", action="store_true")
+    parser.add_argument("--full", action="store_true", help="every inference setting and condition form")
     parser.add_argument("--quiet", action="store_true", help="no progress bar on a terminal")
     args = parser.parse_args(argv)
     from run import PLUGIN_SOURCE, Bench, Broken, run  # bench/run.py
@@ -87,8 +92,10 @@ def main(argv=None) -> int:
         work = Path(tmp)
         plugin = work / "libinsncount.so"
         run(["gcc", "-O2", "-shared", "-fPIC", "-fvisibility=hidden", "-o", str(plugin), str(PLUGIN_SOURCE)])
-        cases = [(seed, random_base(seed)) for seed in range(args.count)]
-        cases.append(("cost", random_base(1000, name="cost", **COST_CASE)))
+        generate = random_full_base if args.full else random_base
+        cases = [(seed, generate(seed)) for seed in range(args.count)]
+        if not args.full:
+            cases.append(("cost", random_base(1000, name="cost", **COST_CASE)))
         print(f"{'seed':>5}  {'and impl aggregation defuzzify':<44} {'outputs: method (samples)':<34} "
               f"{'ROM':>6} {'max err %':>9}  compile")
         with Stages(len(cases), "bench random corpus", quiet=args.quiet) as bar:
@@ -103,7 +110,8 @@ def main(argv=None) -> int:
                 _, errors = verify.measure(rb, controller)
                 took = time.perf_counter() - started
                 inf = rb.inference
-                settings = f"{inf.and_} {inf.implication} {inf.aggregation} {inf.defuzzify}"
+                settings = f"{inf.and_} {inf.or_ + ' ' if args.full else ''}{inf.implication} {inf.aggregation} " \
+                           f"{inf.defuzzify}"
                 methods = ", ".join(f"{o.method}" + (f" ({o.samples})" if o.samples else "") for o in controller.outputs)
                 error = max(e.max_percent for e in errors)
                 ok = controller.strategy == "rules" and error <= 0.5

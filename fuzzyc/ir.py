@@ -147,7 +147,7 @@ floors for negative numbers too, written portably in C):
                 einstein_product    x, y > 0: e = 2 ONE - (x + y - p), (x y + (e >> 1)) / e
                 drastic_sum         x if y = 0, y if x = 0, else ONE
                 einstein_sum        e = ONE + p, (((x + y) << 15) + (e >> 1)) / e (uint32)
-                hamacher_sum        e = ONE - p (0: ONE), min(ONE, ((max(0, x + y - 2p) << 15) + (e >> 1)) / e)
+                hamacher_sum        ONE - hamacher_product(ONE - x, ONE - y) (ONE if either is 0)
                 nilpotent_maximum   ONE if x + y >= ONE - 4 (as the OR), else max(x, y)
               then b[k] = a[k] >> s, s the smallest shift with (max of a) >> s
               <= sample_limit = floor(2^30 / 2N^2) (no sum below can overflow), and

@@ -22,8 +22,13 @@ def _hamacher_product(a, b):
 
 
 def _hamacher_sum(a, b):
+    """fuzzylite's (a + b - 2ab) / (1 - ab), written as 1 - pq / (p + q - pq) of the
+    complements p = 1 - a, q = 1 - b (the same number): fuzzylite's form cancels
+    catastrophically where a and b are both near 1 (a centroid of its sets came out
+    at 588 on a universe of 0 .. 100), this one adds only positive terms."""
+    p, q = 1.0 - a, 1.0 - b
     with np.errstate(invalid="ignore", divide="ignore"):
-        return np.where(a * b != 1.0, (a + b - 2.0 * a * b) / (1.0 - a * b), 1.0)
+        return np.where((p > 0.0) & (q > 0.0), 1.0 - (p * q) / (p + q - p * q), 1.0)
 
 
 T_NORMS = {

@@ -85,3 +85,40 @@ def random_base(seed: int, name: str | None = None, inputs: int | None = None, t
         lines.append(f"    if {antecedent} then {consequent}")
     lines.append("}")
     return "\n".join(lines) + "\n"
+
+
+def random_full_base(seed: int, name: str | None = None) -> str:
+    """A random Mamdani base over every inference setting the language has: any t-norm
+    as AND and implication, any s-norm as OR, any aggregation, every area defuzzifier,
+    and conditions written with 'or', 'not', hedges and rule weights.  The base itself is
+    `random_base`'s (a seed of its own), so that its seeds stay what they were."""
+    from fuzzyc import norms  # (the generator stays importable without the package for the bases above)
+
+    rng = np.random.default_rng(10_000 + seed)
+    settings = (f"and = {rng.choice(sorted(norms.T_NORMS))}  or = {rng.choice(sorted(norms.S_NORMS))}  "
+                f"implication = {rng.choice(sorted(norms.T_NORMS))}  "
+                f"aggregation = {rng.choice(sorted(norms.AGGREGATIONS))}  "
+                f"defuzzify = {rng.choice(FULL_DEFUZZIFIERS)}")
+    lines = random_base(seed, name=name or f"full{seed}", settings=settings).splitlines()
+    for k, line in enumerate(lines):
+        if not line.lstrip().startswith("if "):
+            continue
+        condition, conclusion = line.split(" then ")
+        if rng.random() < 0.4:
+            condition = condition.replace(" and ", " or ")
+        literals = condition.split(" is ")
+        for j in range(1, len(literals)):  # each literal: maybe hedged, maybe negated
+            draw = rng.random()
+            if draw < 0.15:
+                literals[j] = f"{rng.choice(CONDITION_HEDGES)} {literals[j]}"
+            elif draw < 0.25:
+                literals[j] = f"not {literals[j]}"
+        if rng.random() < 0.2:
+            conclusion += f" weight {round(float(rng.uniform(0.2, 1.0)), 2)}"
+        lines[k] = " is ".join(literals) + " then " + conclusion
+    return "\n".join(lines) + "\n"
+
+
+FULL_DEFUZZIFIERS = ("centroid", "centroid", "bisector", "mean_of_maxima", "smallest_of_maxima",
+                     "largest_of_maxima")
+CONDITION_HEDGES = ("very", "somewhat", "extremely", "seldom")
