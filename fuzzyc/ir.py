@@ -55,6 +55,19 @@ floors for negative numbers too, written portably in C):
               (WIDE_ANDS).  The exact ones give the same integers in any order; the literals
               of hamacher and einstein fold in the order the condition names them (rule
               order, as the reference engine folds), the others in input order.
+  hedges      a conclusion's hedges (`then y is very T`: rule.hedges[output], innermost first)
+              turn the rule's wide strength w (after its weight) into the one that rule gives
+              that output, each in int32 (a Q15 AND hedges w = strength << 15), and its Q15
+              strength is then (w + 2^14) >> 15:
+                very       sq(w) = a^2 + ((2ab + ((b b) >> 15) + 2^14) >> 15) with w = a 2^15 + b:
+                           w^2 / 2^30 rounded, exactly
+                extremely  2 sq(w) if w <= 2^29, else 2^30 - 2 sq(2^30 - w)
+                somewhat   root(w, 15)
+                seldom     root(2w, 14) if w <= 2^29, else 2^30 - root(2 (2^30 - w), 14)
+                any        2^30
+              root(y, e) = sqrt(y) 2^e (0 for y = 0): k the least with y 4^k >= 2^28, r the
+              square root of y 4^k rounded to the nearest integer (bit by bit, no division),
+              root = r << (e - k); so the root keeps 15 bits however thin y is
   levels      wide levels: level[output][term] = the max of the wide strengths of the rules
               concluding it (aggregation = sum: the sum of wide >> sum_shift, sum_shift the
               bit length that keeps the sum within 2^30); then per output back to Q15 by a
@@ -176,6 +189,12 @@ Q15_ANDS = ("min", "bounded_difference", "drastic_product", "nilpotent_minimum",
 WIDE_ANDS = ("product", "einstein_product")
 ORDERED_ANDS = ("hamacher_product", "einstein_product")  # rounded at each step: folded in rule order
 
+# a conclusion's hedges (see hedges): their codes, packed three bits each, innermost
+# first, into a uint16 per rule and output (0: none), so at most five
+HEDGE_CODES = {"very": 1, "extremely": 2, "somewhat": 3, "seldom": 4, "any": 5}
+HEDGE_BITS = 3
+MAX_CONCLUSION_HEDGES = 5
+
 DONT_CARE = 0xFF  # literal: the rule does not test this input
 NEGATED = 0x80  # literal flag: 'is not'
 NO_TERM = 0xFF  # consequent: the rule does not set this output
@@ -292,6 +311,9 @@ class Rule:
     weight: int  # Q15
     line: int  # in the source, for reports
     order: tuple[int, ...] = ()  # the inputs the condition tests, in the order it names them
+    # per output: the codes (HEDGE_CODES) of its conclusion's hedges, innermost first; () for
+    # a rule with no hedged conclusion (see hedges)
+    hedges: tuple[tuple[int, ...], ...] = ()
 
 
 def folds_in_rule_order(and_op: str, rules) -> bool:
@@ -299,6 +321,18 @@ def folds_in_rule_order(and_op: str, rules) -> bool:
     (a per-rule order table; see strength): an AND that rounds, and some condition that
     does not name its inputs in declaration order (else input order is that order)."""
     return and_op in ORDERED_ANDS and any(list(r.order) != sorted(r.order) for r in rules)
+
+
+def packed_hedges(rule: Rule) -> tuple[int, ...]:
+    """Per output, the rule's conclusion hedges as the backends hold them: their codes
+    HEDGE_BITS each, the innermost in the lowest bits (0: none)."""
+    codes = rule.hedges or ((),) * len(rule.consequents)
+    return tuple(sum(code << (HEDGE_BITS * k) for k, code in enumerate(chain)) for chain in codes)
+
+
+def hedged(rules) -> bool:
+    """Whether some rule hedges a conclusion (the backends then emit the hedge arithmetic)."""
+    return any(r.hedges for r in rules)
 
 
 def concluding(rules, output: int) -> int:

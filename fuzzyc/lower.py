@@ -127,9 +127,6 @@ def _input_common(var: model.Variable, index: int) -> dict:
 def _lower_rules(rb: model.RuleBase, path: str, sha: str) -> ir.Controller:
     if rb.inference.and_ not in ir.Q15_ANDS + ir.WIDE_ANDS:
         raise Unsupported(f"'and = {rb.inference.and_}': the rules strategy has no integer fold of it")
-    for rule in rb.rules:
-        if rule.then_hedges:
-            raise Unsupported(f"the rule on line {rule.line} has a hedge in a conclusion")
     rb = _hedged_terms(_inlined_chains(rb))
     inputs = tuple(_fuzzifier(v, i) for i, v in enumerate(rb.inputs))
     rules = tuple(_rules(rb))
@@ -146,6 +143,7 @@ def _lower_rules(rb: model.RuleBase, path: str, sha: str) -> ir.Controller:
     aggregation = by_levels.pop() if by_levels else "max"
     outputs = tuple(_with_rule_shift(o, rules) for o in outputs)
     if any(o.method == "weighted_sum" for o in outputs):
+        _check_weighted_sum_hedges(rb, outputs)
         if any(lit != ir.DONT_CARE and lit & ir.NEGATED for r in rules for lit in r.literals):
             raise Unsupported("weighted_sum bounds the strengths' sum by the partitions of unity, which "
                               "'is not' breaks")
@@ -165,6 +163,31 @@ def _lower_rules(rb: model.RuleBase, path: str, sha: str) -> ir.Controller:
         aggregation=aggregation, sum_shift=_sum_shift(rules) if aggregation == "sum" else 0,
     )
     return _with_sizes(controller)
+
+
+def _check_weighted_sum_hedges(rb: model.RuleBase, outputs) -> None:
+    """A weighted sum's shift holds the sum of its strengths within the partitions of
+    unity; of the conclusion hedges only `very` (x^2 <= x) never raises a strength."""
+    for out in outputs:
+        if out.method != "weighted_sum":
+            continue
+        for rule in rb.rules:
+            raising = [h for h in rule.hedges_for(out.name) if h != "very"]
+            if raising:
+                raise Unsupported(f"weighted_sum bounds the strengths' sum by the partitions of unity, which the "
+                                  f"hedge '{raising[0]}' in the conclusion on line {rule.line} can raise")
+
+
+def _conclusion_hedges(rb: model.RuleBase, rule: model.Rule) -> tuple[tuple[int, ...], ...]:
+    """Per output, the codes of the rule's conclusion hedges, innermost (last written)
+    first (ir: hedges); () when it has none."""
+    if not rule.then_hedges:
+        return ()
+    for output, words in rule.then_hedges:
+        if len(words) > ir.MAX_CONCLUSION_HEDGES:
+            raise Unsupported(f"the conclusion on '{output}' on line {rule.line} has {len(words)} hedges; the "
+                              f"rules strategy takes at most {ir.MAX_CONCLUSION_HEDGES}")
+    return tuple(tuple(ir.HEDGE_CODES[h] for h in reversed(rule.hedges_for(var.name))) for var in rb.outputs)
 
 
 def _with_rule_shift(output: ir.Output, rules) -> ir.Output:
@@ -235,6 +258,8 @@ def _inlined_chains(rb: model.RuleBase) -> model.RuleBase:
         sources = [r for r in rb.rules if r.consequents.get(atom.variable) == atom.term]
         if any(r.weight != 1.0 for r in sources):
             raise Unsupported(f"a condition on '{atom.variable} is {atom.term}' reads weighted rules")
+        if any(r.hedges_for(atom.variable) for r in sources):
+            raise Unsupported(f"a condition on '{atom.variable} is {atom.term}' reads rules with hedged conclusions")
         inner = model.Or(tuple(rewrite(r.antecedent) for r in sources))  # no rule: never true
         return model.Not(inner) if atom.negated else inner
 
@@ -485,6 +510,7 @@ def _rules(rb: model.RuleBase):
     (ir.ORDERED_ANDS) each keeps the order its condition names the inputs in."""
     column = {var.name: i for i, var in enumerate(rb.inputs)}
     for rule in rb.rules:
+        hedged = _conclusion_hedges(rb, rule)  # (split by `or` under max: a hedge is monotone, so exact)
         for conj in _dnf(rule.antecedent, False, rb.inference):
             literals = []
             for var in rb.inputs:
@@ -497,7 +523,7 @@ def _rules(rb: model.RuleBase):
             consequents = tuple(var.term_index(then[var.name]) if var.name in then else ir.NO_TERM
                                 for var in rb.outputs)
             order = tuple(column[name] for name in conj) if rb.inference.and_ in ir.ORDERED_ANDS else ()
-            yield ir.Rule(tuple(literals), consequents, round(rule.weight * ir.ONE), rule.line, order)
+            yield ir.Rule(tuple(literals), consequents, round(rule.weight * ir.ONE), rule.line, order, hedged)
 
 
 def _mask(rules, input_index: int, term: int, words: int) -> tuple[int, ...]:
@@ -741,6 +767,8 @@ def _with_sizes(c: ir.Controller) -> ir.Controller:
             tables.append(("rule order", len(c.rules) * len(c.inputs)))
         if any(r.weight != ir.ONE for r in c.rules):
             tables.append(("rule weights", 2 * len(c.rules)))
+        if ir.hedged(c.rules):
+            tables.append(("conclusion hedges", 2 * len(c.rules) * len(c.outputs)))
         for out in c.outputs:
             tables.append((f"{out.name} defuzzification",
                            10 * len(out.polys) + _overlap_bytes(out) + 2 * len(out.positions)

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from .. import ir
-from .view import environment, idle_integers, lifted_sums, mask_integers, norm_view, strides
+from .view import environment, hedge_view, idle_integers, lifted_sums, mask_integers, norm_view, strides
 
 
 def render(c: ir.Controller) -> dict[str, str]:
@@ -12,5 +12,6 @@ def render(c: ir.Controller) -> dict[str, str]:
         idle=idle_integers(c) if c.strategy == "rules" else [], strides=strides(c), bias=ir.TABLE_BIAS,
         implication_code=ir.SAMPLED_IMPLICATIONS, aggregation_code=ir.SAMPLED_AGGREGATIONS,
         defuzzify_code=ir.SAMPLED_DEFUZZIFIERS, lifted_sums=c.strategy == "rules" and lifted_sums(c), **norm_view(c),
+        **hedge_view(c),
     )
     return {f"{c.name}.py": text}

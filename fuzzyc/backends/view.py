@@ -26,6 +26,7 @@ def environment() -> jinja2.Environment:
     env.filters["pytuple"] = lambda values: repr(tuple(int(v) for v in values))
     env.filters["upper_id"] = lambda name: name.upper()
     env.filters["add_suffix"] = lambda text, suffix: f"{text}{suffix}"
+    env.filters["packed_hedges"] = ir.packed_hedges
     return env
 
 
@@ -56,6 +57,13 @@ def norm_view(c: ir.Controller) -> dict:
     """How the rules' AND folds (ir: strength): wide_and, its strengths folded in Q30;
     ordered, the literals folded in the order each condition names them."""
     return dict(wide_and=c.and_op in ir.WIDE_ANDS, ordered=ir.folds_in_rule_order(c.and_op, c.rules))
+
+
+def hedge_view(c: ir.Controller) -> dict:
+    """Whether some conclusion is hedged (ir: hedges), and the hedge codes used: the
+    templates emit the arithmetic of those only, and none for a base without them."""
+    codes = {code for r in c.rules for chain in r.hedges for code in chain}
+    return dict(hedged=bool(codes), hedge_codes=sorted(codes))
 
 
 def lifted_sums(c: ir.Controller) -> bool:
