@@ -528,11 +528,13 @@ def _rules(rb: model.RuleBase):
 
 def _mask(rules, input_index: int, term: int, words: int) -> tuple[int, ...]:
     """The rules that term `term` of the input can make fire (term -1: the rules
-    that need none of its terms)."""
+    that need none of its terms), and those with an `any` conclusion, which gives its
+    term a level of 1 whatever the strength (the reference engine's hedge, 0 included)."""
     bits = 0
     for r, rule in enumerate(rules):
         literal = rule.literals[input_index]
-        if literal == ir.DONT_CARE or literal & ir.NEGATED or literal == term:
+        if literal == ir.DONT_CARE or literal & ir.NEGATED or literal == term \
+                or any(ir.HEDGE_CODES["any"] in chain for chain in rule.hedges):
             bits |= 1 << r
     return tuple((bits >> (32 * w)) & 0xFFFFFFFF for w in range(words))
 
