@@ -65,6 +65,9 @@ floors for negative numbers too, written portably in C):
                 somewhat   root(w, 15)
                 seldom     root(2w, 14) if w <= 2^29, else 2^30 - root(2 (2^30 - w), 14)
                 any        2^30
+                fires      (lowering adds it last for an output with Q15 levels) max(h, 2^14) if
+                           w > 0: it rounds to one Q15 step, so the rule fires there as in the
+                           reference engine however thin its hedged strength
               root(y, e) = sqrt(y) 2^e (0 for y = 0): k the least with y 4^k >= 2^28, r the
               square root of y 4^k rounded to the nearest integer (bit by bit, no division),
               root = r << (e - k); so the root keeps 15 bits however thin y is
@@ -192,6 +195,7 @@ ORDERED_ANDS = ("hamacher_product", "einstein_product")  # rounded at each step:
 # a conclusion's hedges (see hedges): their codes, packed three bits each, innermost
 # first, into a uint16 per rule and output (0: none), so at most five
 HEDGE_CODES = {"very": 1, "extremely": 2, "somewhat": 3, "seldom": 4, "any": 5}
+FIRES = 6  # last on the hedges of an output that reads Q15 (see hedges): at least 2^14 where w > 0
 HEDGE_BITS = 3
 MAX_CONCLUSION_HEDGES = 5
 

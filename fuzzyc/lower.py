@@ -132,7 +132,10 @@ def _lower_rules(rb: model.RuleBase, path: str, sha: str) -> ir.Controller:
     rules = tuple(_rules(rb))
     if not rules:
         raise Unsupported("it has no rules")
-    outputs = tuple(_with_level_format(rb.inference_for(v), _output(rb, v, j)) for j, v in enumerate(rb.outputs))
+    # hedged conclusions make Q30 strengths of a Q15 AND's (ir: hedges), which the outputs keep as a wide AND's
+    wide = rb.inference.and_ in ir.WIDE_ANDS or ir.hedged(rules)
+    outputs = tuple(_with_level_format(rb.inference_for(v), _output(rb, v, j), wide) for j, v in enumerate(rb.outputs))
+    rules = _with_firing_floor(rules, outputs)
     # the outputs that read per-term levels share one aggregation (sampled outputs
     # aggregating otherwise fold rule by rule and read no levels)
     by_levels = {rb.inference_for(v).aggregation for v, o in zip(rb.outputs, outputs)
@@ -178,6 +181,25 @@ def _check_weighted_sum_hedges(rb: model.RuleBase, outputs) -> None:
                                   f"hedge '{raising[0]}' in the conclusion on line {rule.line} can raise")
 
 
+def _with_firing_floor(rules, outputs) -> tuple[ir.Rule, ...]:
+    """The rules with the hedge code FIRES last on every hedged conclusion of an output
+    that reads Q15 strengths or levels (levels "q15": a weighted sum, sets folded rule by
+    rule): a hedged strength below half a Q15 step (`very` of a strength below 2^-8)
+    would round to 0 there, so the output would take its default where the reference
+    engine's rule still fires (ir: hedges).  The other outputs lift their levels instead."""
+    q15 = {o.index for o in outputs if o.levels == "q15"}
+    if not q15 or not ir.hedged(rules):
+        return rules
+    result = []
+    for rule in rules:
+        chains = tuple(chain + (ir.FIRES,) if chain and j in q15 else chain for j, chain in enumerate(rule.hedges))
+        if any(len(chain) > ir.MAX_CONCLUSION_HEDGES for chain in chains):
+            raise Unsupported(f"a conclusion on line {rule.line} has {ir.MAX_CONCLUSION_HEDGES} hedges; this "
+                              f"output takes at most {ir.MAX_CONCLUSION_HEDGES - 1}")
+        result.append(replace(rule, hedges=chains))
+    return tuple(result)
+
+
 def _conclusion_hedges(rb: model.RuleBase, rule: model.Rule) -> tuple[tuple[int, ...], ...]:
     """Per output, the codes of the rule's conclusion hedges, innermost (last written)
     first (ir: hedges); () when it has none."""
@@ -198,7 +220,7 @@ def _with_rule_shift(output: ir.Output, rules) -> ir.Output:
     return replace(output, rule_shift=max(0, math.ceil(math.log2(max(1, ir.concluding(rules, output.index))))))
 
 
-def _with_level_format(inf: model.Inference, output: ir.Output) -> ir.Output:
+def _with_level_format(inf: model.Inference, output: ir.Output, wide: bool) -> ir.Output:
     """The output with the format of its levels (see `ir`, levels): normalised where its
     value does not change when all its levels are scaled alike (a weighted average of
     points; product implication under max aggregation, whose scaled sets scale
@@ -212,15 +234,17 @@ def _with_level_format(inf: model.Inference, output: ir.Output) -> ir.Output:
     centre of sums, folded rule by rule, lifts each rule's wide strength: "wide"); the
     Q15 ones (min, and bounded_difference, drastic_product, nilpotent_minimum, whose
     strengths are exact multiples of a Q15 step, and hamacher_product, never below half
-    the smaller degree, so as coarse as min) have nothing below a step to lift."""
+    the smaller degree, so as coarse as min) have nothing below a step to lift, unless a
+    conclusion hedges their strengths (`very`: a square, as thin as a product): `wide`
+    says whether the strengths are Q30 (a wide AND, or some hedged conclusion)."""
     if output.method == "singletons" or (inf.implication == "product" and inf.aggregation == "max"
                                          and output.method in ("centroid", "maxima", "sampled")):
         return replace(output, levels="normalised")
-    if output.method in ("centroid", "maxima") and inf.aggregation == "max" and inf.and_ in ir.WIDE_ANDS:
+    if output.method in ("centroid", "maxima") and inf.aggregation == "max" and wide:
         return replace(output, levels="normalised")  # clipped: lifted (ir: centroid, maxima)
     if output.method == "sampled" and inf.implication == "min" and inf.aggregation == "max":
         return replace(output, levels="wide")
-    if output.method == "centroid" and output.sample_aggregation == "sum" and inf.and_ in ir.WIDE_ANDS:
+    if output.method == "centroid" and output.sample_aggregation == "sum" and wide:
         return replace(output, levels="wide")  # the centre of sums lifts its rules' wide strengths (ir: centroid)
     return output
 
