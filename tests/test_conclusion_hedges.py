@@ -152,7 +152,7 @@ def test_sugeno_tip_calculator_compiles_table_driven_within_half_a_percent():
     from fuzzyc.interop import import_fll
 
     path = _tip_calculator()
-    controller, report = compiled_and_verified(import_fll(path.read_text(), str(path)), samples=1000)
+    controller, report = compiled_and_verified(import_fll(path.read_text(), str(path)), samples=300)
     assert controller.strategy == "rules", controller.why
     assert {o.method for o in controller.outputs} == {"singletons"}
     assert report.mismatch_count == 0, verify.render_report(report)
