@@ -127,15 +127,15 @@ def _input_common(var: model.Variable, index: int) -> dict:
 def _lower_rules(rb: model.RuleBase, path: str, sha: str) -> ir.Controller:
     if rb.inference.and_ not in ir.Q15_ANDS + ir.WIDE_ANDS:
         raise Unsupported(f"'and = {rb.inference.and_}': the rules strategy has no integer fold of it")
-    for rule in rb.rules:
-        if rule.then_hedges:
-            raise Unsupported(f"the rule on line {rule.line} has a hedge in a conclusion")
     rb = _hedged_terms(_inlined_chains(rb))
     inputs = tuple(_fuzzifier(v, i) for i, v in enumerate(rb.inputs))
     rules = tuple(_rules(rb))
     if not rules:
         raise Unsupported("it has no rules")
-    outputs = tuple(_with_level_format(rb.inference_for(v), _output(rb, v, j)) for j, v in enumerate(rb.outputs))
+    # hedged conclusions make Q30 strengths of a Q15 AND's (ir: hedges), which the outputs keep as a wide AND's
+    wide = rb.inference.and_ in ir.WIDE_ANDS or ir.hedged(rules)
+    outputs = tuple(_with_level_format(rb.inference_for(v), _output(rb, v, j), wide) for j, v in enumerate(rb.outputs))
+    rules = _with_firing_floor(rules, outputs)
     # the outputs that read per-term levels share one aggregation (sampled outputs
     # aggregating otherwise fold rule by rule and read no levels)
     by_levels = {rb.inference_for(v).aggregation for v, o in zip(rb.outputs, outputs)
@@ -146,6 +146,7 @@ def _lower_rules(rb: model.RuleBase, path: str, sha: str) -> ir.Controller:
     aggregation = by_levels.pop() if by_levels else "max"
     outputs = tuple(_with_rule_shift(o, rules) for o in outputs)
     if any(o.method == "weighted_sum" for o in outputs):
+        _check_weighted_sum_hedges(rb, outputs)
         if any(lit != ir.DONT_CARE and lit & ir.NEGATED for r in rules for lit in r.literals):
             raise Unsupported("weighted_sum bounds the strengths' sum by the partitions of unity, which "
                               "'is not' breaks")
@@ -168,6 +169,50 @@ def _lower_rules(rb: model.RuleBase, path: str, sha: str) -> ir.Controller:
     return _with_sizes(controller)
 
 
+def _check_weighted_sum_hedges(rb: model.RuleBase, outputs) -> None:
+    """A weighted sum's shift holds the sum of its strengths within the partitions of
+    unity; of the conclusion hedges only `very` (x^2 <= x) never raises a strength."""
+    for out in outputs:
+        if out.method != "weighted_sum":
+            continue
+        for rule in rb.rules:
+            raising = [h for h in rule.hedges_for(out.name) if h != "very"]
+            if raising:
+                raise Unsupported(f"weighted_sum bounds the strengths' sum by the partitions of unity, which the "
+                                  f"hedge '{raising[0]}' in the conclusion on line {rule.line} can raise")
+
+
+def _with_firing_floor(rules, outputs) -> tuple[ir.Rule, ...]:
+    """The rules with the hedge code FIRES last on every hedged conclusion of an output
+    that reads Q15 strengths or levels (levels "q15": a weighted sum, sets folded rule by
+    rule): a hedged strength below half a Q15 step (`very` of a strength below 2^-8)
+    would round to 0 there, so the output would take its default where the reference
+    engine's rule still fires (ir: hedges).  The other outputs lift their levels instead."""
+    q15 = {o.index for o in outputs if o.levels == "q15"}
+    if not q15 or not ir.hedged(rules):
+        return rules
+    result = []
+    for rule in rules:
+        chains = tuple(chain + (ir.FIRES,) if chain and j in q15 else chain for j, chain in enumerate(rule.hedges))
+        if any(len(chain) > ir.MAX_CONCLUSION_HEDGES for chain in chains):
+            raise Unsupported(f"a conclusion on line {rule.line} has {ir.MAX_CONCLUSION_HEDGES} hedges; this "
+                              f"output takes at most {ir.MAX_CONCLUSION_HEDGES - 1}")
+        result.append(replace(rule, hedges=chains))
+    return tuple(result)
+
+
+def _conclusion_hedges(rb: model.RuleBase, rule: model.Rule) -> tuple[tuple[int, ...], ...]:
+    """Per output, the codes of the rule's conclusion hedges, innermost (last written)
+    first (ir: hedges); () when it has none."""
+    if not rule.then_hedges:
+        return ()
+    for output, words in rule.then_hedges:
+        if len(words) > ir.MAX_CONCLUSION_HEDGES:
+            raise Unsupported(f"the conclusion on '{output}' on line {rule.line} has {len(words)} hedges; the "
+                              f"rules strategy takes at most {ir.MAX_CONCLUSION_HEDGES}")
+    return tuple(tuple(ir.HEDGE_CODES[h] for h in reversed(rule.hedges_for(var.name))) for var in rb.outputs)
+
+
 def _with_rule_shift(output: ir.Output, rules) -> ir.Output:
     """A centroid of summed sets: the shift of each rule's area and moment that keeps the
     sum over every rule concluding the output (each at most ONE << COORD_BITS) within 2^30."""
@@ -176,7 +221,7 @@ def _with_rule_shift(output: ir.Output, rules) -> ir.Output:
     return replace(output, rule_shift=max(0, math.ceil(math.log2(max(1, ir.concluding(rules, output.index))))))
 
 
-def _with_level_format(inf: model.Inference, output: ir.Output) -> ir.Output:
+def _with_level_format(inf: model.Inference, output: ir.Output, wide: bool) -> ir.Output:
     """The output with the format of its levels (see `ir`, levels): normalised where its
     value does not change when all its levels are scaled alike (a weighted average of
     points; product implication under max aggregation, whose scaled sets scale
@@ -190,15 +235,17 @@ def _with_level_format(inf: model.Inference, output: ir.Output) -> ir.Output:
     centre of sums, folded rule by rule, lifts each rule's wide strength: "wide"); the
     Q15 ones (min, and bounded_difference, drastic_product, nilpotent_minimum, whose
     strengths are exact multiples of a Q15 step, and hamacher_product, never below half
-    the smaller degree, so as coarse as min) have nothing below a step to lift."""
+    the smaller degree, so as coarse as min) have nothing below a step to lift, unless a
+    conclusion hedges their strengths (`very`: a square, as thin as a product): `wide`
+    says whether the strengths are Q30 (a wide AND, or some hedged conclusion)."""
     if output.method == "singletons" or (inf.implication == "product" and inf.aggregation == "max"
                                          and output.method in ("centroid", "maxima", "sampled")):
         return replace(output, levels="normalised")
-    if output.method in ("centroid", "maxima") and inf.aggregation == "max" and inf.and_ in ir.WIDE_ANDS:
+    if output.method in ("centroid", "maxima") and inf.aggregation == "max" and wide:
         return replace(output, levels="normalised")  # clipped: lifted (ir: centroid, maxima)
     if output.method == "sampled" and inf.implication == "min" and inf.aggregation == "max":
         return replace(output, levels="wide")
-    if output.method == "centroid" and output.sample_aggregation == "sum" and inf.and_ in ir.WIDE_ANDS:
+    if output.method == "centroid" and output.sample_aggregation == "sum" and wide:
         return replace(output, levels="wide")  # the centre of sums lifts its rules' wide strengths (ir: centroid)
     return output
 
@@ -236,6 +283,8 @@ def _inlined_chains(rb: model.RuleBase) -> model.RuleBase:
         sources = [r for r in rb.rules if r.consequents.get(atom.variable) == atom.term]
         if any(r.weight != 1.0 for r in sources):
             raise Unsupported(f"a condition on '{atom.variable} is {atom.term}' reads weighted rules")
+        if any(r.hedges_for(atom.variable) for r in sources):
+            raise Unsupported(f"a condition on '{atom.variable} is {atom.term}' reads rules with hedged conclusions")
         inner = model.Or(tuple(rewrite(r.antecedent) for r in sources))  # no rule: never true
         return model.Not(inner) if atom.negated else inner
 
@@ -493,6 +542,7 @@ def _rules(rb: model.RuleBase):
     splits = _splits(rb)
     for rule in rb.rules:
         conjunctions = _dnf(rule.antecedent, False, rb.inference)
+        hedged = _conclusion_hedges(rb, rule)  # (split by `or` under max: a hedge is monotone, so exact)
         for k, conj in enumerate(conjunctions):
             literals = []
             for var in rb.inputs:
@@ -507,17 +557,19 @@ def _rules(rb: model.RuleBase):
                                 for var in rb.outputs)
             order = tuple(column[name] for name in conj) if rb.inference.and_ in ir.ORDERED_ANDS else ()
             weight = ir.ONE if or_next else round(rule.weight * ir.ONE)
-            yield ir.Rule(tuple(literals), consequents, weight, rule.line, order, or_next)
+            yield ir.Rule(tuple(literals), consequents, weight, rule.line, order, or_next, () if or_next else hedged)
 
 
 def _mask(rules, input_index: int, term: int, words: int) -> tuple[int, ...]:
     """The rules that term `term` of the input can make fire (term -1: the rules
-    that need none of its terms)."""
+    that need none of its terms), and those with an `any` conclusion, which gives its
+    term a level of 1 whatever the strength (the reference engine's hedge, 0 included)."""
     bits = 0
     earlier = False  # an earlier row of the same rule fits: its last row is a candidate too
     for r, rule in enumerate(rules):
         literal = rule.literals[input_index]
-        fits = literal == ir.DONT_CARE or bool(literal & ir.NEGATED) or literal == term
+        fits = literal == ir.DONT_CARE or bool(literal & ir.NEGATED) or literal == term \
+            or any(ir.HEDGE_CODES["any"] in chain for chain in rule.hedges)
         if fits or (earlier and not rule.or_next):
             bits |= 1 << r
         earlier = (earlier or fits) and rule.or_next
@@ -754,6 +806,8 @@ def _with_sizes(c: ir.Controller) -> ir.Controller:
             tables.append(("rule order", len(c.rules) * len(c.inputs)))
         if any(r.weight != ir.ONE for r in c.rules):
             tables.append(("rule weights", 2 * len(c.rules)))
+        if ir.hedged(c.rules):
+            tables.append(("conclusion hedges", 2 * len(c.rules) * len(c.outputs)))
         for out in c.outputs:
             tables.append((f"{out.name} defuzzification",
                            10 * len(out.polys) + _overlap_bytes(out) + 2 * len(out.positions)

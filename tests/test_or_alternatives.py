@@ -97,3 +97,18 @@ def test_nilpotent_maximum_takes_a_sum_of_exactly_one_as_one():
     raw = [round(value / i["step"]) for value, i in zip((0.48, 0.46), module.INPUTS)]
     step = module.OUTPUTS[0]["step"]
     assert module._eval_one(raw)[0] * step == pytest.approx((one * 8 + low * 2) / (one + low), abs=step)
+
+
+@pytest.mark.parametrize("defuzzify", ["weighted_average", "centroid"])
+def test_alternatives_with_a_hedged_conclusion(defuzzify):
+    """The OR of the alternatives, then the weight, then the conclusion's hedge (ir: strength,
+    hedges): `very` of 0.5 (x + z - x z)."""
+    text = ALTERNATIVES.replace("then y is b weight 0.5", "then y is very b weight 0.5")
+    if defuzzify == "centroid":
+        text = (text.replace("weighted_average", "centroid").replace("aggregation = sum", "aggregation = max")
+                .replace("singleton(2)", "triangle(0, 2, 6)").replace("singleton(8)", "triangle(4, 8, 10)"))
+    controller, report = compiled_and_verified(text, samples=300)
+    assert [r.or_next for r in controller.rules] == [True, False, False]
+    assert controller.rules[0].hedges == () and controller.rules[1].hedges
+    assert report.mismatch_count == 0, verify.render_report(report)
+    assert report.errors[0].max_percent < 0.5, report.errors

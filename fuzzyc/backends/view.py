@@ -26,6 +26,7 @@ def environment() -> jinja2.Environment:
     env.filters["pytuple"] = lambda values: repr(tuple(int(v) for v in values))
     env.filters["upper_id"] = lambda name: name.upper()
     env.filters["add_suffix"] = lambda text, suffix: f"{text}{suffix}"
+    env.filters["packed_hedges"] = ir.packed_hedges
     return env
 
 
@@ -71,6 +72,13 @@ def sampled_norms(c: ir.Controller) -> dict:
     sampled = [o for o in c.outputs if o.method == "sampled"]
     return dict(sampled_t_norms=any(ir.SAMPLED_IMPLICATIONS[o.implication] >= 3 for o in sampled),
                 sampled_s_norms=any(ir.SAMPLED_AGGREGATIONS[o.sample_aggregation] >= 4 for o in sampled))
+
+
+def hedge_view(c: ir.Controller) -> dict:
+    """Whether some conclusion is hedged (ir: hedges), and the hedge codes used: the
+    templates emit the arithmetic of those only, and none for a base without them."""
+    codes = {code for r in c.rules for chain in r.hedges for code in chain}
+    return dict(hedged=bool(codes), hedge_codes=sorted(codes))
 
 
 def lifted_sums(c: ir.Controller) -> bool:
