@@ -27,6 +27,7 @@ from . import robot as kh
 SEEN_EXTENT = 25.0  # mm: a seen point stands for an obstacle about this far round it (a wall's end)
 RETREAT_STEP, RETREAT_MAX = 10.0, 200.0  # mm: the retreat is searched behind the robot in these steps
 RETREAT_BEYOND = 40.0  # mm further back than the first free point, so that the robot gets clear
+CIRCLE_RADIUS = 120.0  # mm round the robot that a circling replan marks (the place it circled in)
 
 
 def seen_points(pose, readings, level: float) -> np.ndarray:
@@ -53,6 +54,22 @@ def mark(pose, readings, level: float, depth: float, radius: float) -> np.ndarra
     return _box(np.concatenate([circle, around]), u)
 
 
+def circling_mark(pose, readings, level: float, along: float) -> np.ndarray:
+    """The corners of the place a circling robot is in (the heading turned a turn and a half on
+    one segment, tasks.CIRCLE_TURN: a pocket wider than the rules' Replan rows see as one): the
+    rectangle along the segment's direction ``along`` (rad) that holds the CIRCLE_RADIUS disc
+    round the robot and what the sensors reading at least ``level`` see, each widened by
+    SEEN_EXTENT.  The robot's heading says nothing of the pocket here (it circles), the segment
+    does: the pocket lies across the path the robot was following."""
+    x, y = float(pose[0]), float(pose[1])
+    u = np.array([np.cos(along), np.sin(along)])
+    ring = np.linspace(0, 2 * np.pi, 16, endpoint=False)
+    circle = np.array([x, y]) + CIRCLE_RADIUS * np.stack([np.cos(ring), np.sin(ring)], -1)
+    points = seen_points(pose, readings, level)
+    around = (points[:, None, :] + SEEN_EXTENT * np.stack([np.cos(ring), np.sin(ring)], -1)[None]).reshape(-1, 2)
+    return _box(np.concatenate([circle, around]), u)
+
+
 def _box(points: np.ndarray, u: np.ndarray) -> np.ndarray:
     """The four corners of the rectangle along the heading u that holds the points: the planner
     inflates every vertex, and a replan at the same place again and again (Replan kept high)
@@ -63,14 +80,17 @@ def _box(points: np.ndarray, u: np.ndarray) -> np.ndarray:
     return np.array([a * u + c * v for a, c in ((a0, c0), (a1, c0), (a1, c1), (a0, c1))])
 
 
-def retreat(planner, pose) -> np.ndarray | None:
-    """The nearest point straight behind the robot outside every obstacle the planner knows, or
-    None when there is none within RETREAT_MAX (or the robot stands clear already)."""
+def retreat(planner, pose, along: float | None = None) -> np.ndarray | None:
+    """The nearest point straight behind the robot (or back along the direction ``along``, rad:
+    a circling replan's segment) outside every obstacle the planner knows, or None when there
+    is none within RETREAT_MAX (twice that along a segment: the circling mark is wider), or
+    the robot stands clear already."""
     x, y, th = (float(v) for v in pose[:3])
     if not planner.blocked_by(np.array([x, y])):
         return None
-    back = -np.array([np.cos(th), np.sin(th)])
-    for s in np.arange(RETREAT_STEP, RETREAT_MAX + 1e-9, RETREAT_STEP):
+    back = -np.array([np.cos(th), np.sin(th)]) if along is None else -np.array([np.cos(along), np.sin(along)])
+    reach = RETREAT_MAX if along is None else 2 * RETREAT_MAX
+    for s in np.arange(RETREAT_STEP, reach + 1e-9, RETREAT_STEP):
         p = np.array([x, y]) + s * back
         if planner.inside_arena(p) and not planner.blocked_by(p):
             further = p + RETREAT_BEYOND * back

@@ -113,6 +113,9 @@ REPLAN_TURN_RELEASE = 15.0   # deg: |a| at most this ends the turn
 GUARD_LEVEL = 900.0          # counts (about 9.5 mm): a front sensor at this or more starts the turn
 GUARD_RELEASE = 300.0        # counts: the three front sensors below this end it
 GUARD_SPEED = 3.0            # Khepera speed units, the wheels opposite
+# The circling replan (firmware/navigation.c.j2 has it from deploy.py): the odometry heading
+# turned through this much, one way, on one segment, raises a replan as the rules' Replan does
+CIRCLE_TURN = 540.0          # deg
 
 
 def _clearance(value: float):
@@ -169,6 +172,9 @@ class Navigation:
         self.turning = np.zeros(n, dtype=bool)       # turning toward the path after a replan
         self.replanned = np.zeros(n, dtype=bool)     # on a replanned path: turn at each subgoal too
         self.guard = np.zeros(n)                     # the guard's turn: +1 right, -1 left, 0 off
+        self.turned = np.zeros(n)                    # rad the heading turned on this segment
+        self.heading = self.pose()[:, 2].copy()      # last period's heading, for ``turned``
+        self.circled = np.zeros(n, dtype=int)        # the replans the circling raised
         self.stall_time = np.zeros(n)
         self.uncovered: list[set] = [set() for _ in range(n)]
         self.last = {}
@@ -253,6 +259,15 @@ class Navigation:
             self._replan(0)
             run = 0
         self.replan_run[0] = run
+        heading = float(self.pose()[0, 2])
+        turn = (heading - float(self.heading[0]) + math.pi) % (2.0 * math.pi) - math.pi
+        self.heading[0] = heading
+        # (not while turning toward a path, nor in the period of a replan: then turning is set)
+        turned = 0.0 if done or self.turning[0] else float(self.turned[0]) + turn
+        if abs(turned) >= math.radians(CIRCLE_TURN):
+            self._replan(0, circling=True)
+            turned = 0.0
+        self.turned[0] = turned
         return np.array([left]), np.array([right])
 
     def _guard_one(self, guard: float) -> float:
@@ -299,14 +314,26 @@ class Navigation:
         for i in np.flatnonzero(self.replan_run >= self.replan_steps):
             self._replan(i)
             self.replan_run[i] = 0
+        # the circling replan (_control_one, step for step)
+        heading = self.pose()[:, 2].copy()
+        turn = (heading - self.heading + np.pi) % (2.0 * np.pi) - np.pi
+        self.heading = heading
+        self.turned = np.where(self.done | self.turning, 0.0, self.turned + turn)
+        for i in np.flatnonzero(np.abs(self.turned) >= np.radians(CIRCLE_TURN)):
+            self._replan(i, circling=True)
+            self.turned[i] = 0.0
         return left, right
 
-    def _replan(self, i: int, pose: np.ndarray | None = None, readings: np.ndarray | None = None):
+    def _replan(self, i: int, pose: np.ndarray | None = None, readings: np.ndarray | None = None,
+                circling: bool = False):
         """Plan again from ``pose`` and ``readings`` (default: the task's own); the firmware in the
         loop (sim/sil.py) passes the pose its odometry and the readings it reported with the
         Replan event.  The robot then turns toward the new path (``turning``; the firmware
-        starts its turn when the host's path arrives)."""
+        starts its turn when the host's path arrives).  A ``circling`` replan (the heading
+        turned CIRCLE_TURN on one segment: a pocket too wide for the rules' Replan) marks the
+        place the robot circled in (dead_end.circling_mark) and retreats along the segment."""
         self.replan_count[i] += 1
+        self.circled[i] += circling
         self.turning[i] = self.replanned[i] = True
         if not self.use_planner:
             return
@@ -318,8 +345,14 @@ class Navigation:
         p = np.array(self.pose()[i] if pose is None else pose, dtype=float)
         r = self.b.readings[i] if readings is None else readings
         planner = self.planners[i]
-        planner.add_polygon(dead_end.mark(p, r, self.mark_level, self.mark_depth, self.mark_radius))
-        back = dead_end.retreat(planner, p)
+        if circling:
+            u = self.B[i] - self.A[i]
+            along = float(np.arctan2(u[1], u[0]))
+            planner.add_polygon(dead_end.circling_mark(p, r, self.mark_level, along))
+            back = dead_end.retreat(planner, p, along)
+        else:
+            planner.add_polygon(dead_end.mark(p, r, self.mark_level, self.mark_depth, self.mark_radius))
+            back = dead_end.retreat(planner, p)
         path = planner.plan(p[:2] if back is None else back, self.goal)
         if path is not None:
             self.paths[i] = path if back is None else [p[:2]] + path
@@ -336,6 +369,7 @@ class Navigation:
                 break
             self.index[0] += 1
             self.turning[0] |= self.replanned[0]
+            self.turned[0] = 0.0
             self._refresh()
         if math.hypot(x - self.goal[0], y - self.goal[1]) < self.goal_radius:
             self.time[0] = self.b.t
@@ -353,6 +387,7 @@ class Navigation:
                 break
             self.index[switch] += 1
             self.turning |= switch & self.replanned
+            self.turned[switch] = 0.0
             self._refresh()
         near = np.hypot(*(p - self.goal).T)
         arrived = (near < self.goal_radius) & ~self.done
@@ -374,6 +409,7 @@ class Navigation:
             "min_clearance_mm": truth["min_clearance_mm"],
             "collisions": truth["collisions"],
             "replans": int(self.replan_count[i]),
+            "circling_replans": int(self.circled[i]),
             "max_replan": round(float(self.replan_max[i]), 3),
             "final_error_mm": truth["final_error_mm"],
             "odometry_error_mm": truth["odometry_error_mm"],
