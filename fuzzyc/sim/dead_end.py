@@ -54,17 +54,20 @@ def mark(pose, readings, level: float, depth: float, radius: float) -> np.ndarra
     return _box(np.concatenate([circle, around]), u)
 
 
-def circling_mark(pose, readings, level: float, along: float) -> np.ndarray:
+def circling_mark(pose, readings, level: float, start, along: float) -> np.ndarray:
     """The corners of the place a circling robot is in (the heading turned a turn and a half on
     one segment, tasks.CIRCLE_TURN: a pocket wider than the rules' Replan rows see as one): the
-    rectangle along the segment's direction ``along`` (rad) that holds the CIRCLE_RADIUS disc
-    round the robot and what the sensors reading at least ``level`` see, each widened by
-    SEEN_EXTENT.  The robot's heading says nothing of the pocket here (it circles), the segment
-    does: the pocket lies across the path the robot was following."""
-    x, y = float(pose[0]), float(pose[1])
+    rectangle along the segment's direction ``along`` (rad, from ``start``) that holds the
+    CIRCLE_RADIUS discs round the robot and round its foot on the segment's line, and what the
+    sensors reading at least ``level`` see, each widened by SEEN_EXTENT.  The robot's heading
+    says nothing of the pocket here (it circles), the segment does: the pocket lies across the
+    path the robot was following, and the robot circles to one side of it."""
+    p = np.array([float(pose[0]), float(pose[1])])
     u = np.array([np.cos(along), np.sin(along)])
+    foot = np.asarray(start, dtype=float) + ((p - start) @ u) * u
     ring = np.linspace(0, 2 * np.pi, 16, endpoint=False)
-    circle = np.array([x, y]) + CIRCLE_RADIUS * np.stack([np.cos(ring), np.sin(ring)], -1)
+    disc = CIRCLE_RADIUS * np.stack([np.cos(ring), np.sin(ring)], -1)
+    circle = np.concatenate([p + disc, foot + disc])
     points = seen_points(pose, readings, level)
     around = (points[:, None, :] + SEEN_EXTENT * np.stack([np.cos(ring), np.sin(ring)], -1)[None]).reshape(-1, 2)
     return _box(np.concatenate([circle, around]), u)

@@ -348,7 +348,7 @@ class Navigation:
         if circling:
             u = self.B[i] - self.A[i]
             along = float(np.arctan2(u[1], u[0]))
-            planner.add_polygon(dead_end.circling_mark(p, r, self.mark_level, along))
+            planner.add_polygon(dead_end.circling_mark(p, r, self.mark_level, self.A[i], along))
             back = dead_end.retreat(planner, p, along)
         else:
             planner.add_polygon(dead_end.mark(p, r, self.mark_level, self.mark_depth, self.mark_radius))
