@@ -56,8 +56,10 @@ enum board_event {
     BOARD_EVENT_DONE = 12,      /* the task is done: the robot stops */
     BOARD_EVENT_OVERFLOW = 13,  /* the side history was full: its oldest sample dropped */
     BOARD_EVENT_READY = 14,     /* the khepera board listens: the host may send its commands */
-    BOARD_EVENT_BAD_LINE = 15   /* the khepera board dropped a line: x = hostlink status, y = its
+    BOARD_EVENT_BAD_LINE = 15,  /* the khepera board dropped a line: x = hostlink status, y = its
                                    letter (the sil board exits instead) */
+    BOARD_EVENT_CIRCLING = 16   /* navigation: the heading turned CIRCLE_TURN on one segment; like
+                                   a Replan, with its readings, the host answers with a path */
 };
 
 void board_init(void);

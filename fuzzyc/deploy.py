@@ -108,6 +108,8 @@ def _program_view(controller: ir.Controller | ir.Composite, navigation: bool = T
             replan_turn_release=round(10 * tasks.REPLAN_TURN_RELEASE),
             guard_level=round(tasks.GUARD_LEVEL), guard_release=round(tasks.GUARD_RELEASE),
             guard_speed_raw=round(100 * tasks.GUARD_SPEED),
+            # binary angle / 256 (2^24 per turn): int32 holds 128 turns of accumulated heading
+            circle_turn=round(tasks.CIRCLE_TURN / 360.0 * 2 ** 24),
         )
     return view
 

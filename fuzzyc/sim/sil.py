@@ -135,7 +135,7 @@ def exchange(link: Link, lines: list[str], n_in: int, n_out: int):
             trace = (values[1:n_in + 1], values[n_in + 2:])
         elif kind == "E" and len(values) == 4:
             events.append(values)
-        elif kind == "I" and len(values) == 8 and events and events[-1][0] == 2:
+        elif kind == "I" and len(values) == 8 and events and events[-1][0] in (2, 16):
             events[-1] = events[-1] + values       # the readings the Replan event was raised with
         elif kind == "V" and len(values) == 2:
             return trace, events, values
@@ -268,10 +268,10 @@ class FirmwareRun(SilRun):
             task.replan_max[0] = max(task.replan_max[0], raw_out[out_index["Replan"]] * replan_step)
             for kind, x, y, heading, *readings in events:
                 pose = np.array([x / 16, y / 16, (heading % (1 << 32)) / TURN * 2 * math.pi])
-                if kind == 2:
+                if kind in (2, 16):       # 16: the circling replan (CIRCLE_TURN on one segment)
                     if len(readings) != 8:
                         raise link.fault("sent a Replan event without its readings")
-                    task._replan(0, pose, np.array(readings))
+                    task._replan(0, pose, np.array(readings), circling=kind == 16)
                     pending.append(self.path_line())
                 elif kind == 3:
                     task.uncovered[0].add(_term_pattern(self.scenario.lca_rulebase, raw_in[2:7]))
