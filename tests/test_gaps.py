@@ -114,3 +114,45 @@ def test_a_generated_pocket_the_replan_now_gets_round(modules, monkeypatch):
     monkeypatch.setattr(tasks.Navigation, "_replan", _former_replan)
     before = simulate(scenario, modules["navigation_gaps"], 7)
     assert before["replans"] >= 1 and not before["goal_reached"], before
+
+
+# pocket_1_6 of the training seed: 197 mm wide, 134 mm deep.  No row of appendix C or of the gap
+# rows raises Replan in a pocket that wide: the robot circled inside until the time limit.  The
+# circling replan (tasks.CIRCLE_TURN: the odometry heading turned 540 deg on one segment) marks
+# the place (dead_end.circling_mark) and the robot backs out along the segment and drives round.
+def test_a_wide_pocket_the_circling_replan_gets_round(modules, monkeypatch):
+    name, text = generate.scenarios("pocket", 7, seed=1)[6]
+    scenario = scenario_from_text(generate.with_controller(text, "navigation_gaps"),
+                                  ROOT / "scenarios" / f"{name}.toml")
+    now = simulate(scenario, modules["navigation_gaps"], 7)
+    assert now["task_met"] and now["collisions"] == 0 and now["circling_replans"] == 1, now
+    monkeypatch.setattr(tasks, "CIRCLE_TURN", 1e9)         # no heading turns that far: no circling replan
+    before = simulate(scenario, modules["navigation_gaps"], 7)
+    assert not before["goal_reached"] and before["replans"] == 0 and before["collisions"] == 0, before
+
+
+def test_the_circling_replan_is_the_same_in_the_batch_and_the_one_robot_path(modules):
+    """tasks.Navigation counts the heading turned on a segment twice, in _control_one and in the
+    batch control: turned the same way, the two raise the circling replan in the same period."""
+    name, text = generate.scenarios("pocket", 7, seed=1)[6]
+    scenario = scenario_from_text(generate.with_controller(text, "navigation_gaps"),
+                                  ROOT / "scenarios" / f"{name}.toml")
+    from fuzzyc.sim.scenario import Run
+    one = Run(scenario, 1, seed=0, controller=modules["navigation_gaps"], record=False).task
+    batch = Run(scenario, 1, seed=0, controller=modules["navigation_gaps"], record=False).task
+    batch.b.one = False
+    out = {"K": np.array([1.0]), "Speed": np.array([1.0]), "Steer": np.array([30.0]),
+           "Replan": np.array([0.0]), "left": np.array([1.2]), "right": np.array([0.4])}
+    ins = {"d": np.array([0.0]), "a": np.array([0.0]), **{n: np.array([0.0]) for n in kh.LOGICAL}}
+    raised = []
+    for k in range(200):
+        for task in (one, batch):
+            task.b.odometry[0, :2] = (450.0, 300.0)
+            task.b.odometry[0, 2] = (np.radians(7.0) * k + np.pi) % (2 * np.pi) - np.pi
+            task.last_inputs = ins
+            task.turning[0] = False       # (the turn toward the new path is not under test)
+            task.control(out)
+        assert one.turned[0] == pytest.approx(batch.turned[0], abs=1e-9)
+        assert one.replan_count[0] == batch.replan_count[0]
+        raised.append(int(one.circled[0]))
+    assert raised.index(1) == 540 // 7 + 1 and raised[-1] == 200 * 7 // 540
