@@ -16,6 +16,10 @@ the rectangle along the heading that holds all that (_box).
 The robot stands within the planner's inflation of what it sees, so the new path starts with a
 retreat: the nearest point straight behind the robot, on the way it came, outside every inflated
 obstacle, and RETREAT_BEYOND further still.
+
+A circling replan (tasks.CIRCLE_TURN: a pocket too wide for the rules' Replan) has a heading that
+says nothing of the pocket, so its mark (circling_mark) is built along the current segment, and
+its retreat goes back along the segment.
 """
 
 from __future__ import annotations

@@ -29,7 +29,12 @@ boxes with the gap rows, collision avoidance led, K at 0.93 or more over the las
 them; docs/self-optimisation.md): at VL speed and a steer of 30 to 60 deg the robot pivots about its inner wheel and the
 front quarter on the outer side sweeps forward into the corner; a turn on the spot cannot
 touch anything (the body is round and turns about its centre).  The guard does not act during
-the turn toward a new path, nor does it change how Replan is counted.  The pose
+the turn toward a new path, nor does it change how Replan is counted.  The circling replan: in a
+pocket too wide for the rules' Replan rows (they need both sides and the front high at once) the
+robot circled inside until the time limit (issue 16); when the pose's heading has turned
+CIRCLE_TURN one way on one segment (the sum restarts at each subgoal, at a replan and during the
+turn toward a path), the task replans as for Replan, marking the place round the robot and round
+its foot on the segment (dead_end.circling_mark) and retreating back along the segment.  The pose
 it uses is the odometry (``localisation = "odometry"``, the default: what the Khepera knows) or
 the true pose (``"true"``).
 
