@@ -7,7 +7,8 @@ through the main program's replan (sim/dead_end.py: the mark, the retreat, the t
 new path), where the former replan (a 40 mm circle ahead, the path from where the robot stands,
 path tracking left to turn it) left the robot at the mouth; and on generated boxes the main
 program's guard (tasks.py) keeps the robot off the corner it turns away from, which it hit
-without the guard.  tests/test_verify.py verifies both files fully (every file
+without the guard; and in a generated wide pocket (no Replan row fires) the circling replan
+(tasks.CIRCLE_TURN) gets the robot round, which circled inside without it.  tests/test_verify.py verifies both files fully (every file
 in rules/); here a short verify keeps the link to this file's claim."""
 
 from __future__ import annotations
@@ -23,7 +24,7 @@ from fuzzyc import build, verify
 from fuzzyc.sim import generate
 from fuzzyc.sim import robot as kh
 from fuzzyc.sim import tasks
-from fuzzyc.sim.scenario import scenario_from_text
+from fuzzyc.sim.scenario import Run, scenario_from_text
 from fuzzyc.tune_eval import simulate
 from fuzzyc.sim.controller import generated_module
 
@@ -137,7 +138,6 @@ def test_the_circling_replan_is_the_same_in_the_batch_and_the_one_robot_path(mod
     name, text = generate.scenarios("pocket", 7, seed=1)[6]
     scenario = scenario_from_text(generate.with_controller(text, "navigation_gaps"),
                                   ROOT / "scenarios" / f"{name}.toml")
-    from fuzzyc.sim.scenario import Run
     one = Run(scenario, 1, seed=0, controller=modules["navigation_gaps"], record=False).task
     batch = Run(scenario, 1, seed=0, controller=modules["navigation_gaps"], record=False).task
     batch.b.one = False
