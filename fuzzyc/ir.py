@@ -322,6 +322,8 @@ class Output:
     corners: tuple[tuple[int, int, int, int], ...] = ()  # maxima: each term's a, b, c, d in Q14 coordinates
     levels: str = "q15"  # its levels in Q15, "normalised" to a top near ONE, or kept "wide" (see levels)
     rule_shift: int = 0  # centroid of summed sets: each rule's area and moment >> rule_shift (see centroid)
+    level_fold: str = "max"  # or "sum": how its terms' levels fold the rules' wide strengths (see levels)
+    sum_shift: int = 0  # level_fold = sum: each wide strength is added shifted right by it
     why: str = ""  # why the lowering chose this method, for `compile --report`
 
 
@@ -386,8 +388,6 @@ class Controller:
     inputs: tuple[Input, ...]
     outputs: tuple[Output, ...]
     rules: tuple[Rule, ...] = ()
-    aggregation: str = "max"  # or "sum": how the levels fold the rules' strengths
-    sum_shift: int = 0  # aggregation = sum: each wide strength is added shifted right by it
     masks: tuple[tuple[tuple[int, ...], ...], ...] = ()  # [input][term] -> uint32 words
     idle: tuple[tuple[int, ...], ...] = ()  # [input] -> uint32 words: rules that need no term of it
     mask_words: int = 0

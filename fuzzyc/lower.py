@@ -136,14 +136,7 @@ def _lower_rules(rb: model.RuleBase, path: str, sha: str) -> ir.Controller:
     if not rules:
         raise Unsupported("it has no rules")
     outputs = tuple(_with_level_format(rb.inference_for(v), _output(rb, v, j)) for j, v in enumerate(rb.outputs))
-    # the outputs that read per-term levels share one aggregation (sampled outputs
-    # aggregating otherwise fold rule by rule and read no levels)
-    by_levels = {rb.inference_for(v).aggregation for v, o in zip(rb.outputs, outputs)
-                 if o.sample_aggregation == "max"}
-    if len(by_levels) > 1:
-        raise Unsupported("its outputs aggregate their terms' levels differently; the rules strategy has one "
-                          "aggregation of levels")
-    aggregation = by_levels.pop() if by_levels else "max"
+    outputs = _with_level_folds(rb, outputs, rules)
     outputs = tuple(_with_rule_shift(o, rules) for o in outputs)
     if any(o.method == "weighted_sum" for o in outputs):
         if any(lit != ir.DONT_CARE and lit & ir.NEGATED for r in rules for lit in r.literals):
@@ -163,7 +156,6 @@ def _lower_rules(rb: model.RuleBase, path: str, sha: str) -> ir.Controller:
         or_op=rb.inference.or_,
         inputs=inputs, outputs=outputs, rules=rules, masks=masks, mask_words=words,
         idle=tuple(_mask(rules, i, -1, words) for i in range(len(rb.inputs))),
-        aggregation=aggregation, sum_shift=_sum_shift(rules) if aggregation == "sum" else 0,
     )
     return _with_sizes(controller)
 
@@ -203,14 +195,32 @@ def _with_level_format(inf: model.Inference, output: ir.Output) -> ir.Output:
     return output
 
 
-def _sum_shift(rules) -> int:
-    """Under sum aggregation: the shift that keeps a term's sum of wide strengths
-    (each at most 2^30) within 2^30, from the most rules concluding one term."""
+def _with_level_folds(rb: model.RuleBase, outputs: tuple[ir.Output, ...], rules) -> tuple[ir.Output, ...]:
+    """Each output's fold of its terms' levels (ir: levels): max or sum, as its
+    aggregation says.  An output that reads no levels (a set folded rule by rule:
+    sample_aggregation other than max) folds like those that do when they agree, so
+    that the evaluation keeps one fold for all (and its code is that of one fold)."""
+    reading = {rb.inference_for(v).aggregation for v, o in zip(rb.outputs, outputs) if o.sample_aggregation == "max"}
+    unread = reading.pop() if len(reading) == 1 else "max"
+    folds = [rb.inference_for(v).aggregation if o.sample_aggregation == "max" else unread
+             for v, o in zip(rb.outputs, outputs)]
+    summing = [o.index for o, fold in zip(outputs, folds) if fold == "sum"]
+    shift = _sum_shift(rules, summing)
+    return tuple(replace(o, level_fold=fold, sum_shift=shift if fold == "sum" else 0)
+                 for o, fold in zip(outputs, folds))
+
+
+def _sum_shift(rules, summing: list[int]) -> int:
+    """The shift that keeps a term's sum of wide strengths (each at most 2^30) within
+    2^30, from the most rules concluding one term of the outputs that sum their levels,
+    one shift for all of them (one constant in the code when every output sums).  Exact
+    under a Q15 AND (its wide strengths end in 15 zero bits); under a wide AND a term's
+    sum of n strengths loses under n 2^(shift - 30)."""
     counts: dict[tuple[int, int], int] = {}
     for rule in rules:
-        for j, term in enumerate(rule.consequents):
-            if term != ir.NO_TERM:
-                counts[(j, term)] = counts.get((j, term), 0) + 1
+        for j in summing:
+            if rule.consequents[j] != ir.NO_TERM:
+                counts[(j, rule.consequents[j])] = counts.get((j, rule.consequents[j]), 0) + 1
     shift = max(0, math.ceil(math.log2(max(counts.values(), default=1))))
     if shift > 14:
         raise Unsupported(f"a term is concluded by {max(counts.values())} rules; the sum of levels takes at most 2^14")
@@ -754,6 +764,8 @@ def _with_sizes(c: ir.Controller) -> ir.Controller:
             tables.append(("rule order", len(c.rules) * len(c.inputs)))
         if any(r.weight != ir.ONE for r in c.rules):
             tables.append(("rule weights", 2 * len(c.rules)))
+        if len({o.level_fold for o in c.outputs}) > 1:
+            tables.append(("level folds", len(c.outputs)))  # C: each output's sum shift, or 0xFF for max
         for out in c.outputs:
             tables.append((f"{out.name} defuzzification",
                            10 * len(out.polys) + _overlap_bytes(out) + 2 * len(out.positions)

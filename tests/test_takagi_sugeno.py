@@ -114,7 +114,8 @@ def test_compiled_linear_outputs_agree_bit_for_bit(write, variant):
 def test_sum_aggregation_shifts_strengths_of_terms_concluded_twice():
     program = fuzzyc.loads(VARIANTS["sum"], "sum.fuzzy")
     ((_, controller),) = build.controllers(program, None)
-    assert controller.sum_shift == 1  # 'up' is concluded by two rules: a sum of two wide strengths
+    assert controller.outputs[0].level_fold == "sum"
+    assert controller.outputs[0].sum_shift == 1  # 'up' is concluded by two rules: a sum of two wide strengths
     assert controller.outputs[0].levels == "normalised"  # a weighted average: levels scaled to a top near ONE
 
 

@@ -77,3 +77,12 @@ def lifted_sums(c: ir.Controller) -> bool:
     """Whether the centres of sums lift their rules' wide strengths (ir: centroid): under a
     wide AND (levels "wide"), all of them, as the AND is the controller's."""
     return any(o.method == "centroid" and o.sample_aggregation != "max" and o.levels == "wide" for o in c.outputs)
+
+
+def level_folds(c: ir.Controller) -> dict:
+    """How the levels fold the rules' wide strengths (ir: levels): fold "max" or "sum"
+    when every output folds so, with the one sum_shift of the summing outputs, printed
+    as constants; else "mixed", each output's fold and shift read per output."""
+    folds = {o.level_fold for o in c.outputs}
+    shifts = {o.sum_shift for o in c.outputs if o.level_fold == "sum"}
+    return dict(fold=folds.pop() if len(folds) == 1 else "mixed", sum_shift=max(shifts, default=0))
