@@ -83,9 +83,13 @@ floors for negative numbers too, written portably in C):
               union of its rows' bits, and a row that is no candidate has w = 0.  The exact ones give the same integers in any order; the literals
               of hamacher and einstein fold in the order the condition names them (rule
               order, as the reference engine folds), the others in input order.
-  levels      wide levels: level[output][term] = the max of the wide strengths of the rules
-              concluding it (aggregation = sum: the sum of wide >> sum_shift, sum_shift the
-              bit length that keeps the sum within 2^30); then per output back to Q15 by a
+  levels      wide levels, each output folding its own way (level_fold, its aggregation):
+              level[output][term] = the max of the wide strengths of the rules concluding
+              it, or under level_fold = sum the sum of wide >> sum_shift, sum_shift the bit
+              length of the most rules concluding one term of any summing output (one shift
+              for them all; each sum stays within 2^30, 0 under max).  An output that reads
+              no levels (a set folded rule by rule) folds as those that read them when they
+              agree, else by max.  Then per output back to Q15 by a
               right shift r with rounding, h = (level + 2^(r-1)) >> r (r < 0: level << -r):
               r = 15 - sum_shift, or, for a normalised output (one whose value does not
               change when all its levels are scaled alike: points, and product implication

@@ -739,6 +739,34 @@ def _overlap_bytes(out: ir.Output) -> int:
     return (20 + deepest + 1) // 2 * 2 * len(out.overlaps)
 
 
+def _eval_ram(c: ir.Controller) -> int:
+    """Bytes of the automatic arrays that the C's NAME_eval declares (templates/c/rules.c.j2,
+    in the order it declares them), those of the defuzzifiers it calls (each is called from
+    one place, so gcc inlines them, where they do not share the stack), and a few scalars: the
+    stack of one evaluation, but for the registers the compiler saves and spills
+    (tests/test_level_folds.py holds it against gcc's -fstack-usage)."""
+    outs = c.outputs
+    maxima = [o for o in outs if o.method == "maxima"]
+    summed = [o for o in maxima if o.sample_aggregation != "max"]  # summed maxima: kinks of the sums
+    centres = [o for o in outs if o.method == "centroid" and o.sample_aggregation != "max"]  # centres of sums
+    summed_rules = [ir.concluding(c.rules, o.index) for o in summed]
+    words = (
+        sum(len(i.terms) for i in c.inputs) + any(not i.terms for i in c.inputs)  # degree (and a spare slot)
+        + sum(len(o.terms) for o in outs)  # level
+        + len(outs) * any(o.method in ("centroid", "maxima") and o.levels == "normalised"
+                          and o.implication == "min" for o in outs)  # lift
+        + len(outs) * (2 + any(o.levels == "wide" for o in centres) if centres else 0)  # rule_area, _moment, _lift
+        + (2 * max(1, sum(summed_rules)) + len(outs) if summed else 0)  # fired_term, fired_strength, fired
+        + c.mask_words  # candidates
+        + len(c.inputs) * any(o.linear for o in outs)  # offset
+        + sum(o.samples for o in outs)  # set
+        + c.mask_words * any(i.table or i.trapezoids for i in c.inputs)  # active, in those fuzzifiers' loops
+        + (2 * max(len(o.terms) for o in maxima) if maxima else 0)  # read_maxima's lefts and rights
+        + (2 * max(4 * len(o.terms) + 2 * n for o, n in zip(summed, summed_rules)) if summed else 0)  # its xs, vs
+        + 4)  # scalars
+    return 4 * words
+
+
 def _with_sizes(c: ir.Controller) -> ir.Controller:
     from dataclasses import replace
 
@@ -772,14 +800,7 @@ def _with_sizes(c: ir.Controller) -> ir.Controller:
                            + 4 * sum(len(row) for row in out.linear)
                            + 6 * len(out.sample_starts) + 2 * sum(len(v) for v in out.sample_values)
                            + 8 * len(out.corners)))
-        ram = (4 * c.mask_words  # candidates
-               + sum(4 * o.samples for o in c.outputs)  # sampled sets
-               + max([8 * len(o.terms) for o in c.outputs if o.method == "maxima"] or [0])  # plateau ends
-               + sum(8 * (4 * len(o.terms) + 3 * ir.concluding(c.rules, o.index)) for o in c.outputs  # summed maxima:
-                     if o.method == "maxima" and o.sample_aggregation == "sum")  # kinks, values, firing
-               + sum(4 * len(i.terms) for i in c.inputs)  # degrees
-               + sum(4 * len(o.terms) for o in c.outputs)  # levels
-               + 4 * 8)  # scalars
+        ram = _eval_ram(c)
     else:
         for out, values in zip(c.outputs, c.surface):
             tables.append((f"{out.name} surface", 2 * len(values)))

@@ -21,6 +21,7 @@ from fuzzyc import build, deploy
 
 from conftest import ROOT, RULES
 from random_bases import random_base
+from test_level_folds import HYBRID
 from test_norms_rules import BASE as NORM_BASE
 from test_operators import BASE as OPERATOR_BASE
 from test_or_alternatives import ALTERNATIVES
@@ -43,6 +44,8 @@ EXTRA_BASES = {
     # Einstein's quotient on wide ones
     "or_hamacher": ALTERNATIVES.replace("and = product", "and = min").replace("probabilistic_sum", "hamacher_sum"),
     "or_einstein": ALTERNATIVES.replace("probabilistic_sum", "einstein_sum"),
+    # outputs folding their levels by max and by sum side by side (ir: levels)
+    "hybrid": HYBRID.replace("AND", "product"),
     # the sampled sets' other t-norms and s-norms (ir: sampled)
     "sampled_norms": OPERATOR_BASE.replace("AND", "min").replace("OR", "max")
     .replace("IMPLICATION", "hamacher_product").replace("AGGREGATION", "einstein_sum"),
