@@ -99,9 +99,13 @@ floors for negative numbers too, written portably in C):
               root(y, e) = sqrt(y) 2^e (0 for y = 0): k the least with y 4^k >= 2^28, r the
               square root of y 4^k rounded to the nearest integer (bit by bit, no division),
               root = r << (e - k); so the root keeps 15 bits however thin y is
-  levels      wide levels: level[output][term] = the max of the wide strengths of the rules
-              concluding it (aggregation = sum: the sum of wide >> sum_shift, sum_shift the
-              bit length that keeps the sum within 2^30); then per output back to Q15 by a
+  levels      wide levels, each output folding its own way (level_fold, its aggregation):
+              level[output][term] = the max of the wide strengths of the rules concluding
+              it, or under level_fold = sum the sum of wide >> sum_shift, sum_shift the bit
+              length of the most rules concluding one term of any summing output (one shift
+              for them all; each sum stays within 2^30, 0 under max).  An output that reads
+              no levels (a set folded rule by rule) folds as those that read them when they
+              agree, else by max.  Then per output back to Q15 by a
               right shift r with rounding, h = (level + 2^(r-1)) >> r (r < 0: level << -r):
               r = 15 - sum_shift, or, for a normalised output (one whose value does not
               change when all its levels are scaled alike: points, and product implication
@@ -345,6 +349,8 @@ class Output:
     corners: tuple[tuple[int, int, int, int], ...] = ()  # maxima: each term's a, b, c, d in Q14 coordinates
     levels: str = "q15"  # its levels in Q15, "normalised" to a top near ONE, or kept "wide" (see levels)
     rule_shift: int = 0  # centroid of summed sets: each rule's area and moment >> rule_shift (see centroid)
+    level_fold: str = "max"  # or "sum": how its terms' levels fold the rules' wide strengths (see levels)
+    sum_shift: int = 0  # level_fold = sum: each wide strength is added shifted right by it
     why: str = ""  # why the lowering chose this method, for `compile --report`
 
 
@@ -424,8 +430,6 @@ class Controller:
     inputs: tuple[Input, ...]
     outputs: tuple[Output, ...]
     rules: tuple[Rule, ...] = ()
-    aggregation: str = "max"  # or "sum": how the levels fold the rules' strengths
-    sum_shift: int = 0  # aggregation = sum: each wide strength is added shifted right by it
     masks: tuple[tuple[tuple[int, ...], ...], ...] = ()  # [input][term] -> uint32 words
     idle: tuple[tuple[int, ...], ...] = ()  # [input] -> uint32 words: rules that need no term of it
     mask_words: int = 0

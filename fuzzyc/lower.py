@@ -135,15 +135,8 @@ def _lower_rules(rb: model.RuleBase, path: str, sha: str) -> ir.Controller:
     # hedged conclusions make Q30 strengths of a Q15 AND's (ir: hedges), which the outputs keep as a wide AND's
     wide = rb.inference.and_ in ir.WIDE_ANDS or ir.hedged(rules)
     outputs = tuple(_with_level_format(rb.inference_for(v), _output(rb, v, j), wide) for j, v in enumerate(rb.outputs))
+    outputs = _with_level_folds(rb, outputs, rules)
     rules = _with_firing_floor(rules, outputs)
-    # the outputs that read per-term levels share one aggregation (sampled outputs
-    # aggregating otherwise fold rule by rule and read no levels)
-    by_levels = {rb.inference_for(v).aggregation for v, o in zip(rb.outputs, outputs)
-                 if o.sample_aggregation == "max"}
-    if len(by_levels) > 1:
-        raise Unsupported("its outputs aggregate their terms' levels differently; the rules strategy has one "
-                          "aggregation of levels")
-    aggregation = by_levels.pop() if by_levels else "max"
     outputs = tuple(_with_rule_shift(o, rules) for o in outputs)
     if any(o.method == "weighted_sum" for o in outputs):
         _check_weighted_sum_hedges(rb, outputs)
@@ -164,7 +157,6 @@ def _lower_rules(rb: model.RuleBase, path: str, sha: str) -> ir.Controller:
         or_op=rb.inference.or_,
         inputs=inputs, outputs=outputs, rules=rules, masks=masks, mask_words=words,
         idle=tuple(_mask(rules, i, -1, words) for i in range(len(rb.inputs))),
-        aggregation=aggregation, sum_shift=_sum_shift(rules) if aggregation == "sum" else 0,
     )
     return _with_sizes(controller)
 
@@ -250,14 +242,32 @@ def _with_level_format(inf: model.Inference, output: ir.Output, wide: bool) -> i
     return output
 
 
-def _sum_shift(rules) -> int:
-    """Under sum aggregation: the shift that keeps a term's sum of wide strengths
-    (each at most 2^30) within 2^30, from the most rules concluding one term."""
+def _with_level_folds(rb: model.RuleBase, outputs: tuple[ir.Output, ...], rules) -> tuple[ir.Output, ...]:
+    """Each output's fold of its terms' levels (ir: levels): max or sum, as its
+    aggregation says.  An output that reads no levels (a set folded rule by rule:
+    sample_aggregation other than max) folds like those that do when they agree, so
+    that the evaluation keeps one fold for all (and its code is that of one fold)."""
+    reading = {rb.inference_for(v).aggregation for v, o in zip(rb.outputs, outputs) if o.sample_aggregation == "max"}
+    unread = reading.pop() if len(reading) == 1 else "max"
+    folds = [rb.inference_for(v).aggregation if o.sample_aggregation == "max" else unread
+             for v, o in zip(rb.outputs, outputs)]
+    summing = [o.index for o, fold in zip(outputs, folds) if fold == "sum"]
+    shift = _sum_shift(rules, summing)
+    return tuple(replace(o, level_fold=fold, sum_shift=shift if fold == "sum" else 0)
+                 for o, fold in zip(outputs, folds))
+
+
+def _sum_shift(rules, summing: list[int]) -> int:
+    """The shift that keeps a term's sum of wide strengths (each at most 2^30) within
+    2^30, from the most rules concluding one term of the outputs that sum their levels,
+    one shift for all of them (one constant in the code when every output sums).  Exact
+    under a Q15 AND (its wide strengths end in 15 zero bits); under a wide AND a term's
+    sum of n strengths loses under n 2^(shift - 30)."""
     counts: dict[tuple[int, int], int] = {}
     for rule in rules:
-        for j, term in enumerate(rule.consequents):
-            if term != ir.NO_TERM:
-                counts[(j, term)] = counts.get((j, term), 0) + 1
+        for j in summing:
+            if rule.consequents[j] != ir.NO_TERM:
+                counts[(j, rule.consequents[j])] = counts.get((j, rule.consequents[j]), 0) + 1
     shift = max(0, math.ceil(math.log2(max(counts.values(), default=1))))
     if shift > 14:
         raise Unsupported(f"a term is concluded by {max(counts.values())} rules; the sum of levels takes at most 2^14")
@@ -781,6 +791,34 @@ def _overlap_bytes(out: ir.Output) -> int:
     return (20 + deepest + 1) // 2 * 2 * len(out.overlaps)
 
 
+def _eval_ram(c: ir.Controller) -> int:
+    """Bytes of the automatic arrays that the C's NAME_eval declares (templates/c/rules.c.j2,
+    in the order it declares them), those of the defuzzifiers it calls (each is called from
+    one place, so gcc inlines them, where they do not share the stack), and a few scalars: the
+    stack of one evaluation, but for the registers the compiler saves and spills
+    (tests/test_level_folds.py holds it against gcc's -fstack-usage)."""
+    outs = c.outputs
+    maxima = [o for o in outs if o.method == "maxima"]
+    summed = [o for o in maxima if o.sample_aggregation != "max"]  # summed maxima: kinks of the sums
+    centres = [o for o in outs if o.method == "centroid" and o.sample_aggregation != "max"]  # centres of sums
+    summed_rules = [ir.concluding(c.rules, o.index) for o in summed]
+    words = (
+        sum(len(i.terms) for i in c.inputs) + any(not i.terms for i in c.inputs)  # degree (and a spare slot)
+        + sum(len(o.terms) for o in outs)  # level
+        + len(outs) * any(o.method in ("centroid", "maxima") and o.levels == "normalised"
+                          and o.implication == "min" for o in outs)  # lift
+        + len(outs) * (2 + any(o.levels == "wide" for o in centres) if centres else 0)  # rule_area, _moment, _lift
+        + (2 * max(1, sum(summed_rules)) + len(outs) if summed else 0)  # fired_term, fired_strength, fired
+        + c.mask_words  # candidates
+        + len(c.inputs) * any(o.linear for o in outs)  # offset
+        + sum(o.samples for o in outs)  # set
+        + c.mask_words * any(i.table or i.trapezoids for i in c.inputs)  # active, in those fuzzifiers' loops
+        + (2 * max(len(o.terms) for o in maxima) if maxima else 0)  # read_maxima's lefts and rights
+        + (2 * max(4 * len(o.terms) + 2 * n for o, n in zip(summed, summed_rules)) if summed else 0)  # its xs, vs
+        + 4)  # scalars
+    return 4 * words
+
+
 def _with_sizes(c: ir.Controller) -> ir.Controller:
     from dataclasses import replace
 
@@ -808,20 +846,15 @@ def _with_sizes(c: ir.Controller) -> ir.Controller:
             tables.append(("rule weights", 2 * len(c.rules)))
         if ir.hedged(c.rules):
             tables.append(("conclusion hedges", 2 * len(c.rules) * len(c.outputs)))
+        if len({o.level_fold for o in c.outputs}) > 1:
+            tables.append(("level folds", len(c.outputs)))  # C: each output's sum shift, or 0xFF for max
         for out in c.outputs:
             tables.append((f"{out.name} defuzzification",
                            10 * len(out.polys) + _overlap_bytes(out) + 2 * len(out.positions)
                            + 4 * sum(len(row) for row in out.linear)
                            + 6 * len(out.sample_starts) + 2 * sum(len(v) for v in out.sample_values)
                            + 8 * len(out.corners)))
-        ram = (4 * c.mask_words  # candidates
-               + sum(4 * o.samples for o in c.outputs)  # sampled sets
-               + max([8 * len(o.terms) for o in c.outputs if o.method == "maxima"] or [0])  # plateau ends
-               + sum(8 * (4 * len(o.terms) + 3 * ir.concluding(c.rules, o.index)) for o in c.outputs  # summed maxima:
-                     if o.method == "maxima" and o.sample_aggregation == "sum")  # kinks, values, firing
-               + sum(4 * len(i.terms) for i in c.inputs)  # degrees
-               + sum(4 * len(o.terms) for o in c.outputs)  # levels
-               + 4 * 8)  # scalars
+        ram = _eval_ram(c)
     else:
         for out, values in zip(c.outputs, c.surface):
             tables.append((f"{out.name} surface", 2 * len(values)))

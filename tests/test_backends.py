@@ -192,9 +192,9 @@ def test_a_failed_compile_touches_nothing(run_cli, tmp_path, write):
 
 def test_unsupported_strategy_is_a_clear_error(run_cli, write, tmp_path):
     text = """rulebase g {
-        inference { implication = einstein_product }
+        inference { defuzzify = tsukamoto }
         input x 0 .. 10 { partition A@0 B@10 }
-        output y 0 .. 1 { term L = triangle(0, 0, 1) term M = triangle(0, 0.5, 1) term H = triangle(0, 1, 1)
+        output y 0 .. 1 { term L = ramp(1, 0) term H = ramp(0, 1)
                           default 0 }
         if x is A then y is L
         if x is B then y is H
@@ -202,6 +202,6 @@ def test_unsupported_strategy_is_a_clear_error(run_cli, write, tmp_path):
     path = write("g.fuzzy", text)
     result = run_cli("compile", path, "-o", tmp_path / "o", "--strategy", "rules")
     assert result.returncode == 1
-    assert ("cannot use the rules strategy: output 'y' has 'implication = einstein_product'; the sampled rules "
-            "strategy takes min, product") in result.stderr
+    assert ("cannot use the rules strategy: output 'y' is defuzzified by tsukamoto, which only a control surface "
+            "tabulates") in result.stderr
     assert run_cli("compile", path, "-o", tmp_path / "o").returncode == 0  # auto: surface
