@@ -11,6 +11,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from fuzzyc import norms
+
 AREA_DEFUZZIFIERS = ("centroid", "centroid", "bisector", "mean_of_maxima")
 AGGREGATIONS = ("max", "max", "sum", "bounded_sum", "probabilistic_sum")
 
@@ -92,8 +94,6 @@ def random_full_base(seed: int, name: str | None = None) -> str:
     as AND and implication, any s-norm as OR, any aggregation, every area defuzzifier,
     and conditions written with 'or', 'not', hedges and rule weights.  The base itself is
     `random_base`'s (a seed of its own), so that its seeds stay what they were."""
-    from fuzzyc import norms  # (the generator stays importable without the package for the bases above)
-
     rng = np.random.default_rng(10_000 + seed)
     settings = (f"and = {rng.choice(sorted(norms.T_NORMS))}  or = {rng.choice(sorted(norms.S_NORMS))}  "
                 f"implication = {rng.choice(sorted(norms.T_NORMS))}  "
