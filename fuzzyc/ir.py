@@ -29,6 +29,11 @@ floors for negative numbers too, written portably in C):
               x = g << shift;  per term with corners a <= b <= c <= d (scaled the same):
               degree = ONE if b <= x <= c;  0 if x <= a or x >= d;  ((x - a) << 15) / (b - a)
               if x < b;  else ((d - x) << 15) / (d - c)  (x < 2^16: no overflow)
+              (hedged: a condition `x is very far` tests a term of its own, after the
+              fuzzified ones) degree = (hedged(d << 15) + 2^14) >> 15, d the base term's
+              degree and hedged the hedges' arithmetic of a conclusion (see hedges; never
+              fires); its rules are in the base term's mask (a hedge keeps the support),
+              its own mask row is empty
   candidates  rules whose every literal can be non-zero: the AND over inputs of the
               OR of idle[input] (the rules that do not need a term of it: don't care or
               'is not'; what passes where no term of a partition that does not cover its
@@ -295,6 +300,14 @@ class Input:
     points: int  # surface strategy only: grid points along this input
     table: Table | None = None  # ... or any other partition
     trapezoids: Trapezoids | None = None  # ... or triangles and trapezoids overlapping freely
+    # hedged terms, after the fuzzified ones in `terms`: per term (its base term's index,
+    # the hedges' codes packed as a conclusion's, innermost lowest; see fuzzify, hedged)
+    hedged: tuple[tuple[int, int], ...] = ()
+
+    @property
+    def base_terms(self) -> int:
+        """How many terms the fuzzifier computes (the hedged ones follow them)."""
+        return len(self.terms) - len(self.hedged)
 
 
 @dataclass(frozen=True)

@@ -127,9 +127,12 @@ def _input_common(var: model.Variable, index: int) -> dict:
 def _lower_rules(rb: model.RuleBase, path: str, sha: str) -> ir.Controller:
     if rb.inference.and_ not in ir.Q15_ANDS + ir.WIDE_ANDS:
         raise Unsupported(f"'and = {rb.inference.and_}': the rules strategy has no integer fold of it")
-    rb = _hedged_terms(_inlined_chains(rb))
-    inputs = tuple(_fuzzifier(v, i) for i, v in enumerate(rb.inputs))
-    rules = tuple(_rules(rb))
+    rb = _inlined_chains(rb)
+    tested, hedged = _hedged_terms(rb)
+    inputs = tuple(_fuzzifier(v, i, hedged.get(v.name, [])) for i, v in enumerate(rb.inputs))
+    if sum(len(i.terms) for i in inputs) > 255:
+        raise Unsupported("the inputs have more than 255 terms, hedged ones included")
+    rules = tuple(_rules(tested, inputs))
     if not rules:
         raise Unsupported("it has no rules")
     # hedged conclusions make Q30 strengths of a Q15 AND's (ir: hedges), which the outputs keep as a wide AND's
@@ -139,7 +142,7 @@ def _lower_rules(rb: model.RuleBase, path: str, sha: str) -> ir.Controller:
     rules = _with_firing_floor(rules, outputs)
     outputs = tuple(_with_rule_shift(o, rules) for o in outputs)
     if any(o.method == "weighted_sum" for o in outputs):
-        _check_weighted_sum_hedges(rb, outputs)
+        _check_weighted_sum_hedges(rb, outputs, hedged)
         if any(lit != ir.DONT_CARE and lit & ir.NEGATED for r in rules for lit in r.literals):
             raise Unsupported("weighted_sum bounds the strengths' sum by the partitions of unity, which "
                               "'is not' breaks")
@@ -149,9 +152,8 @@ def _lower_rules(rb: model.RuleBase, path: str, sha: str) -> ir.Controller:
                 raise Unsupported(f"weighted_sum needs inputs whose degrees sum to at most one; those of "
                                   f"'{var.name}' sum to more somewhere")
     words = (len(rules) + 31) // 32
-    masks = tuple(
-        tuple(_mask(rules, i, t, words) for t in range(len(v.terms))) for i, v in enumerate(rb.inputs)
-    )
+    masks = tuple(tuple(_mask(rules, i, t, words, inp) if t < inp.base_terms else (0,) * words
+                        for t in range(len(inp.terms))) for i, inp in enumerate(inputs))
     controller = ir.Controller(
         name=rb.name, source_path=path, source_sha256=sha, strategy="rules", and_op=rb.inference.and_,
         or_op=rb.inference.or_,
@@ -161,12 +163,18 @@ def _lower_rules(rb: model.RuleBase, path: str, sha: str) -> ir.Controller:
     return _with_sizes(controller)
 
 
-def _check_weighted_sum_hedges(rb: model.RuleBase, outputs) -> None:
+def _check_weighted_sum_hedges(rb: model.RuleBase, outputs, hedged: dict) -> None:
     """A weighted sum's shift holds the sum of its strengths within the partitions of
-    unity; of the conclusion hedges only `very` (x^2 <= x) never raises a strength."""
+    unity; of the hedges, in a condition (`hedged`, per input) or a conclusion, only
+    `very` (x^2 <= x) never raises a strength."""
     for out in outputs:
         if out.method != "weighted_sum":
             continue
+        for name, pairs in hedged.items():
+            for base, words in pairs:
+                if any(h != "very" for h in words):
+                    raise Unsupported(f"weighted_sum bounds the strengths' sum by the partitions of unity, which "
+                                      f"the condition '{name} is {' '.join(words + (base,))}' can raise")
         for rule in rb.rules:
             raising = [h for h in rule.hedges_for(out.name) if h != "very"]
             if raising:
@@ -304,56 +312,52 @@ def _inlined_chains(rb: model.RuleBase) -> model.RuleBase:
     return replace(rb, rules=tuple(replace(r, antecedent=rewrite(r.antecedent)) for r in rb.rules))
 
 
-def _hedged_terms(rb: model.RuleBase) -> model.RuleBase:
+def _hedged_terms(rb: model.RuleBase) -> tuple[model.RuleBase, dict[str, list[tuple[str, tuple[str, ...]]]]]:
     """The rule base with every hedged condition `d is very far` testing a term of
-    its own, "very far" (no term name has a space), placed after its base term:
-    the hedged degree at every raw input, as a polyline through them, so exact
-    wherever the controller fuzzifies.  The input is then no strong partition and
-    takes a degree table, like any other partition."""
+    its own, "very far" (no term name has a space), for `_rules`, and per input the
+    (base term, hedges) of those terms: the controller hedges the base term's degree
+    at run time (ir: fuzzify, hedged), so the input keeps its fuzzifier.  A condition
+    with `any` among its hedges is always true (every hedge keeps 1 at 1): `is any`."""
     wanted: dict[str, list[tuple[str, tuple[str, ...]]]] = {}
-    for rule in rb.rules:
-        for atom in model.expr_atoms(rule.antecedent):
-            if atom.hedges and atom.term is not None and (atom.term, atom.hedges) not in wanted.get(atom.variable, []):
-                wanted.setdefault(atom.variable, []).append((atom.term, atom.hedges))
-    if not wanted:
-        return rb
 
-    def derived(var: model.Variable):
-        x = _physical(var, _clamped_raw(var))
-        for t in var.terms:
-            yield t
-            for base, words in wanted.get(var.name, []):
-                if base == t.name:
-                    degrees = hedges.apply(words, t.membership(x))
-                    yield model.Term(" ".join(words + (base,)), "discrete",
-                                     tuple(float(v) for pair in zip(x, degrees) for v in pair), t.peak)
-
-    def as_derived(atom: model.Is) -> model.Is:
+    def as_hedged(atom: model.Is) -> model.Is:
         if not atom.hedges or atom.term is None:
             return atom
+        if "any" in atom.hedges:
+            return replace(atom, term=None, hedges=())
+        if (atom.term, atom.hedges) not in wanted.setdefault(atom.variable, []):
+            wanted[atom.variable].append((atom.term, atom.hedges))
         return replace(atom, term=" ".join(atom.hedges + (atom.term,)), hedges=())
 
-    inputs = tuple(replace(v, terms=tuple(derived(v))) if v.name in wanted else v for v in rb.inputs)
-    return replace(rb, inputs=inputs,
-                   rules=tuple(replace(r, antecedent=model.map_atoms(r.antecedent, as_derived)) for r in rb.rules))
+    rules = tuple(replace(r, antecedent=model.map_atoms(r.antecedent, as_hedged)) for r in rb.rules)
+    return replace(rb, rules=rules), {name: pairs for name, pairs in wanted.items() if pairs}
 
 
-def _fuzzifier(var: model.Variable, index: int) -> ir.Input:
+def _fuzzifier(var: model.Variable, index: int, hedged: list[tuple[str, tuple[str, ...]]]) -> ir.Input:
     """A strong partition gets the exact segment table; any other partition the
-    interpolated table of its active terms' degrees.  An input without terms
-    (only linear output terms weigh it) has no fuzzifier."""
+    interpolated table of its active terms' degrees, and the hedged terms follow
+    (ir: fuzzify, hedged).  An input without terms (only linear output terms weigh
+    it) has no fuzzifier."""
     if not var.terms:
         return ir.Input(**_input_common(var, index), chain=None, points=0)
+    common = _input_common(var, index)
+    if hedged:
+        common["terms"] += tuple(" ".join(words + (base,)) for base, words in hedged)
+        common["hedged"] = tuple((var.term_index(base), sum(ir.HEDGE_CODES[h] << (ir.HEDGE_BITS * k)
+                                                            for k, h in enumerate(reversed(words))))
+                                 for base, words in hedged)
+    if len(common["terms"]) > ir.NEGATED - 1:
+        raise Unsupported(f"input '{var.name}' has more than {ir.NEGATED - 1} terms, hedged ones included")
     try:
-        return ir.Input(**_input_common(var, index), chain=_chain(var), points=0)
+        return ir.Input(**common, chain=_chain(var), points=0)
     except Unsupported as reason:
         chain_reason = reason
     if all(t.shape in TRAPEZOID_SHAPES for t in var.terms):
-        return ir.Input(**_input_common(var, index), chain=None, points=0, trapezoids=_trapezoids(var))
+        return ir.Input(**common, chain=None, points=0, trapezoids=_trapezoids(var))
     table = _table(var)
     if table is None:
         raise chain_reason
-    return ir.Input(**_input_common(var, index), chain=None, points=0, table=table)
+    return ir.Input(**common, chain=None, points=0, table=table)
 
 
 TRAPEZOID_SHAPES = ("triangle", "trapezoid", "rectangle")
@@ -510,7 +514,7 @@ def _chain(var: model.Variable) -> ir.Chain:
 
 def _dnf(expr: model.Expr, negate: bool, inf: model.Inference) -> list[dict[str, tuple[str, bool]]]:
     """The antecedent as an OR of conjunctions of literals {input: (term, negated)}."""
-    if isinstance(expr, model.Is):  # hedges are derived terms by now (_hedged_terms)
+    if isinstance(expr, model.Is):  # hedged conditions test terms of their own by now (_hedged_terms)
         if expr.term is None:  # `is any`: always true, no literal; `is not any`: never
             return [] if expr.negated != negate else [{}]
         return [{expr.variable: (expr.term, expr.negated != negate)}]
@@ -544,10 +548,11 @@ def _splits(rb: model.RuleBase) -> bool:
     return rb.inference.or_ == "max" and all(rb.inference_for(v).aggregation == "max" for v in rb.outputs)
 
 
-def _rules(rb: model.RuleBase):
+def _rules(rb: model.RuleBase, inputs: tuple[ir.Input, ...]):
     """The IR rules, one per conjunction of each antecedent (split, or alternatives
-    OR-ed into the last: see _splits); under an AND that rounds (ir.ORDERED_ANDS)
-    each keeps the order its condition names the inputs in."""
+    OR-ed into the last: see _splits), testing the inputs' terms (hedged ones
+    included); under an AND that rounds (ir.ORDERED_ANDS) each keeps the order its
+    condition names the inputs in."""
     column = {var.name: i for i, var in enumerate(rb.inputs)}
     splits = _splits(rb)
     for rule in rb.rules:
@@ -560,7 +565,7 @@ def _rules(rb: model.RuleBase):
                     literals.append(ir.DONT_CARE)
                 else:
                     term, negated = conj[var.name]
-                    literals.append(var.term_index(term) | (ir.NEGATED if negated else 0))
+                    literals.append(inputs[column[var.name]].terms.index(term) | (ir.NEGATED if negated else 0))
             or_next = not splits and k + 1 < len(conjunctions)
             then = {} if or_next else rule.consequents
             consequents = tuple(var.term_index(then[var.name]) if var.name in then else ir.NO_TERM
@@ -570,15 +575,17 @@ def _rules(rb: model.RuleBase):
             yield ir.Rule(tuple(literals), consequents, weight, rule.line, order, or_next, () if or_next else hedged)
 
 
-def _mask(rules, input_index: int, term: int, words: int) -> tuple[int, ...]:
+def _mask(rules, input_index: int, term: int, words: int, inp: ir.Input | None = None) -> tuple[int, ...]:
     """The rules that term `term` of the input can make fire (term -1: the rules
-    that need none of its terms), and those with an `any` conclusion, which gives its
-    term a level of 1 whatever the strength (the reference engine's hedge, 0 included)."""
+    that need none of its terms), with those that test it hedged (ir: fuzzify,
+    hedged), and those with an `any` conclusion, which gives its term a level of 1
+    whatever the strength (the reference engine's hedge, 0 included)."""
+    tested = {term} | {inp.base_terms + k for k, (base, _) in enumerate(inp.hedged) if base == term} if inp else {term}
     bits = 0
     earlier = False  # an earlier row of the same rule fits: its last row is a candidate too
     for r, rule in enumerate(rules):
         literal = rule.literals[input_index]
-        fits = literal == ir.DONT_CARE or bool(literal & ir.NEGATED) or literal == term \
+        fits = literal == ir.DONT_CARE or bool(literal & ir.NEGATED) or literal in tested \
             or any(ir.HEDGE_CODES["any"] in chain for chain in rule.hedges)
         if fits or (earlier and not rule.or_next):
             bits |= 1 << r

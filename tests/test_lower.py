@@ -219,12 +219,17 @@ HEDGED = """rulebase h {
 """
 
 
-def test_hedged_conditions_are_tabulated_as_derived_terms():
+def test_hedged_conditions_hedge_their_base_terms_at_run_time():
     rb, c = _lowered(HEDGED)
     assert c.strategy == "rules"
-    assert c.inputs[0].terms == ("near", "very near", "mid", "far")
-    assert c.inputs[1].terms == ("L", "somewhat L", "Z", "seldom Z", "R", "extremely R")
-    assert c.inputs[0].table is not None  # no longer a strong partition: a degree table
+    assert c.inputs[0].terms == ("near", "mid", "far", "very near")
+    assert c.inputs[1].terms == ("L", "Z", "R", "somewhat L", "extremely R", "seldom Z")
+    codes = ir.HEDGE_CODES
+    assert c.inputs[0].hedged == ((0, codes["very"]),)
+    assert c.inputs[1].hedged == ((0, codes["somewhat"]), (2, codes["extremely"]), (1, codes["seldom"]))
+    assert c.inputs[0].chain is not None and c.inputs[1].chain is not None  # still strong partitions
+    # a hedged term's rules are in its base term's mask; its own row is empty
+    assert c.masks[0][3] == (0,) and c.masks[0][0][0] & 1
     # `d is any` is a don't-care, `a is not any` never fires: no IR rule
     assert [r.line for r in c.rules] == [5, 6, 6, 7, 8]
     assert c.rules[-1].literals[0] == ir.DONT_CARE

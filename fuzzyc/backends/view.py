@@ -75,10 +75,17 @@ def sampled_norms(c: ir.Controller) -> dict:
 
 
 def hedge_view(c: ir.Controller) -> dict:
-    """Whether some conclusion is hedged (ir: hedges), and the hedge codes used: the
-    templates emit the arithmetic of those only, and none for a base without them."""
+    """Whether some conclusion is hedged (ir: hedges), whether some input has hedged
+    terms (hedged_terms, ir: fuzzify), and the hedge codes both use: the templates
+    emit the arithmetic of those only, and none for a base without them."""
     codes = {code for r in c.rules for chain in r.hedges for code in chain}
-    return dict(hedged=bool(codes), hedge_codes=sorted(codes))
+    hedged_terms = [(i, inp.base_terms + k, base, packed) for i, inp in enumerate(c.inputs)
+                    for k, (base, packed) in enumerate(inp.hedged)]
+    for *_, packed in hedged_terms:
+        while packed:
+            codes.add(packed & ((1 << ir.HEDGE_BITS) - 1))
+            packed >>= ir.HEDGE_BITS
+    return dict(hedged=any(r.hedges for r in c.rules), hedged_terms=hedged_terms, hedge_codes=sorted(codes))
 
 
 def lifted_sums(c: ir.Controller) -> bool:
