@@ -58,8 +58,10 @@ enum board_event {
     BOARD_EVENT_READY = 14,     /* the khepera board listens: the host may send its commands */
     BOARD_EVENT_BAD_LINE = 15,  /* the khepera board dropped a line: x = hostlink status, y = its
                                    letter (the sil board exits instead) */
-    BOARD_EVENT_CIRCLING = 16   /* navigation: the heading turned CIRCLE_TURN on one segment; like
+    BOARD_EVENT_CIRCLING = 16,  /* navigation: the heading turned CIRCLE_TURN on one segment; like
                                    a Replan, with its readings, the host answers with a path */
+    BOARD_EVENT_STALL_REPLAN = 17   /* navigation: no rule fired for STALL_REPLAN periods in a row;
+                                       like a Replan, with its readings, answered with a path */
 };
 
 void board_init(void);
@@ -74,8 +76,9 @@ void board_set_speeds(int16_t left, int16_t right);    /* 1/100 Khepera units */
 int board_command(board_command_t *cmd);
 /* An event for the host, with the pose (1/16 mm, 2^32 per turn) it happened at. */
 void board_report(int32_t event, int32_t x, int32_t y, uint32_t heading);
-/* The eight IR readings of this period, sent after a BOARD_EVENT_REPLAN: the host marks what
-   they see as the dead end to plan round (fuzzyc/sim/dead_end.py). */
+/* The eight IR readings of this period, sent after a BOARD_EVENT_REPLAN, BOARD_EVENT_CIRCLING or
+   BOARD_EVENT_STALL_REPLAN: the host marks what they see as the dead end to plan round
+   (fuzzyc/sim/dead_end.py). */
 void board_report_readings(const int16_t ir[BOARD_N_IR]);
 /* A side of the outline measured: its length (0.1 mm), the turn of the corner
    that ended it and the side's heading (both in halves of right - left pulses). */

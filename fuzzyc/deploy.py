@@ -110,6 +110,7 @@ def _program_view(controller: ir.Controller | ir.Composite, navigation: bool = T
             guard_speed_raw=round(100 * tasks.GUARD_SPEED),
             # binary angle / 256 (2^24 per turn): int32 holds 128 turns of accumulated heading
             circle_turn=round(tasks.CIRCLE_TURN / 360.0 * 2 ** 24),
+            stall_replan=tasks.STALL_REPLAN,
         )
     return view
 

@@ -60,9 +60,10 @@ def simulate(scenario, module, seed: int) -> dict:
     """One noisy run: the task's metrics plus the rms distance from the current segment.
 
     A run whose robot moved less than STUCK_DISTANCE in the last STUCK_TIME seconds ends
-    there (``stuck``: the obstacles of the tuning scenarios stand still and navigation has no
-    reflex that frees a robot when no rule fires, so it would stand until the time limit); it
-    counts as not arrived, with the time limit as its time, as it would have."""
+    there (``stuck``: the obstacles of the tuning scenarios stand still, so a robot that has not
+    got away by then, through a guard turn, a replan or the stall replan after tasks.STALL_REPLAN
+    periods with no rule firing, stands or turns on the spot until the time limit); it counts as
+    not arrived, with the time limit as its time, as it would have."""
     from .sim.scenario import Run
 
     run = Run(scenario, 1, seed=seed, controller=module, record=False)

@@ -205,6 +205,21 @@ def test_the_firmware_guard_turns_as_the_python_task(monkeypatch):
     assert sil.compare(run, python)["max_position_difference_mm"] < 1.0
 
 
+def test_the_firmware_stall_replan_gets_round_the_dead_end(host_firmware):
+    """scenarios/dead_end.toml (the paper's rules): at the pocket's mouth no rule fires; after
+    tasks.STALL_REPLAN periods the firmware reports the stall replan (E 17) with its readings, the
+    host marks what they see and sends a path, and the firmware backs out, turns and drives round,
+    as the Python task does on the same seed, within a millimetre."""
+    scenario = load_scenario(SCENARIOS / "dead_end.toml")
+    run, metrics = _firmware_run("dead_end", "host", 0, host_firmware)
+    python = Run(scenario, 1, seed=0)
+    expected = python.run()[0]
+    assert metrics["task_met"] and metrics["collisions"] == 0
+    assert metrics["stall_replans"] == metrics["replans"] == expected["stall_replans"] >= 1
+    assert metrics["firmware"]["controller_mismatches"] == 0
+    assert sil.compare(run, python)["max_position_difference_mm"] < 1.0
+
+
 def test_mismatch_counter_catches_an_altered_table(tmp_path):
     fw = _written("sil", tmp_path)
     source = tmp_path / "navigation.c"     # the controller: its wheel table, left speed at full Speed straight ahead

@@ -63,10 +63,16 @@ def modules():
 # rules stall before it in VL HIGH LOW VL VL (no row of appendix C, and no front sensor near
 # the guard's 900), the gap rows turn away.  (box_1_0, this test's box before the guard,
 # the paper's rules now pass: the guard turns the robot away from the face they stall at.)
+# The comparison is of the rule bases, so the main program's stall replan, which gets the
+# paper's rules round this box too (a replan where they stall), is out of reach here.
 @pytest.mark.parametrize("kind, index", [("box", 13)])
-def test_a_generated_box_the_gap_rows_pass_and_the_paper_does_not(modules, kind, index):
+def test_a_generated_box_the_gap_rows_pass_and_the_paper_does_not(modules, monkeypatch, kind, index):
     name, text = generate.scenarios(kind, index + 1, seed=1)[index]
-    paper = simulate(scenario_from_text(text, ROOT / "scenarios" / f"{name}.toml"), modules["navigation"], 7)
+    scenario = scenario_from_text(text, ROOT / "scenarios" / f"{name}.toml")
+    replanned = simulate(scenario, modules["navigation"], 7)
+    assert replanned["task_met"] and replanned["stall_replans"] >= 1, replanned
+    monkeypatch.setattr(tasks, "STALL_REPLAN", 10 ** 9)
+    paper = simulate(scenario, modules["navigation"], 7)
     assert not paper["task_met"] and paper["collisions"] == 0 and paper["uncovered_stalls"]
     gap_text = generate.with_controller(text, "navigation_gaps")
     gaps = simulate(scenario_from_text(gap_text, ROOT / "scenarios" / f"{name}.toml"), modules["navigation_gaps"], 7)
@@ -113,6 +119,7 @@ def test_a_generated_pocket_the_replan_now_gets_round(modules, monkeypatch):
     now = simulate(scenario, modules["navigation_gaps"], 7)
     assert now["task_met"] and now["collisions"] == 0 and now["replans"] >= 1, now
     monkeypatch.setattr(tasks.Navigation, "_replan", _former_replan)
+    monkeypatch.setattr(tasks, "STALL_REPLAN", 10 ** 9)     # (nor was there a stall replan)
     before = simulate(scenario, modules["navigation_gaps"], 7)
     assert before["replans"] >= 1 and not before["goal_reached"], before
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 from pathlib import Path
 
 import numpy as np
@@ -11,6 +12,7 @@ pytest.importorskip("matplotlib")
 
 from fuzzyc.sim import geometry as g  # noqa: E402
 from fuzzyc.sim import robot as kh  # noqa: E402
+from fuzzyc.sim import tasks  # noqa: E402
 from fuzzyc.sim.controller import Controller, load_controller  # noqa: E402
 from fuzzyc.sim.engine import Batch, Noise  # noqa: E402
 from fuzzyc.sim.planner import Planner  # noqa: E402
@@ -174,7 +176,8 @@ def test_controller_wrapper_converts_units():
 
 
 # ---------------------------------------------------------------------- scenarios
-@pytest.mark.parametrize("name", ["path_tracking", "avoid_obstacle", "avoid_box", "integrated", "dead_end_gaps"])
+@pytest.mark.parametrize("name", ["path_tracking", "avoid_obstacle", "avoid_box", "integrated", "dead_end",
+                                  "dead_end_gaps"])
 def test_navigation_scenarios_meet_their_task(name):
     sc = load_scenario(SCENARIOS / f"{name}.toml")
     assert sc.noise.ir_sigma > 0 and sc.noise.slip_sigma > 0
@@ -186,18 +189,49 @@ def test_navigation_scenarios_meet_their_task(name):
     assert not failures
 
 
-@pytest.mark.parametrize("name", ["dead_end"])
-def test_known_failures_stall_in_an_uncovered_situation(name):
+def test_without_the_stall_replan_dead_end_stands_at_the_mouth(monkeypatch):
     """The paper's LCA base has no rule for the situation at the mouth of a pocket: the robot stops
-    (K = 1, Speed = 0) and the stall is reported, not hidden.  (avoid_box, in front of a flat face,
-    was the other known failure until the main program's guard, tasks.py: it passes now.)"""
-    sc = load_scenario(SCENARIOS / f"{name}.toml")
-    assert sc.task.get("expect") == "fail"
+    (K = 1, Speed = 0), the stall is reported, and Replan never rises.  What gets it round
+    (dead_end meets its task above) is the main program's stall replan (tasks.STALL_REPLAN):
+    out of reach, the robot stands at the mouth, with no replan.  (avoid_box and dead_end were
+    the known failures until the guard and the stall replan.)"""
+    sc = load_scenario(SCENARIOS / "dead_end.toml")
+    sc = dataclasses.replace(sc, task=dict(sc.task, time_limit=10))
+    now = Run(sc, 1, seed=0, record=False).run()[0]
+    assert now["stall_replans"] == now["replans"] == 1 and now["collisions"] == 0
+    monkeypatch.setattr(tasks, "STALL_REPLAN", 10 ** 9)
     m = Run(sc, 1, seed=0, record=False).run()[0]
     assert not m["goal_reached"] and m["collisions"] == 0
-    assert m["uncovered_stalls"]
-    if name == "dead_end":           # stalled at the mouth, the dead-end rows never win
-        assert m["replans"] == 0 and m["max_replan"] <= 0.5
+    assert m["uncovered_stalls"] == ["VL LOW VL LOW VL"]
+    assert m["replans"] == 0 and m["max_replan"] <= 0.5
+
+
+def test_the_stall_replan_is_the_same_in_the_batch_and_the_one_robot_path():
+    """tasks.Navigation counts the periods stood with every output at its default twice, in
+    _control_one and in the batch control: fed the same outputs, the two count the same and raise
+    the stall replan in the same period, STALL_REPLAN periods into a run of defaults, and neither
+    counts while the robot turns toward a path or the guard turns it."""
+    sc = load_scenario(SCENARIOS / "dead_end.toml")
+    one = Run(sc, 1, seed=0, record=False).task
+    batch = Run(sc, 1, seed=0, record=False).task
+    batch.b.one = False                 # the same task through its batch path
+    idle = {"K": np.array([1.0]), "Speed": np.array([0.0]), "Steer": np.array([0.0]),
+            "Replan": np.array([0.0]), "left": np.array([0.0]), "right": np.array([0.0])}
+    moving = {**idle, "Speed": np.array([1.0]), "K": np.array([0.5])}
+    free = {n: np.array([30.0]) for n in kh.LOGICAL}
+    near = {**free, "SLR0": np.array([1000.0])}          # the guard's level
+    n = tasks.STALL_REPLAN
+    periods = [(idle, free)] * 5 + [(moving, free)] + [(idle, near)] * 3 + [(idle, free)] * (2 * n + 3)
+    raised = []
+    for out, readings in periods:
+        for task in (one, batch):
+            task.last_inputs = {"d": np.array([0.0]), "a": np.array([0.0]), **readings}
+            task.control(out)
+            task.turning[0] = False       # (the turn toward the new path is not under test)
+        assert one.stand_run[0] == batch.stand_run[0] and one.replan_count[0] == batch.replan_count[0]
+        raised.append(int(one.stood[0]))
+    # the guard turns in periods 6-8 (not counted) and releases in period 9: n in a row from there
+    assert raised.index(1) == 8 + n and raised[-1] == 2 and one.stood[0] == one.replan_count[0] == 2
 
 
 def test_the_navigation_guard_is_the_same_in_the_batch_and_the_one_robot_path():
@@ -353,7 +387,10 @@ def test_simulate_and_plot_commands(tmp_path, capsys):
     assert simulate(SCENARIOS / "path_tracking.toml", seed=1, plot=png, as_json=True, progress=False) == 0
     assert png.stat().st_size > 10_000
     assert '"goal_reached": true' in capsys.readouterr().out
-    assert simulate(SCENARIOS / "dead_end.toml", seed=0, progress=False) == 1
+    short = tmp_path / "short.toml"     # dead_end, too short to get round: not met, exit code 1
+    text = (SCENARIOS / "dead_end.toml").read_text().replace("time_limit = 60", "time_limit = 5")
+    short.write_text(text.replace('"../rules/navigation.fuzzy"', repr(str(ROOT / "rules" / "navigation.fuzzy"))))
+    assert simulate(short, seed=0, progress=False) == 1
     surf = tmp_path / "surface.png"
     assert plot_surface(ROOT / "rules" / "contour_tracking.fuzzy", "contour_tracking", "SL85", "SR85", "Steer",
                         {"SL45": 0, "SLR0": 0, "SR45": 0}, surf) == 0

@@ -43,8 +43,8 @@ EVENTS = {1: "goal reached", 2: "Replan", 3: "stall (every output at its default
           5: "drop", 6: "following an outline", 7: "a side measured", 8: "outline rejected (too big)",
           9: "outline lost", 10: "an object already put down", 11: "guard turn", 12: "task done",
           13: "side history full", 14: "ready", 15: "the robot dropped a line",
-          16: "circling (Replan)"}
-GOAL, REPLAN, STALL, SIDE, DONE, READY, DROPPED, CIRCLING = 1, 2, 3, 7, 12, 14, 15, 16
+          16: "circling (Replan)", 17: "stood still, no rule firing (Replan)"}
+GOAL, REPLAN, STALL, SIDE, DONE, READY, DROPPED, CIRCLING, STALL_REPLAN = 1, 2, 3, 7, 12, 14, 15, 16, 17
 
 
 class TetherError(Exception):
@@ -180,9 +180,10 @@ def tether(scenario_path, port: str, baud: int = p.BAUD, seconds: float | None =
                 say(f"{_clock(started)} {EVENTS.get(kind, f'event {kind}')} {detail}")
                 if kind in (GOAL, DONE):
                     goal = True
-                elif kind in (REPLAN, CIRCLING):
+                elif kind in (REPLAN, CIRCLING, STALL_REPLAN):
                     counts["replans"] += 1
-                    host.task._replan(0, pose, _readings(link), circling=kind == CIRCLING)
+                    host.task._replan(0, pose, _readings(link), circling=kind == CIRCLING,
+                                      stalled=kind == STALL_REPLAN)
                     link.send(host.path_line())
                     say(f"{_clock(started)} sent a new path of {len(host.task.paths[0])} points")
                 elif kind == STALL:

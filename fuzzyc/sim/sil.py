@@ -10,8 +10,9 @@ the firmware:
     inputs, controller, control             the firmware: "O in out", "E ..." events, "V left right"
     physics                                 b.step(left, right)
     update (subgoals, goal)                 the firmware, at the start of its next period
-    _replan (the planner is the host's)     on "E 2 x y heading" and "I ir0 .. ir7": mark what those
-                                            readings see from that pose, plan, send "W path"
+    _replan (the planner is the host's)     on "E 2 x y heading" (16, 17: the circling and stall
+                                            replans) and "I ir0 .. ir7": mark what those readings
+                                            see from that pose, plan, send "W path"
 
 The firmware's controller I/O of every period is run through the generated Python module too;
 ``controller_mismatches`` counts the periods where they differ.  A firmware that exits, sends
@@ -42,6 +43,9 @@ from .tasks import Navigation, _term_pattern
 TARGETS = deploy_build.TARGETS
 TURN = 2.0 ** 32
 LIMIT_MM = 2047      # the navigation program's geometry works in 1/16 mm within 32-bit products
+# board.h's events the host answers with a path, each followed by an "I" line of readings
+REPLAN, CIRCLING, STALL_REPLAN = 2, 16, 17
+REPLANS = (REPLAN, CIRCLING, STALL_REPLAN)
 
 
 class FirmwareFault(Exception):
@@ -123,8 +127,8 @@ def _ints(link: Link, text: str) -> list[int]:
 
 
 def exchange(link: Link, lines: list[str], n_in: int, n_out: int):
-    """Send this period's lines; (inputs, outputs, events, speeds) of the answer.  A Replan event
-    (kind 2) carries the eight readings of its "I" line after its pose."""
+    """Send this period's lines; (inputs, outputs, events, speeds) of the answer.  A replan event
+    (REPLANS) carries the eight readings of its "I" line after its pose."""
     link.send(lines)
     trace, events = None, []
     while True:
@@ -135,7 +139,7 @@ def exchange(link: Link, lines: list[str], n_in: int, n_out: int):
             trace = (values[1:n_in + 1], values[n_in + 2:])
         elif kind == "E" and len(values) == 4:
             events.append(values)
-        elif kind == "I" and len(values) == 8 and events and events[-1][0] in (2, 16):
+        elif kind == "I" and len(values) == 8 and events and events[-1][0] in REPLANS:
             events[-1] = events[-1] + values       # the readings the Replan event was raised with
         elif kind == "V" and len(values) == 2:
             return trace, events, values
@@ -268,10 +272,11 @@ class FirmwareRun(SilRun):
             task.replan_max[0] = max(task.replan_max[0], raw_out[out_index["Replan"]] * replan_step)
             for kind, x, y, heading, *readings in events:
                 pose = np.array([x / 16, y / 16, (heading % (1 << 32)) / TURN * 2 * math.pi])
-                if kind in (2, 16):       # 16: the circling replan (CIRCLE_TURN on one segment)
+                if kind in REPLANS:       # the rules' Replan, the circling and the stall replans
                     if len(readings) != 8:
                         raise link.fault("sent a Replan event without its readings")
-                    task._replan(0, pose, np.array(readings), circling=kind == 16)
+                    task._replan(0, pose, np.array(readings), circling=kind == CIRCLING,
+                                 stalled=kind == STALL_REPLAN)
                     pending.append(self.path_line())
                 elif kind == 3:
                     task.uncovered[0].add(_term_pattern(self.scenario.lca_rulebase, raw_in[2:7]))

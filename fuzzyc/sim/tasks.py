@@ -34,7 +34,13 @@ pocket too wide for the rules' Replan rows (they need both sides and the front h
 robot circled inside until the time limit (issue 16); when the pose's heading has turned
 CIRCLE_TURN one way on one segment (the sum restarts at each subgoal, at a replan and during the
 turn toward a path), the task replans as for Replan, marking the place round the robot and round
-its foot on the segment (dead_end.circling_mark) and retreating back along the segment.  The pose
+its foot on the segment (dead_end.circling_mark) and retreating back along the segment.  The stall
+replan: at a pocket's mouth both 45-degree sensors see an arm (VL LOW VL LOW VL), no rule of
+appendix C covers that, and the robot stood there until the time limit (scenarios/dead_end.toml,
+issue 16); when every output has been at its default (no rule fired, so Speed 0: the robot
+stands) for STALL_REPLAN periods in a row, not turning toward a path and not guarded, the task
+replans as for Replan, with the same mark and retreat.  The test is the one the stall report
+below uses, exact in the firmware too (the defaults are raw integers there).  The pose
 it uses is the odometry (``localisation = "odometry"``, the default: what the Khepera knows) or
 the true pose (``"true"``).
 
@@ -48,9 +54,9 @@ current_one, last_loop; what needs the world (the gripper's catch, the room for 
 side lengths) is the host's, sim/sil_exploration.py.
 
 A robot that stands still while the controller returns every output's default (K = 1, Speed = 0,
-Steer = 0, Replan = 0: no rule fired) is *stalled in an uncovered situation*; the task records the
-sensor pattern (the dominant term of each input) and keeps going (a moving obstacle may free it),
-until the time limit.
+Steer = 0, Replan = 0: no rule fired) is *stalled in an uncovered situation*; after a second the
+task records the sensor pattern (the dominant term of each input), and the stall replan above
+plans a way out.
 
 Exploration (Fig. 14), repeated: SEARCH with collision avoidance (mode 1) until contour tracking's
 InContact (an output of the exploration controller in either mode) goes high with the front free
@@ -121,6 +127,10 @@ GUARD_SPEED = 3.0            # Khepera speed units, the wheels opposite
 # The circling replan (firmware/navigation.c.j2 has it from deploy.py): the odometry heading
 # turned through this much, one way, on one segment, raises a replan as the rules' Replan does
 CIRCLE_TURN = 540.0          # deg
+# The stall replan (firmware/navigation.c.j2 has it from deploy.py): this many control periods in
+# a row with every output at its default (no rule fired: the robot stands), not turning, no guard,
+# raise a replan as the rules' Replan does
+STALL_REPLAN = 20            # control periods (1 s at 50 ms; chosen on the training set, bench/gap_rows.py)
 
 
 def _clearance(value: float):
@@ -180,6 +190,8 @@ class Navigation:
         self.turned = np.zeros(n)                    # rad the heading turned on this segment
         self.heading = self.pose()[:, 2].copy()      # last period's heading, for ``turned``
         self.circled = np.zeros(n, dtype=int)        # the replans the circling raised
+        self.stand_run = np.zeros(n, dtype=int)      # periods in a row stood with no rule firing
+        self.stood = np.zeros(n, dtype=int)          # the replans the stall raised
         self.stall_time = np.zeros(n)
         self.uncovered: list[set] = [set() for _ in range(n)]
         self.last = {}
@@ -264,6 +276,12 @@ class Navigation:
             self._replan(0)
             run = 0
         self.replan_run[0] = run
+        # the stall replan (default excludes a Replan at the threshold: never both in one period)
+        stand = int(self.stand_run[0]) + 1 if default and not done and not turning and guard == 0.0 else 0
+        if stand >= STALL_REPLAN:
+            self._replan(0, stalled=True)
+            stand = 0
+        self.stand_run[0] = stand
         heading = float(self.pose()[0, 2])
         turn = (heading - float(self.heading[0]) + math.pi) % (2.0 * math.pi) - math.pi
         self.heading[0] = heading
@@ -316,9 +334,14 @@ class Navigation:
         np.maximum(self.replan_max, out["Replan"], out=self.replan_max)
         high = out["Replan"] > self.replan_threshold
         self.replan_run = np.where(high & ~self.done & ~self.turning, self.replan_run + 1, 0)
+        # the stall replan (_control_one, step for step), counted before the replans turn robots
+        self.stand_run = np.where(default & ~self.done & ~self.turning & (self.guard == 0), self.stand_run + 1, 0)
         for i in np.flatnonzero(self.replan_run >= self.replan_steps):
             self._replan(i)
             self.replan_run[i] = 0
+        for i in np.flatnonzero(self.stand_run >= STALL_REPLAN):
+            self._replan(i, stalled=True)
+            self.stand_run[i] = 0
         # the circling replan (_control_one, step for step)
         heading = self.pose()[:, 2].copy()
         turn = (heading - self.heading + np.pi) % (2.0 * np.pi) - np.pi
@@ -330,15 +353,18 @@ class Navigation:
         return left, right
 
     def _replan(self, i: int, pose: np.ndarray | None = None, readings: np.ndarray | None = None,
-                circling: bool = False):
+                circling: bool = False, stalled: bool = False):
         """Plan again from ``pose`` and ``readings`` (default: the task's own); the firmware in the
         loop (sim/sil.py) passes the pose its odometry and the readings it reported with the
         Replan event.  The robot then turns toward the new path (``turning``; the firmware
         starts its turn when the host's path arrives).  A ``circling`` replan (the heading
         turned CIRCLE_TURN on one segment: a pocket too wide for the rules' Replan) marks the
-        place the robot circled in (dead_end.circling_mark) and retreats along the segment."""
+        place the robot circled in (dead_end.circling_mark) and retreats along the segment.  A
+        ``stalled`` replan (STALL_REPLAN periods with no rule firing) is the rules' Replan, only
+        counted apart: it marks what the sensors see and retreats behind the heading."""
         self.replan_count[i] += 1
         self.circled[i] += circling
+        self.stood[i] += stalled
         self.turning[i] = self.replanned[i] = True
         if not self.use_planner:
             return
@@ -415,6 +441,7 @@ class Navigation:
             "collisions": truth["collisions"],
             "replans": int(self.replan_count[i]),
             "circling_replans": int(self.circled[i]),
+            "stall_replans": int(self.stood[i]),
             "max_replan": round(float(self.replan_max[i]), 3),
             "final_error_mm": truth["final_error_mm"],
             "odometry_error_mm": truth["odometry_error_mm"],
