@@ -20,8 +20,8 @@ stands within the planner's margin of the mark, and turns on the spot toward the
 (REPLAN_TURN_SPEED, until the path is within REPLAN_TURN_RELEASE of the heading: the rules
 answer the sensors at a pocket's mouth with Speed VL or nothing, so path tracking could not
 turn the robot round) before the controller drives again; on a replanned path it turns so at
-each subgoal too (from the retreat, path tracking's wide turn missed the next subgoal).  Its one
-reflex is exploration's guard (the GUARD_* constants): a front sensor (SL45, SLR0, SR45) at
+each subgoal too (from the retreat, path tracking's wide turn missed the next subgoal).  Its three
+reflexes: exploration's guard (the GUARD_* constants): a front sensor (SL45, SLR0, SR45) at
 GUARD_LEVEL or more turns the robot on the spot, away from the side that reads more, until the
 three read below GUARD_RELEASE; the controller then drives again.  Without it the robot hit box
 corners it was turning away from (issue 16: in the 16 collisions of bench/gap_rows.py's held-out
