@@ -241,12 +241,13 @@ Q15_ANDS = ("min", "bounded_difference", "drastic_product", "nilpotent_minimum",
 WIDE_ANDS = ("product", "einstein_product")
 ORDERED_ANDS = ("hamacher_product", "einstein_product")  # rounded at each step: folded in rule order
 
-# a conclusion's hedges (see hedges): their codes, packed three bits each, innermost
-# first, into a uint16 per rule and output (0: none), so at most five
+# the hedges of a conclusion (see hedges) or a condition (see fuzzify): their codes, packed
+# three bits each, innermost first, into a uint16 per rule and output or per hedged term
+# (0: none), so at most five
 HEDGE_CODES = {"very": 1, "extremely": 2, "somewhat": 3, "seldom": 4, "any": 5}
 FIRES = 6  # last on the hedges of an output that reads Q15 (see hedges): at least 2^14 where w > 0
 HEDGE_BITS = 3
-MAX_CONCLUSION_HEDGES = 5
+MAX_HEDGES = 5
 
 DONT_CARE = 0xFF  # literal: the rule does not test this input
 NEGATED = 0x80  # literal flag: 'is not'
@@ -301,8 +302,8 @@ class Input:
     table: Table | None = None  # ... or any other partition
     trapezoids: Trapezoids | None = None  # ... or triangles and trapezoids overlapping freely
     # hedged terms, after the fuzzified ones in `terms`: per term (its base term's index,
-    # the hedges' codes packed as a conclusion's, innermost lowest; see fuzzify, hedged)
-    hedged: tuple[tuple[int, int], ...] = ()
+    # the codes (HEDGE_CODES) of its hedges, innermost first; see fuzzify, hedged)
+    hedged: tuple[tuple[int, tuple[int, ...]], ...] = ()
 
     @property
     def base_terms(self) -> int:
@@ -387,11 +388,15 @@ def folds_in_rule_order(and_op: str, rules) -> bool:
     return and_op in ORDERED_ANDS and any(list(r.order) != sorted(r.order) for r in rules)
 
 
+def packed(chain: tuple[int, ...]) -> int:
+    """Hedge codes, innermost first, as the backends hold them: HEDGE_BITS each, the
+    innermost in the lowest bits (0: none)."""
+    return sum(code << (HEDGE_BITS * k) for k, code in enumerate(chain))
+
+
 def packed_hedges(rule: Rule) -> tuple[int, ...]:
-    """Per output, the rule's conclusion hedges as the backends hold them: their codes
-    HEDGE_BITS each, the innermost in the lowest bits (0: none)."""
-    codes = rule.hedges or ((),) * len(rule.consequents)
-    return tuple(sum(code << (HEDGE_BITS * k) for k, code in enumerate(chain)) for chain in codes)
+    """Per output, the rule's conclusion hedges packed (0: none)."""
+    return tuple(packed(chain) for chain in rule.hedges or ((),) * len(rule.consequents))
 
 
 def hedged(rules) -> bool:

@@ -32,7 +32,7 @@ from itertools import product
 
 import numpy as np
 
-from . import hedges, ir, model, terms
+from . import ir, model, terms
 from .diagnostics import CompileError, Diagnostic, ERROR, Span
 from .lower_centroid import PolynomialUnsupported, centroid_output, term_polynomial
 from .lower_sampled import SamplingUnsupported, sampled_output
@@ -194,9 +194,9 @@ def _with_firing_floor(rules, outputs) -> tuple[ir.Rule, ...]:
     result = []
     for rule in rules:
         chains = tuple(chain + (ir.FIRES,) if chain and j in q15 else chain for j, chain in enumerate(rule.hedges))
-        if any(len(chain) > ir.MAX_CONCLUSION_HEDGES for chain in chains):
-            raise Unsupported(f"a conclusion on line {rule.line} has {ir.MAX_CONCLUSION_HEDGES} hedges; this "
-                              f"output takes at most {ir.MAX_CONCLUSION_HEDGES - 1}")
+        if any(len(chain) > ir.MAX_HEDGES for chain in chains):
+            raise Unsupported(f"a conclusion on line {rule.line} has {ir.MAX_HEDGES} hedges; this "
+                              f"output takes at most {ir.MAX_HEDGES - 1}")
         result.append(replace(rule, hedges=chains))
     return tuple(result)
 
@@ -207,9 +207,9 @@ def _conclusion_hedges(rb: model.RuleBase, rule: model.Rule) -> tuple[tuple[int,
     if not rule.then_hedges:
         return ()
     for output, words in rule.then_hedges:
-        if len(words) > ir.MAX_CONCLUSION_HEDGES:
+        if len(words) > ir.MAX_HEDGES:
             raise Unsupported(f"the conclusion on '{output}' on line {rule.line} has {len(words)} hedges; the "
-                              f"rules strategy takes at most {ir.MAX_CONCLUSION_HEDGES}")
+                              f"rules strategy takes at most {ir.MAX_HEDGES}")
     return tuple(tuple(ir.HEDGE_CODES[h] for h in reversed(rule.hedges_for(var.name))) for var in rb.outputs)
 
 
@@ -342,9 +342,12 @@ def _fuzzifier(var: model.Variable, index: int, hedged: list[tuple[str, tuple[st
         return ir.Input(**_input_common(var, index), chain=None, points=0)
     common = _input_common(var, index)
     if hedged:
+        base, longest = max(hedged, key=lambda pair: len(pair[1]))
+        if len(longest) > ir.MAX_HEDGES:
+            raise Unsupported(f"the condition '{var.name} is {' '.join(longest + (base,))}' has {len(longest)} "
+                              f"hedges; the rules strategy takes at most {ir.MAX_HEDGES}")
         common["terms"] += tuple(" ".join(words + (base,)) for base, words in hedged)
-        common["hedged"] = tuple((var.term_index(base), sum(ir.HEDGE_CODES[h] << (ir.HEDGE_BITS * k)
-                                                            for k, h in enumerate(reversed(words))))
+        common["hedged"] = tuple((var.term_index(base), tuple(ir.HEDGE_CODES[h] for h in reversed(words)))
                                  for base, words in hedged)
     if len(common["terms"]) > ir.NEGATED - 1:
         raise Unsupported(f"input '{var.name}' has more than {ir.NEGATED - 1} terms, hedged ones included")

@@ -60,7 +60,7 @@ def test_hedged_conditions_compile_exactly_and_keep_the_fuzzifier(kind, settings
                                       "very hi", "extremely lo")
     assert {"chain": a.chain, "corners": a.trapezoids, "table": a.table}[kind] is not None
     codes = ir.HEDGE_CODES  # innermost (last written) in the lowest bits
-    assert a.hedged[4] == (0, codes["somewhat"] | codes["very"] << ir.HEDGE_BITS)
+    assert a.hedged[4] == (0, (codes["somewhat"], codes["very"]))
     assert report.mismatch_count == 0
     assert report.errors[0].max_percent < 0.5, report.errors[0]
     plain = _lowered(base(kind, settings, hedges=False))
@@ -86,3 +86,10 @@ def test_weighted_sum_takes_very_and_refuses_a_hedge_that_raises_a_strength():
     assert _lowered(WEIGHTED.format(hedge="very")).outputs[0].method == "weighted_sum"
     with pytest.raises(Exception, match="'a is somewhat lo' can raise"):
         _lowered(WEIGHTED.format(hedge="somewhat"))
+
+
+def test_six_hedges_on_a_condition_take_a_control_surface_saying_why():
+    text = WEIGHTED.format(hedge="very very very very very very").replace("weighted_sum", "weighted_average")
+    [(_, controller)] = build.controllers(fuzzyc.loads(text, "t.fuzzy"), None)
+    assert controller.strategy == "surface"
+    assert "'a is very very very very very very lo' has 6 hedges" in controller.why

@@ -225,8 +225,8 @@ def test_hedged_conditions_hedge_their_base_terms_at_run_time():
     assert c.inputs[0].terms == ("near", "mid", "far", "very near")
     assert c.inputs[1].terms == ("L", "Z", "R", "somewhat L", "extremely R", "seldom Z")
     codes = ir.HEDGE_CODES
-    assert c.inputs[0].hedged == ((0, codes["very"]),)
-    assert c.inputs[1].hedged == ((0, codes["somewhat"]), (2, codes["extremely"]), (1, codes["seldom"]))
+    assert c.inputs[0].hedged == ((0, (codes["very"],)),)
+    assert c.inputs[1].hedged == ((0, (codes["somewhat"],)), (2, (codes["extremely"],)), (1, (codes["seldom"],)))
     assert c.inputs[0].chain is not None and c.inputs[1].chain is not None  # still strong partitions
     # a hedged term's rules are in its base term's mask; its own row is empty
     assert c.masks[0][3] == (0,) and c.masks[0][0][0] & 1

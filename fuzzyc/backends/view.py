@@ -27,6 +27,7 @@ def environment() -> jinja2.Environment:
     env.filters["upper_id"] = lambda name: name.upper()
     env.filters["add_suffix"] = lambda text, suffix: f"{text}{suffix}"
     env.filters["packed_hedges"] = ir.packed_hedges
+    env.filters["packed"] = ir.packed
     return env
 
 
@@ -79,12 +80,9 @@ def hedge_view(c: ir.Controller) -> dict:
     terms (hedged_terms, ir: fuzzify), and the hedge codes both use: the templates
     emit the arithmetic of those only, and none for a base without them."""
     codes = {code for r in c.rules for chain in r.hedges for code in chain}
-    hedged_terms = [(i, inp.base_terms + k, base, packed) for i, inp in enumerate(c.inputs)
-                    for k, (base, packed) in enumerate(inp.hedged)]
-    for *_, packed in hedged_terms:
-        while packed:
-            codes.add(packed & ((1 << ir.HEDGE_BITS) - 1))
-            packed >>= ir.HEDGE_BITS
+    codes |= {code for inp in c.inputs for _, chain in inp.hedged for code in chain}
+    hedged_terms = [(i, inp.base_terms + k, base, ir.packed(chain)) for i, inp in enumerate(c.inputs)
+                    for k, (base, chain) in enumerate(inp.hedged)]
     return dict(hedged=any(r.hedges for r in c.rules), hedged_terms=hedged_terms, hedge_codes=sorted(codes))
 
 
