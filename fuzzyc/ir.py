@@ -150,7 +150,11 @@ floors for negative numbers too, written portably in C):
               (L >= 15) or (w + 2^(14-L)) >> (15 - L), and its area and moment are
               taken at h with lift L as above: the sums are 2^L times the true ones,
               L fitted to the strongest rule so far, so thin firing keeps 15 bits.
-              Moment is clamped to 0 .. area.
+              The coefficients of an output's terms and rows are those of its area and
+              moment in 2^-(14 + scale) of a coordinate: scale = min(8, floor(-log2 W)),
+              W the sum of its terms' widths d - a as coordinates (0 for W >= 1/2), so
+              that narrow terms keep their bits; the aggregated area is at most W, so the
+              totals stay within a full-width term's bounds.  Moment is clamped to 0 .. area.
   points      Y[term] is the term's position: a constant (singleton), or for a linear term
               Y = clamp(ASR(A + B_1 g_1 + ... + B_n g_n + 2^13, LINEAR_SHIFT), 0, 2^14) (weighted
               sum: clamp to raw_lo .. raw_hi), g_j the offset of input j's clamped raw value,

@@ -34,7 +34,7 @@ import numpy as np
 
 from . import ir, model, terms
 from .diagnostics import CompileError, Diagnostic, ERROR, Span
-from .lower_centroid import PolynomialUnsupported, centroid_output, term_polynomial
+from .lower_centroid import PolynomialUnsupported, area_scale, centroid_output, term_polynomial
 from .lower_sampled import SamplingUnsupported, sampled_output
 from .reference import ReferenceEngine
 
@@ -639,7 +639,8 @@ def _output(rb: model.RuleBase, var: model.Variable, index: int) -> ir.Output:
                          why="weighted average of the terms' points")
     if (inf.aggregation, inf.implication, inf.defuzzify) == ("sum", "min", "centroid") \
             and all(t.shape in TRAPEZOID_SHAPES for t in var.terms):
-        return ir.Output(**common, method="centroid", polys=tuple(term_polynomial(s, "min") for s in _shapes(var)),
+        scale = area_scale(_shapes(var))
+        return ir.Output(**common, method="centroid", polys=tuple(term_polynomial(s, "min", scale) for s in _shapes(var)),
                          sample_aggregation="sum",
                          why="exact centre of sums: the clipped terms' area and moment polynomials, rule by rule")
     if (inf.aggregation, inf.implication, inf.defuzzify) == ("sum", "product", "centroid") \

@@ -99,25 +99,38 @@ def _coefficients(piece: _Piece, below: _Piece | None) -> tuple[float, float, fl
     return tuple(now - then for now, then in zip(integrands(piece), integrands(below)))
 
 
-def polynomial(coefficients: tuple[float, float, float, float, float]) -> ir.Polynomial:
+MAX_AREA_SCALE = 8  # narrow terms: at most this many more bits for the polynomials
+
+
+def area_scale(shapes: list[tuple[float, float, float, float]]) -> int:
+    """The extra bits the output's polynomials may take (ir: centroid, scale): the
+    aggregated area is at most the sum of the terms' widths, so scaling by 2^scale
+    with that sum times 2^scale at most 1 keeps every total within the bounds of a
+    term spanning the universe.  Narrow terms (a width of 2 in 202) then keep the
+    bits their moment needs: 162 steps of Q14 rounded a centroid by 0.7% of the range."""
+    total = sum(d - a for a, _, _, d in shapes)
+    return 0 if total <= 0 else max(0, min(MAX_AREA_SCALE, math.floor(-math.log2(total))))
+
+
+def polynomial(coefficients: tuple[float, float, float, float, float], scale: int = 0) -> ir.Polynomial:
     """The row arithmetic's coefficients (ir: centroid): area = (G0 - G1 u) u and
-    moment = (P0 + (P1 + P2 u) u) u, in 2^-COORD_BITS of a coordinate."""
-    unit = float(1 << ir.COORD_BITS)
+    moment = (P0 + (P1 + P2 u) u) u, in 2^-(COORD_BITS + scale) of a coordinate."""
+    unit = float(1 << (ir.COORD_BITS + scale))
     w, c, q, e1, e2 = coefficients
     return ir.Polynomial(g0=round(w * unit), g1=round(-c / 2 * unit), p0=round(q * unit),
                          p1=round(e1 / 2 * unit), p2=round(e2 / 3 * unit))
 
 
-def term_polynomial(shape: tuple[float, float, float, float], implication: str) -> ir.Polynomial:
+def term_polynomial(shape: tuple[float, float, float, float], implication: str, scale: int = 0) -> ir.Polynomial:
     """A term's own polynomial: its clipped set (min), or the whole term times its level (product)."""
     [piece], _ = _pieces([shape])
     w, c, q, e1, e2 = _coefficients(piece, None)
     if implication == "product":  # h T: the area and moment of T, times h
-        return polynomial((w + c / 2, 0.0, q + e1 / 2 + e2 / 3, 0.0, 0.0))
-    return polynomial((w, c, q, e1, e2))
+        return polynomial((w + c / 2, 0.0, q + e1 / 2 + e2 / 3, 0.0, 0.0), scale)
+    return polynomial((w, c, q, e1, e2), scale)
 
 
-def overlaps(shapes: list[tuple[float, float, float, float]], names) -> tuple[ir.Overlap, ...]:
+def overlaps(shapes: list[tuple[float, float, float, float]], names, scale: int = 0) -> tuple[ir.Overlap, ...]:
     """The rows of every subset of two or more terms that share an interval."""
     order = sorted(range(len(shapes)), key=lambda t: shapes[t][0])
     rows: list[ir.Overlap] = []
@@ -135,7 +148,7 @@ def overlaps(shapes: list[tuple[float, float, float, float]], names) -> tuple[ir
                 start = round(piece.y0 * ir.ONE)
                 if start < cap:
                     rows.append(ir.Overlap(members=tuple(sorted(subset)), cap=cap, start=start, sign=sign,
-                                           poly=polynomial(_coefficients(piece, below))))
+                                           poly=polynomial(_coefficients(piece, below), scale)))
             if len(rows) > MAX_ROWS:
                 raise PolynomialUnsupported(
                     f"terms {', '.join(names[m] for m in sorted(subset))} and others overlap in more than "
@@ -157,8 +170,8 @@ def _values(poly: ir.Polynomial, h: np.ndarray) -> list[np.ndarray]:
 def fits_int32(polys, rows) -> bool:
     """Every coefficient fits int16 and every intermediate of a term's or row's
     arithmetic fits int32, for every level.  (Their sums are taken modulo 2^32: the
-    total area and moment, at most ONE << COORD_BITS each, fit int32 whatever the
-    partial sums of the inclusion-exclusion do.)"""
+    total area and moment, at most ONE << COORD_BITS each (see area_scale), fit int32
+    whatever the partial sums of the inclusion-exclusion do.)"""
     h = np.arange(ir.ONE + 1, dtype=np.int64)
     for poly in list(polys) + [r.poly for r in rows]:
         if max(abs(v) for v in (poly.g0, poly.g1, poly.p0, poly.p1, poly.p2)) > 32767:
@@ -174,8 +187,9 @@ def centroid_output(names, shapes, implication: str, common: dict) -> ir.Output:
     if implication == "product" and not disjoint:
         raise PolynomialUnsupported("product implication on overlapping terms (the maximum of two scaled sets has "
                                     "no polynomial form)")
-    polys = tuple(term_polynomial(s, implication) for s in shapes)
-    rows = () if implication == "product" else overlaps(shapes, names)
+    scale = area_scale(shapes)
+    polys = tuple(term_polynomial(s, implication, scale) for s in shapes)
+    rows = () if implication == "product" else overlaps(shapes, names, scale)
     if rows and len(shapes) > 32:
         raise PolynomialUnsupported(f"{len(shapes)} overlapping terms: the C marks the firing ones in 32 bits")
     if not fits_int32(polys, rows):

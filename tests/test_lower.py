@@ -235,3 +235,26 @@ def test_hedged_conditions_hedge_their_base_terms_at_run_time():
     assert c.rules[-1].literals[0] == ir.DONT_CARE
     _, report = compiled_and_verified(HEDGED, samples=2000)
     assert report.mismatch_count == 0 and report.errors[0].max_percent < 0.2
+
+
+NARROW = """rulebase narrow {
+    input x -2 .. 2 { term left = triangle(-2, -2, 0)  term ok = triangle(-0.1, 0, 0.1)  term right = triangle(0, 2, 2) }
+    output force -101 .. 101 {
+        term left = triangle(-101, -100, -99)  term zero = triangle(-1, 0, 1)  term right = triangle(99, 100, 101)
+        default 0
+    }
+    if x is left then force is right
+    if x is ok then force is zero
+    if x is right then force is left
+}
+"""
+
+
+def test_narrow_output_terms_keep_the_bits_their_centroid_needs():
+    # three terms 2 wide in 202 (jFuzzyLogic's block.fcl): their polynomials take 5 more
+    # bits (ir: centroid, scale), where 162 steps of Q14 put the centroid 0.7% off
+    _, c = _lowered(NARROW)
+    assert c.outputs[0].method == "centroid"
+    assert c.outputs[0].polys[0].g0 == round(2 / 202 * (1 << (ir.COORD_BITS + 5)))
+    _, report = compiled_and_verified(NARROW)
+    assert report.mismatch_count == 0 and report.errors[0].max_percent < 0.1, report.errors[0]
