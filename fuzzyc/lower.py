@@ -532,14 +532,16 @@ def _dnf(expr: model.Expr, negate: bool, inf: model.Inference) -> list[dict[str,
         for alternatives in parts:
             if len(alternatives) > 1 and inf.or_ != "max":
                 raise Unsupported("'or' inside 'and' needs 'or = max' (distributivity)")
-            result = [_merge(a, b) for a in result for b in alternatives]
+            result = [_merge(a, b, inf) for a in result for b in alternatives]
         return result
     return [conj for alternatives in parts for conj in alternatives]
 
 
-def _merge(a: dict, b: dict) -> dict:
+def _merge(a: dict, b: dict, inf: model.Inference) -> dict:
+    """The conjunction of two conjunctions; the same test twice is one test under
+    'and = min' only (min(d, d) = d; d d under a product, and so on)."""
     for name, literal in b.items():
-        if name in a and a[name] != literal:
+        if name in a and (a[name] != literal or inf.and_ != "min"):
             raise Unsupported(f"a condition tests input '{name}' twice")
     return {**a, **b}
 

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import fuzzyc
-from fuzzyc import ir
+from fuzzyc import build, ir
 from fuzzyc.lower import _physical, _raw_bounds, lower
 from fuzzyc.reference import _clipped, _corners
 
@@ -258,3 +258,23 @@ def test_narrow_output_terms_keep_the_bits_their_centroid_needs():
     assert c.outputs[0].polys[0].g0 == round(2 / 202 * (1 << (ir.COORD_BITS + 5)))
     _, report = compiled_and_verified(NARROW)
     assert report.mismatch_count == 0 and report.errors[0].max_percent < 0.1, report.errors[0]
+
+
+TWICE = """rulebase twice {{
+    inference {{ and = {and_} }}
+    input x 0 .. 10 {{ partition lo@0 hi@10 }}
+    input z 0 .. 10 {{ partition lo@0 hi@10 }}
+    output y 0 .. 10 {{ term lo = triangle(0, 0, 5)  term hi = triangle(5, 10, 10)  default 5 }}
+    if x is lo and z is lo and x is lo then y is lo
+    if x is hi then y is hi
+}}
+"""
+
+
+def test_one_test_twice_is_one_literal_under_min_only():
+    # min(d, d) = d; under a product the rule's strength is d^2 z, which one literal cannot give
+    _, c = _lowered(TWICE.format(and_="min"))
+    assert c.strategy == "rules" and c.rules[0].literals == (0, 0)
+    program = fuzzyc.loads(TWICE.format(and_="product"), "t.fuzzy")
+    [(_, c)] = build.controllers(program, None)
+    assert c.strategy == "surface" and "tests input 'x' twice" in c.why
