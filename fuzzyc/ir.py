@@ -34,6 +34,11 @@ floors for negative numbers too, written portably in C):
               degree and hedged the hedges' arithmetic of a conclusion (see hedges; never
               fires); its rules are in the base term's mask (a hedge keeps the support),
               its own mask row is empty
+              (combined, under AND = min: a conjunction testing one input more than once,
+              `x is not A and x is not B`, tests a term of its own, after the hedged ones)
+              degree = the min over its literals (term or hedged term, negated: ONE - degree);
+              its rules are in the mask of its first un-negated literal's fuzzified term, or
+              idle if every literal is negated; its own mask row is empty
   candidates  rules whose every literal can be non-zero: the AND over inputs of the
               OR of idle[input] (the rules that do not need a term of it: don't care or
               'is not'; what passes where no term of a partition that does not cover its
@@ -308,11 +313,14 @@ class Input:
     # hedged terms, after the fuzzified ones in `terms`: per term (its base term's index,
     # the codes (HEDGE_CODES) of its hedges, innermost first; see fuzzify, hedged)
     hedged: tuple[tuple[int, tuple[int, ...]], ...] = ()
+    # combined terms, after the hedged ones: per term the literals (term | NEGATED) of one
+    # conjunction that tests this input more than once (see fuzzify, combined)
+    combined: tuple[tuple[int, ...], ...] = ()
 
     @property
     def base_terms(self) -> int:
-        """How many terms the fuzzifier computes (the hedged ones follow them)."""
-        return len(self.terms) - len(self.hedged)
+        """How many terms the fuzzifier computes (the hedged and combined ones follow them)."""
+        return len(self.terms) - len(self.hedged) - len(self.combined)
 
 
 @dataclass(frozen=True)

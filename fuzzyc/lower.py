@@ -129,7 +129,8 @@ def _lower_rules(rb: model.RuleBase, path: str, sha: str) -> ir.Controller:
         raise Unsupported(f"'and = {rb.inference.and_}': the rules strategy has no integer fold of it")
     rb = _inlined_chains(rb)
     tested, hedged = _hedged_terms(rb)
-    inputs = tuple(_fuzzifier(v, i, hedged.get(v.name, [])) for i, v in enumerate(rb.inputs))
+    combined = _combined_terms(tested)
+    inputs = tuple(_fuzzifier(v, i, hedged.get(v.name, []), combined.get(v.name, [])) for i, v in enumerate(rb.inputs))
     if sum(len(i.terms) for i in inputs) > 255:
         raise Unsupported("the inputs have more than 255 terms, hedged ones included")
     rules = tuple(_rules(tested, inputs))
@@ -154,11 +155,14 @@ def _lower_rules(rb: model.RuleBase, path: str, sha: str) -> ir.Controller:
     words = (len(rules) + 31) // 32
     masks = tuple(tuple(_mask(rules, i, t, words, inp) if t < inp.base_terms else (0,) * words
                         for t in range(len(inp.terms))) for i, inp in enumerate(inputs))
+    if any(o.method == "weighted_sum" for o in outputs) and any(i.combined for i in inputs):
+        raise Unsupported("weighted_sum bounds the strengths' sum by the partitions of unity, which a condition "
+                          "testing one input twice ('is not' among them) can break")
     controller = ir.Controller(
         name=rb.name, source_path=path, source_sha256=sha, strategy="rules", and_op=rb.inference.and_,
         or_op=rb.inference.or_,
         inputs=inputs, outputs=outputs, rules=rules, masks=masks, mask_words=words,
-        idle=tuple(_mask(rules, i, -1, words) for i in range(len(rb.inputs))),
+        idle=tuple(_mask(rules, i, -1, words, inp) for i, inp in enumerate(inputs)),
     )
     return _with_sizes(controller)
 
@@ -333,11 +337,12 @@ def _hedged_terms(rb: model.RuleBase) -> tuple[model.RuleBase, dict[str, list[tu
     return replace(rb, rules=rules), {name: pairs for name, pairs in wanted.items() if pairs}
 
 
-def _fuzzifier(var: model.Variable, index: int, hedged: list[tuple[str, tuple[str, ...]]]) -> ir.Input:
+def _fuzzifier(var: model.Variable, index: int, hedged: list[tuple[str, tuple[str, ...]]],
+               combined: list[tuple[tuple[str, bool], ...]]) -> ir.Input:
     """A strong partition gets the exact segment table; any other partition the
-    interpolated table of its active terms' degrees, and the hedged terms follow
-    (ir: fuzzify, hedged).  An input without terms (only linear output terms weigh
-    it) has no fuzzifier."""
+    interpolated table of its active terms' degrees; the hedged and the combined
+    terms follow (ir: fuzzify).  An input without terms (only linear output terms
+    weigh it) has no fuzzifier."""
     if not var.terms:
         return ir.Input(**_input_common(var, index), chain=None, points=0)
     common = _input_common(var, index)
@@ -349,6 +354,11 @@ def _fuzzifier(var: model.Variable, index: int, hedged: list[tuple[str, tuple[st
         common["terms"] += tuple(" ".join(words + (base,)) for base, words in hedged)
         common["hedged"] = tuple((var.term_index(base), tuple(ir.HEDGE_CODES[h] for h in reversed(words)))
                                  for base, words in hedged)
+    if combined:
+        named = common["terms"]
+        common["terms"] += tuple(_combined_name(parts) for parts in combined)
+        common["combined"] = tuple(tuple(named.index(t) | (ir.NEGATED if negated else 0) for t, negated in parts)
+                                   for parts in combined)
     if len(common["terms"]) > ir.NEGATED - 1:
         raise Unsupported(f"input '{var.name}' has more than {ir.NEGATED - 1} terms, hedged ones included")
     try:
@@ -538,12 +548,42 @@ def _dnf(expr: model.Expr, negate: bool, inf: model.Inference) -> list[dict[str,
 
 
 def _merge(a: dict, b: dict, inf: model.Inference) -> dict:
-    """The conjunction of two conjunctions; the same test twice is one test under
-    'and = min' only (min(d, d) = d; d d under a product, and so on)."""
+    """The conjunction of two conjunctions.  Under 'and = min' an input tested more
+    than once gets one combined literal ((literals...), False), whose degree is the
+    min of theirs (ir: fuzzify, combined; the same test twice is one test, min(d, d) =
+    d); under the other ANDs it cannot (d d under a product, and so on)."""
+    merged = dict(a)
     for name, literal in b.items():
-        if name in a and (a[name] != literal or inf.and_ != "min"):
-            raise Unsupported(f"a condition tests input '{name}' twice")
-    return {**a, **b}
+        if name in a and a[name] != literal:
+            if inf.and_ != "min":
+                raise Unsupported(f"a condition tests input '{name}' twice (one literal under 'and = min' only)")
+            parts = _literals(a[name]) + tuple(p for p in _literals(literal) if p not in _literals(a[name]))
+            merged[name] = (parts, False)
+        elif name in a and inf.and_ != "min":
+            raise Unsupported(f"a condition tests input '{name}' twice (one literal under 'and = min' only)")
+        else:
+            merged[name] = literal
+    return merged
+
+
+def _literals(literal: tuple) -> tuple[tuple[str, bool], ...]:
+    """The (term, negated) literals of a conjunction's literal on one input, combined or not."""
+    return literal[0] if isinstance(literal[0], tuple) else (literal,)
+
+
+def _combined_name(parts: tuple[tuple[str, bool], ...]) -> str:
+    return " and ".join(("not " if negated else "") + term for term, negated in parts)
+
+
+def _combined_terms(rb: model.RuleBase) -> dict[str, list[tuple[tuple[str, bool], ...]]]:
+    """Per input, the combined literals its rules' conjunctions take, in rule order."""
+    found: dict[str, list[tuple[tuple[str, bool], ...]]] = {}
+    for rule in rb.rules:
+        for conj in _dnf(rule.antecedent, False, rb.inference):
+            for name, literal in conj.items():
+                if isinstance(literal[0], tuple) and literal[0] not in found.setdefault(name, []):
+                    found[name].append(literal[0])
+    return {name: combos for name, combos in found.items() if combos}
 
 
 def _splits(rb: model.RuleBase) -> bool:
@@ -570,7 +610,8 @@ def _rules(rb: model.RuleBase, inputs: tuple[ir.Input, ...]):
                     literals.append(ir.DONT_CARE)
                 else:
                     term, negated = conj[var.name]
-                    literals.append(inputs[column[var.name]].terms.index(term) | (ir.NEGATED if negated else 0))
+                    name = _combined_name(term) if isinstance(term, tuple) else term
+                    literals.append(inputs[column[var.name]].terms.index(name) | (ir.NEGATED if negated else 0))
             or_next = not splits and k + 1 < len(conjunctions)
             then = {} if or_next else rule.consequents
             consequents = tuple(var.term_index(then[var.name]) if var.name in then else ir.NO_TERM
@@ -580,17 +621,30 @@ def _rules(rb: model.RuleBase, inputs: tuple[ir.Input, ...]):
             yield ir.Rule(tuple(literals), consequents, weight, rule.line, order, or_next, () if or_next else hedged)
 
 
-def _mask(rules, input_index: int, term: int, words: int, inp: ir.Input | None = None) -> tuple[int, ...]:
+def _needed_term(inp: ir.Input, slot: int) -> int | None:
+    """The fuzzified term that must be active for the term in `slot` to be non-zero
+    (ir: fuzzify): itself, a hedged term's base, a combined term's first un-negated
+    literal's; None where none must be (every literal of a combined term negated)."""
+    if slot < inp.base_terms:
+        return slot
+    k = slot - inp.base_terms
+    if k < len(inp.hedged):
+        return inp.hedged[k][0]
+    return next((_needed_term(inp, p) for p in inp.combined[k - len(inp.hedged)] if not p & ir.NEGATED), None)
+
+
+def _mask(rules, input_index: int, term: int, words: int, inp: ir.Input) -> tuple[int, ...]:
     """The rules that term `term` of the input can make fire (term -1: the rules
-    that need none of its terms), with those that test it hedged (ir: fuzzify,
-    hedged), and those with an `any` conclusion, which gives its term a level of 1
-    whatever the strength (the reference engine's hedge, 0 included)."""
-    tested = {term} | {inp.base_terms + k for k, (base, _) in enumerate(inp.hedged) if base == term} if inp else {term}
+    that need none of its terms, which every term's mask holds too), with those
+    whose hedged or combined terms need it (ir: fuzzify), and those with an `any`
+    conclusion, which gives its term a level of 1 whatever the strength (the
+    reference engine's hedge, 0 included)."""
+    wanted = None if term < 0 else term
     bits = 0
     earlier = False  # an earlier row of the same rule fits: its last row is a candidate too
     for r, rule in enumerate(rules):
         literal = rule.literals[input_index]
-        fits = literal == ir.DONT_CARE or bool(literal & ir.NEGATED) or literal in tested \
+        fits = literal == ir.DONT_CARE or bool(literal & ir.NEGATED) or _needed_term(inp, literal) in (None, wanted) \
             or any(ir.HEDGE_CODES["any"] in chain for chain in rule.hedges)
         if fits or (earlier and not rule.or_next):
             bits |= 1 << r

@@ -93,3 +93,29 @@ def test_six_hedges_on_a_condition_take_a_control_surface_saying_why():
     [(_, controller)] = build.controllers(fuzzyc.loads(text, "t.fuzzy"), None)
     assert controller.strategy == "surface"
     assert "'a is very very very very very very lo' has 6 hedges" in controller.why
+
+
+TWICE = """rulebase twice {
+    input x 0 .. 10 { partition NB@0 NS@2.5 Z@5 PS@7.5 PB@10 }
+    input z 0 .. 10 { partition lo@0 hi@10 }
+    output y 0 .. 10 { term lo = triangle(0, 0, 5)  term mid = triangle(2, 5, 8)  term hi = triangle(5, 10, 10)
+                       default 5 }
+    if z is hi and (x is not NB) and (x is not NS) then y is hi
+    if z is lo and x is not PB and x is not PS then y is lo
+    if x is Z and x is not very NS and z is lo then y is mid
+    if (x is PS or x is Z) and z is hi then y is mid
+}
+"""
+
+
+def test_a_condition_testing_one_input_twice_combines_its_literals_under_min():
+    # jFuzzyLogic's ip2.fcl: `phi IS PB AND (dphidt IS NOT NB) AND (dphidt IS NOT NS)`
+    controller, report = compiled_and_verified(TWICE, samples=400)
+    assert controller.strategy == "rules"
+    x = controller.inputs[0]
+    assert x.terms[x.base_terms:] == ("very NS", "not NB and not NS", "not PB and not PS", "Z and not very NS")
+    assert x.combined == ((0 | ir.NEGATED, 1 | ir.NEGATED), (4 | ir.NEGATED, 3 | ir.NEGATED), (2, 5 | ir.NEGATED))
+    # an all-negated combined term passes where no term of x is active (idle); the third needs Z
+    idle = controller.idle[0][0]
+    assert idle & 0b11 == 0b11 and not idle & 0b100 and controller.masks[0][2][0] & 0b100
+    assert report.mismatch_count == 0 and report.errors[0].max_percent < 0.5, report.errors[0]

@@ -87,6 +87,14 @@ def _rules_view(c: ir.Controller) -> dict:
     for i in trapezoid_inputs:
         corner_first[i.index] = len(trapezoid_corners)
         trapezoid_corners.extend(i.trapezoids.corners)
+    combined_terms, combined_parts = [], []
+    for i, inp in enumerate(c.inputs):  # (ir: fuzzify, combined)
+        first = sum(len(j.terms) for j in c.inputs[:i])
+        for k, parts in enumerate(inp.combined):
+            slot = inp.base_terms + len(inp.hedged) + k
+            combined_terms.append(dict(slot=first + slot, first_term=first, first_part=len(combined_parts),
+                                       parts=len(parts), input=inp.name, term=inp.terms[slot]))
+            combined_parts.extend(parts)
     maxima = [o for o in c.outputs if o.method == "maxima"]
     # outputs folded rule by rule outside the sampled method: maxima and centroids of summed sets
     summed = [o for o in maxima if o.sample_aggregation != "max"]
@@ -97,6 +105,7 @@ def _rules_view(c: ir.Controller) -> dict:
         maxima=bool(maxima), maxima_terms=max([len(o.terms) for o in maxima] or [1]),
         maxima_corners=[z for o in c.outputs for z in (o.corners or ((0, 0, 0, 0),) * len(o.terms))],
         trapezoid_inputs=trapezoid_inputs, trapezoid_corners=trapezoid_corners, corner_first=corner_first,
+        combined_terms=combined_terms, combined_parts=combined_parts,
         sampled=bool(sampled), total_samples=sum(o.samples for o in c.outputs),
         sample_first=_offsets(o.samples for o in c.outputs), sample_start=sample_starts,
         sample_count=sample_counts, sample_offset=sample_offsets, sample_values=sample_values or [0],
