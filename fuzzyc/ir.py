@@ -177,11 +177,18 @@ floors for negative numbers too, written portably in C):
                 maxima     H = max a[k] (0: no area), K the k with a[k] = H: mean: moment = sum over K
                            of (2k + 1), area = 2N |K|; smallest / largest: moment = 2 min K + 1
                            (max K), area = 2N;  then divide with ratio_shift 16
-  maxima      (max aggregation, min or product implication, trapezoids; mean, smallest or
-              largest of maxima, exact) H = the largest level (0: the default); each term with
-              level H is at height H on [l, r]: [b, c] (product, or H = ONE), else
-              l = a + (((H (b - a) >> lift) + 2^14) >> 15), r = d - (((H (d - c) >> lift) + 2^14) >> 15)
-              (lift: see centroid);  smallest: the
+  maxima      (max aggregation, any t-norm implication, trapezoids; mean, smallest or
+              largest of maxima, exact) each term's height is its level h (min, product), or
+              for the other t-norms E = T(peak, h) in Q15 as under sampled, peak the term's
+              highest degree at the reference's midpoints (ONE if one of them has degree 1,
+              else at most ONE - 1; E = 0: the term has no top); H = the largest height (0:
+              the default); each term at height H has its top on [l, r]: [b, c] (product,
+              bounded_difference, drastic_product, hamacher_product, einstein_product, or
+              H = ONE), [b, b] where E < h (the grid misses the apex or plateau, which the
+              reference then sees at its best midpoint), else (min, nilpotent_minimum) with
+              u = H (min) or max(H, ONE - H) (nilpotent_minimum: mu + h > 1 and mu >= h)
+              l = a + (((u (b - a) >> lift) + 2^14) >> 15), r = d - (((u (d - c) >> lift) + 2^14) >> 15)
+              (lift: see centroid; 0 but for min);  smallest: the
               least l; largest: the greatest r; mean: over the union of the [l, r] sorted by l,
               (M + L) / 2L with L its length and M the sum of length * (l + r) of its pieces,
               or, if L = 0, (S + n/2) / n over its n distinct points with sum S;  the point p
@@ -347,6 +354,7 @@ class Output:
     sample_aggregation: str = "max"  # "max" (per term), "sum", "bounded_sum", "probabilistic_sum" (per rule)
     defuzzify: str = "centroid"  # or bisector, mean_of_maxima, smallest_of_maxima, largest_of_maxima
     corners: tuple[tuple[int, int, int, int], ...] = ()  # maxima: each term's a, b, c, d in Q14 coordinates
+    peaks: tuple[int, ...] = ()  # maxima of a t-norm other than min and product: each term's grid peak, Q15
     levels: str = "q15"  # its levels in Q15, "normalised" to a top near ONE, or kept "wide" (see levels)
     rule_shift: int = 0  # centroid of summed sets: each rule's area and moment >> rule_shift (see centroid)
     level_fold: str = "max"  # or "sum": how its terms' levels fold the rules' wide strengths (see levels)

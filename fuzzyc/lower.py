@@ -35,6 +35,8 @@ import numpy as np
 from . import hedges, ir, model, terms
 from .diagnostics import CompileError, Diagnostic, ERROR, Span
 from .lower_centroid import PolynomialUnsupported, centroid_output, term_polynomial
+from .lower_maxima import MAXIMA, TRAPEZOID_SHAPES, maxima_output
+from .lower_maxima import applies as maxima_applies
 from .lower_sampled import SamplingUnsupported, sampled_output
 from .reference import ReferenceEngine
 
@@ -219,7 +221,8 @@ def _with_level_format(inf: model.Inference, output: ir.Output, wide: bool) -> i
     points; product implication under max aggregation, whose scaled sets scale
     alike), wide where a sampled set clips them (min implication under max); the
     polynomial centroid of clipped sets is normalised too under a product AND, its
-    powers of the level shifted back by the lift (ir: centroid).  Thin firing (products
+    powers of the level shifted back by the lift (ir: centroid); the maxima of the other
+    t-norms' sets stay Q15 (T(peak, h) is no multiple of h).  Thin firing (products
     of small degrees) then keeps all 15 bits of its levels' ratios.
 
     Per AND: the wide ones (product, einstein_product: about a product / 2 for small
@@ -233,7 +236,7 @@ def _with_level_format(inf: model.Inference, output: ir.Output, wide: bool) -> i
     if output.method == "singletons" or (inf.implication == "product" and inf.aggregation == "max"
                                          and output.method in ("centroid", "maxima", "sampled")):
         return replace(output, levels="normalised")
-    if output.method in ("centroid", "maxima") and inf.aggregation == "max" and wide:
+    if output.method in ("centroid", "maxima") and inf.aggregation == "max" and inf.implication == "min" and wide:
         return replace(output, levels="normalised")  # clipped: lifted (ir: centroid, maxima)
     if output.method == "sampled" and inf.implication == "min" and inf.aggregation == "max":
         return replace(output, levels="wide")
@@ -354,11 +357,6 @@ def _fuzzifier(var: model.Variable, index: int) -> ir.Input:
     if table is None:
         raise chain_reason
     return ir.Input(**_input_common(var, index), chain=None, points=0, table=table)
-
-
-TRAPEZOID_SHAPES = ("triangle", "trapezoid", "rectangle")
-MAXIMA = ("mean_of_maxima", "smallest_of_maxima", "largest_of_maxima")
-MAX_SUMMED_RULES = 64  # summed maxima: the firing rules an evaluation keeps (on the stack) and sums at each kink
 
 
 def _trapezoids(var: model.Variable) -> ir.Trapezoids:
@@ -635,16 +633,8 @@ def _output(rb: model.RuleBase, var: model.Variable, index: int) -> ir.Output:
     if (inf.aggregation, inf.implication, inf.defuzzify) == ("sum", "product", "centroid") \
             and all(t.shape in TRAPEZOID_SHAPES for t in var.terms):
         return _centre_of_sums(var, common)
-    if inf.defuzzify in MAXIMA and inf.implication in ("min", "product") \
-            and all(t.shape in TRAPEZOID_SHAPES for t in var.terms) \
-            and (inf.aggregation == "max" or (inf.aggregation == "sum" and sum(
-                var.name in r.consequents for r in rb.rules) <= MAX_SUMMED_RULES)):
-        summed = inf.aggregation == "sum"
-        corners = tuple(tuple(round(p * (1 << ir.COORD_BITS)) for p in shape) for shape in _shapes(var))
-        return ir.Output(**common, method="maxima", corners=corners, implication=inf.implication,
-                         sample_aggregation=inf.aggregation, defuzzify=inf.defuzzify,
-                         why="exact maxima of the summed sets, evaluated at their kinks" if summed
-                         else "exact maxima of the clipped terms' plateaus")
+    if maxima_applies(rb, var):
+        return maxima_output(rb, var, common, _shapes(var))
     try:
         return _polynomial_output(var, common, inf)
     except Unsupported as reason:
@@ -854,6 +844,8 @@ def _with_sizes(c: ir.Controller) -> ir.Controller:
                            + 4 * sum(len(row) for row in out.linear)
                            + 6 * len(out.sample_starts) + 2 * sum(len(v) for v in out.sample_values)
                            + 8 * len(out.corners)))
+        if any(out.peaks for out in c.outputs):  # C: one per term of every output (ir: maxima)
+            tables.append(("maxima grid peaks", 2 * sum(len(out.terms) for out in c.outputs)))
         ram = _eval_ram(c)
     else:
         for out, values in zip(c.outputs, c.surface):

@@ -1,0 +1,182 @@
+"""The exact maxima method under every t-norm implication (ir: maxima, lower_maxima):
+hand-made outputs with plateaus, apexes that the reference's midpoints miss or hit,
+a plateau narrower than a midpoint cell, and ties between terms, compiled and checked
+against the reference engine, C against Python."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import fuzzyc
+from fuzzyc import build, ir
+from fuzzyc.lower_maxima import grid_peaks
+from fuzzyc.reference import DEFAULT_RESOLUTION, ReferenceEngine
+
+from conftest import compiled_and_verified
+
+T_NORMS = ("bounded_difference", "drastic_product", "nilpotent_minimum", "hamacher_product", "einstein_product")
+METHODS = ("mean_of_maxima", "smallest_of_maxima", "largest_of_maxima")
+
+# apex: its apex (y = 2) lies between two of the reference's 10^4 midpoints; plateau:
+# 4 .. 6; narrow: a plateau of 0.0004 (no midpoint on it); x = 0.25 ties apex and
+# plateau at 0.5, z = 1 puts plateau at 1 beside whatever x fires (an apex at 1 beside
+# a plateau at 1: a tie the midpoints break for the plateau); w fires narrow
+SOURCE = """rulebase m {{
+    inference {{ and = min implication = {implication} aggregation = max }}
+    input x 0 .. 1 {{ partition lo@0 mid@0.5 hi@1 }}
+    input z 0 .. 1 {{ partition off@0 on@1 }}
+    input w 0 .. 1 {{ partition off@0 on@1 }}
+{outputs}
+    if x is lo then {apex}
+    if x is mid then {plateau}
+    if x is hi then {far}
+    if z is on then {plateau}
+    if w is on then {narrow}
+}}
+"""
+OUTPUT = """    output {name} 0 .. 10 {{
+        defuzzify = {method}
+        term apex = triangle(0, 2, 5)
+        term plateau = trapezoid(2, 4, 6, 8)
+        term narrow = trapezoid(6, 7, 7.0004, 9)
+        term far = triangle(5, 9, 10)
+        default 5
+    }}"""
+
+
+def _source(implication: str) -> str:
+    names = [f"y_{m.split('_')[0]}" for m in METHODS]
+    outputs = "\n".join(OUTPUT.format(name=n, method=m) for n, m in zip(names, METHODS))
+    conclusions = {t: " and ".join(f"{n} is {t}" for n in names) for t in ("apex", "plateau", "narrow", "far")}
+    return SOURCE.format(implication=implication, outputs=outputs, **conclusions)
+
+
+def test_a_rule_may_conclude_several_outputs():
+    """(the base above concludes every output in each rule)"""
+    rb = fuzzyc.loads(_source("drastic_product"), "m.fuzzy").rulebase()
+    assert all(len(r.consequents) == 3 for r in rb.rules)
+
+
+@pytest.mark.parametrize("implication", T_NORMS)
+def test_every_t_norm_compiles_its_maxima_exactly(implication):
+    controller, report = compiled_and_verified(_source(implication), samples=150)
+    assert [o.method for o in controller.outputs] == ["maxima"] * 3
+    assert all(o.levels == "q15" and len(o.peaks) == 4 for o in controller.outputs)
+    assert report.mismatch_count == 0
+    # half an output step (0.05%), half a reference cell and the Q14 corners; more for a mean
+    # of two short plateaus 5 apart (nilpotent minimum: apex and narrow at 0.984, 0.08 and
+    # 0.05 long), weighed by their lengths in Q14 steps, and in cells by the reference
+    for error in report.errors:
+        assert error.max_percent < (0.07 if error.name != "y_mean" else 0.2), error
+
+
+def _evaluate(implication: str, rows):
+    program = fuzzyc.loads(_source(implication), "m.fuzzy")
+    [(rb, controller)] = build.controllers(program, None)
+    from fuzzyc.verify import load_python_module, render
+
+    python = load_python_module(render(controller, "python")[f"{controller.name}.py"], controller.name)
+    steps = np.array([float(i.step_num) / i.step_den for i in controller.inputs])
+    raw = np.round(np.array(rows) / steps).astype(np.int64)
+    got = python.eval_raw(raw) * np.array([float(o.step_num) / o.step_den for o in controller.outputs])
+    return got, ReferenceEngine(rb).evaluate(np.array(rows, dtype=float))
+
+
+@pytest.mark.parametrize("implication", T_NORMS)
+def test_known_maxima(implication):
+    rows = [(0.25, 0, 0),  # apex and plateau at 0.5: the apex's top is a point (or unseen): the plateau,
+            #                but for the nilpotent minimum, which clips both where mu > 0.5 as min
+            (0.0, 1, 0),   # apex and plateau at 1: the midpoints see the apex below 1: the plateau
+            (1.0, 0, 0),   # far alone at 1: its apex, y = 9
+            (0.0, 0, 1)]   # apex at 1 beside narrow at 1: no midpoint reaches 1 on either
+    got, reference = _evaluate(implication, rows)
+    assert np.abs(got - reference).max() < 0.007  # an output step and half a reference cell
+    mean, smallest, largest = got.T
+    clipped = implication == "nilpotent_minimum"
+    assert list(smallest[:2]) == [1 if clipped else 4, 4] and list(largest[:2]) == [7 if clipped else 6, 6]
+    assert list(mean[:2]) == [4 if clipped else 5, 5]
+    assert mean[2] == smallest[2] == largest[2] == 9
+    # the reference sees narrow higher (a midpoint 0.0001 past its plateau, on a slope of 1/2)
+    # than apex (0.0005 from its apex, slopes 1/2 and 1/3): narrow's point, by its b
+    assert mean[3] == smallest[3] == largest[3] == pytest.approx(7, abs=0.011)
+
+
+@pytest.mark.parametrize("implication", ["drastic_product", "bounded_difference"])
+def test_an_apex_below_one(implication):
+    """x = 0.1: apex at 0.8, plateau at 0.2.  The drastic product leaves apex a single point
+    that no midpoint hits: unseen, the plateau is the top; the bounded difference leaves it
+    a small tent, seen at its apex."""
+    got, reference = _evaluate(implication, [(0.1, 0, 0)])
+    expected = [5, 4, 6] if implication == "drastic_product" else [2] * 3
+    assert list(got[0]) == expected
+    assert reference[0] == pytest.approx(expected, abs=1e-3)
+
+
+def test_nilpotent_minimum_clips_where_mu_plus_h_exceeds_one():
+    """x = 0.1: apex at h = 0.8: the top is where mu >= 0.8, 1.6 .. 2.6 (as min's clip);
+    x = 0.4: plateau at 0.8 and apex at 0.2 (below); x = 0.3: plateau at 0.6, apex at 0.4:
+    plateau's top where mu >= 0.6, 3.2 .. 6.8; the apex's where mu > 0.6, below it."""
+    got, reference = _evaluate("nilpotent_minimum", [(0.1, 0, 0), (0.3, 0, 0)])
+    assert np.abs(got - reference).max() < 0.007
+    assert list(got[0]) == [2.1, 1.6, 2.6]
+    assert list(got[1]) == [5, 3.2, 6.8]
+
+
+def test_grid_peaks_are_one_only_where_a_midpoint_reaches_one():
+    rb = fuzzyc.loads(_source("drastic_product"), "m.fuzzy").rulebase()
+    apex, plateau, narrow, far = grid_peaks(rb.outputs[0], DEFAULT_RESOLUTION)
+    assert plateau == ir.ONE
+    assert apex < ir.ONE and narrow < ir.ONE and far < ir.ONE
+    assert narrow > apex  # a midpoint 0.0001 past narrow's plateau, the nearest 0.0005 from apex's apex
+
+
+# Two rules conclude `medium`, and `large` overlaps it: a bounded sum min(1, sum) tops at 1
+# on a stretch that ends where a sloped sum crosses 1, or (below 1) at a kink
+BOUNDED = """rulebase s {{
+    inference {{ implication = {implication} aggregation = {aggregation} }}
+    input x 0 .. 1 {{ partition lo@0 mid@0.5 hi@1 }}
+    input z 0 .. 1 {{ partition lo@0 hi@1 }}
+{outputs}
+    if x is lo then {small}
+    if x is mid then {medium}
+    if z is hi then {medium}
+    if x is hi and z is lo then {large}
+    if x is mid and z is lo then {large}
+}}
+"""
+BOUNDED_OUTPUT = """    output {name} 0 .. 10 {{
+        defuzzify = {method}
+        term small = triangle(0, 2, 5)
+        term medium = trapezoid(2, 4, 6, 8)
+        term large = triangle(5, 9, 10)
+        default 5
+    }}"""
+
+
+def _bounded(implication: str, aggregation: str) -> str:
+    names = [f"y_{m.split('_')[0]}" for m in METHODS]
+    outputs = "\n".join(BOUNDED_OUTPUT.format(name=n, method=m) for n, m in zip(names, METHODS))
+    conclusions = {t: " and ".join(f"{n} is {t}" for n in names) for t in ("small", "medium", "large")}
+    return BOUNDED.format(implication=implication, aggregation=aggregation, outputs=outputs, **conclusions)
+
+
+@pytest.mark.parametrize("implication, aggregation", [("min", "bounded_sum"), ("product", "normalized_sum")])
+def test_the_maxima_of_a_bounded_sum_are_exact(implication, aggregation):
+    text = _bounded(implication, aggregation)
+    controller, report = compiled_and_verified(text, samples=150)
+    assert [(o.method, o.sample_aggregation) for o in controller.outputs] == [("maxima", aggregation)] * 3
+    assert report.mismatch_count == 0
+    for error in report.errors:
+        assert error.max_percent < 0.07, error
+    program = fuzzyc.loads(text, "s.fuzzy")
+    [(rb, controller)] = build.controllers(program, None)
+    from fuzzyc.verify import load_python_module, render
+
+    python = load_python_module(render(controller, "python")[f"{controller.name}.py"], controller.name)
+    # x = 0.5, z = 1: medium twice at 1, large at 0: the sum 2 mu is 1 or more on 3 .. 7
+    raw = np.array([[round(0.5 / float(i.step_num / i.step_den)) if k == 0 else round(1 / float(i.step_num / i.step_den))
+                     for k, i in enumerate(controller.inputs)]])
+    got = python.eval_raw(raw)[0] * np.array([float(o.step_num) / o.step_den for o in controller.outputs])
+    assert list(got) == [5, 3, 7]
+    assert ReferenceEngine(rb).evaluate(np.array([[0.5, 1.0]]))[0] == pytest.approx([5, 3, 7], abs=1e-3)
