@@ -201,7 +201,16 @@ floors for negative numbers too, written portably in C):
               d - ((s (d - c) + 2^15 - 1) >> 15) (rounded into its plateau), sorted without repeats; V = the highest value
               at a kink (0 or no rule: the default); smallest / largest: the first / last
               kink at V; mean: over the segments between two neighbouring kinks both at V,
-              (M + L) / 2L as above, else the rounded mean of the kinks at V
+              (M + L) / 2L as above, else the rounded mean of the kinks at V.
+              Bounded (sample_aggregation = "bounded_sum" or "normalized_sum", both
+              min(ONE, sum) folded rule by rule), V >= ONE: the top is where the sum v_i at
+              the kinks x_i is at least ONE: per segment [x_i, x_i+1] with v_i or v_i+1 >= ONE,
+              [l, r] = the segment, its left end replaced by the crossing if v_i < ONE, or
+              its right end if v_i+1 < ONE; crossing = x0 + ((u (x1 - x0) + (d >> 1)) / d),
+              d = |v1 - v0|, u = ONE - v0 (rising) or v0 - ONE (falling), both shifted right
+              together while d >= 2^16.  The pieces with r > l: smallest = the first l,
+              largest = the last r, mean (M + L) / 2L; none: the first / last / rounded mean
+              of the kinks with v >= ONE (V < ONE: as the sum above)
   divide      area == 0: out = default_raw.  Else s = the smallest shift with
               (area >> s) < 2^15;  q = min(((moment >> s) << ratio_shift) / (area >> s), 65536)
               out = raw_lo + ((q * (raw_hi - raw_lo) + 2^15) >> 16)

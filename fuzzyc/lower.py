@@ -37,6 +37,7 @@ from .diagnostics import CompileError, Diagnostic, ERROR, Span
 from .lower_centroid import PolynomialUnsupported, centroid_output, term_polynomial
 from .lower_maxima import MAXIMA, TRAPEZOID_SHAPES, maxima_output
 from .lower_maxima import applies as maxima_applies
+from .lower_maxima import why_not as maxima_why_not
 from .lower_sampled import SamplingUnsupported, sampled_output
 from .reference import ReferenceEngine
 
@@ -638,8 +639,10 @@ def _output(rb: model.RuleBase, var: model.Variable, index: int) -> ir.Output:
     try:
         return _polynomial_output(var, common, inf)
     except Unsupported as reason:
+        because = maxima_why_not(rb, var) if inf.defuzzify in MAXIMA \
+            else f"the exact polynomial centroid does not apply: {reason}"
         try:
-            return replace(sampled_output(rb, var, common), why=f"the exact polynomial centroid does not apply: {reason}")
+            return replace(sampled_output(rb, var, common), why=because)
         except SamplingUnsupported as why:
             raise Unsupported(str(why)) from None
 

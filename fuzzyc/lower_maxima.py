@@ -49,6 +49,31 @@ def applies(rb: model.RuleBase, var: model.Variable) -> bool:
         inf.implication in LINEAR or inf.sampling == "fuzzylite")
 
 
+# s-norms that are 1 only where an operand is 1: near where several rules fire at nearly 1, their
+# set is within a Q15 step of 1 over a wide stretch, where the reference's float64 still ranks it
+STRICT_SUMS = ("probabilistic_sum", "einstein_sum", "hamacher_sum")
+
+
+def why_not(rb: model.RuleBase, var: model.Variable) -> str:
+    """Why the exact maxima method does not take this maxima output (`applies` fails),
+    for `compile --report` and the --max-error diagnostic of the sampled method."""
+    inf = rb.inference_for(var)
+    if not all(t.shape in TRAPEZOID_SHAPES for t in var.terms):
+        return "the exact maxima take triangles, trapezoids and rectangles only"
+    if inf.aggregation in SUMMED and inf.implication not in LINEAR:
+        return f"the exact maxima of {inf.aggregation}-aggregated sets take min or product implication"
+    if inf.aggregation in SUMMED:
+        return f"the exact maxima of summed sets keep at most {MAX_SUMMED_RULES} rules an output"
+    if inf.aggregation == "max":
+        return f"the exact maxima of {inf.implication}-implied sets read fuzzylite's midpoints (sampling = fuzzylite)"
+    why = f"no exact maxima under {inf.aggregation} aggregation: its set is curved or jumps between kinks"
+    if inf.aggregation in STRICT_SUMS:
+        why += ("; where several rules fire near 1 it lies within a Q15 step of 1 over a wide stretch, which "
+                "the samples see as one plateau and the reference (float64) ranks to 1e-12: its maxima are "
+                "ill-posed in fixed point")
+    return why
+
+
 def maxima_output(rb: model.RuleBase, var: model.Variable, common: dict,
                   shapes: list[tuple[float, float, float, float]]) -> ir.Output:
     """The maxima output of `var` (`applies` holds); shapes: each term's corners as

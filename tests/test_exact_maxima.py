@@ -180,3 +180,14 @@ def test_the_maxima_of_a_bounded_sum_are_exact(implication, aggregation):
     got = python.eval_raw(raw)[0] * np.array([float(o.step_num) / o.step_den for o in controller.outputs])
     assert list(got) == [5, 3, 7]
     assert ReferenceEngine(rb).evaluate(np.array([[0.5, 1.0]]))[0] == pytest.approx([5, 3, 7], abs=1e-3)
+
+
+def test_the_maxima_of_a_hamacher_sum_are_refused_with_their_cause(run_cli, write, tmp_path):
+    """A Hamacher sum is 1 only where an implied set is 1, but where several rules fire near 1
+    it is within a Q15 step of 1 over a wide stretch: compile's check refuses, saying so."""
+    path = write("h.fuzzy", _bounded("min", "hamacher_sum"))
+    result = run_cli("compile", path, "-o", tmp_path / "out", "--samples", "100")
+    assert result.returncode == 1
+    line = next(row for row in result.stderr.splitlines() if "y_mean" in row)
+    assert line.startswith(f"{path}:5:1: error: output 'y_mean' of 's' compiles with an error of ")
+    assert "no exact maxima under hamacher_sum aggregation" in line and "ill-posed in fixed point" in line
