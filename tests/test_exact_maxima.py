@@ -45,7 +45,7 @@ OUTPUT = """    output {name} 0 .. 10 {{
     }}"""
 
 
-def _source(implication: str) -> str:
+def maxima_text(implication: str) -> str:
     names = [f"y_{m.split('_')[0]}" for m in METHODS]
     outputs = "\n".join(OUTPUT.format(name=n, method=m) for n, m in zip(names, METHODS))
     conclusions = {t: " and ".join(f"{n} is {t}" for n in names) for t in ("apex", "plateau", "narrow", "far")}
@@ -54,13 +54,13 @@ def _source(implication: str) -> str:
 
 def test_a_rule_may_conclude_several_outputs():
     """(the base above concludes every output in each rule)"""
-    rb = fuzzyc.loads(_source("drastic_product"), "m.fuzzy").rulebase()
+    rb = fuzzyc.loads(maxima_text("drastic_product"), "m.fuzzy").rulebase()
     assert all(len(r.consequents) == 3 for r in rb.rules)
 
 
 @pytest.mark.parametrize("implication", T_NORMS)
 def test_every_t_norm_compiles_its_maxima_exactly(implication):
-    controller, report = compiled_and_verified(_source(implication), samples=150)
+    controller, report = compiled_and_verified(maxima_text(implication), samples=150)
     assert [o.method for o in controller.outputs] == ["maxima"] * 3
     assert all(o.levels == "q15" and len(o.peaks) == 4 for o in controller.outputs)
     assert report.mismatch_count == 0
@@ -72,7 +72,7 @@ def test_every_t_norm_compiles_its_maxima_exactly(implication):
 
 
 def _evaluate(implication: str, rows):
-    program = fuzzyc.loads(_source(implication), "m.fuzzy")
+    program = fuzzyc.loads(maxima_text(implication), "m.fuzzy")
     [(rb, controller)] = build.controllers(program, None)
     from fuzzyc.verify import load_python_module, render
 
@@ -124,7 +124,7 @@ def test_nilpotent_minimum_clips_where_mu_plus_h_exceeds_one():
 
 
 def test_grid_peaks_are_one_only_where_a_midpoint_reaches_one():
-    rb = fuzzyc.loads(_source("drastic_product"), "m.fuzzy").rulebase()
+    rb = fuzzyc.loads(maxima_text("drastic_product"), "m.fuzzy").rulebase()
     apex, plateau, narrow, far = grid_peaks(rb.outputs[0], DEFAULT_RESOLUTION)
     assert plateau == ir.ONE
     assert apex < ir.ONE and narrow < ir.ONE and far < ir.ONE
@@ -154,7 +154,7 @@ BOUNDED_OUTPUT = """    output {name} 0 .. 10 {{
     }}"""
 
 
-def _bounded(implication: str, aggregation: str) -> str:
+def bounded_text(implication: str, aggregation: str) -> str:
     names = [f"y_{m.split('_')[0]}" for m in METHODS]
     outputs = "\n".join(BOUNDED_OUTPUT.format(name=n, method=m) for n, m in zip(names, METHODS))
     conclusions = {t: " and ".join(f"{n} is {t}" for n in names) for t in ("small", "medium", "large")}
@@ -163,7 +163,7 @@ def _bounded(implication: str, aggregation: str) -> str:
 
 @pytest.mark.parametrize("implication, aggregation", [("min", "bounded_sum"), ("product", "normalized_sum")])
 def test_the_maxima_of_a_bounded_sum_are_exact(implication, aggregation):
-    text = _bounded(implication, aggregation)
+    text = bounded_text(implication, aggregation)
     controller, report = compiled_and_verified(text, samples=150)
     assert [(o.method, o.sample_aggregation) for o in controller.outputs] == [("maxima", aggregation)] * 3
     assert report.mismatch_count == 0
@@ -185,7 +185,7 @@ def test_the_maxima_of_a_bounded_sum_are_exact(implication, aggregation):
 def test_the_maxima_of_a_hamacher_sum_are_refused_with_their_cause(run_cli, write, tmp_path):
     """A Hamacher sum is 1 only where an implied set is 1, but where several rules fire near 1
     it is within a Q15 step of 1 over a wide stretch: compile's check refuses, saying so."""
-    path = write("h.fuzzy", _bounded("min", "hamacher_sum"))
+    path = write("h.fuzzy", bounded_text("min", "hamacher_sum"))
     result = run_cli("compile", path, "-o", tmp_path / "out", "--samples", "100")
     assert result.returncode == 1
     line = next(row for row in result.stderr.splitlines() if "y_mean" in row)
