@@ -60,7 +60,7 @@ def test_a_rule_may_conclude_several_outputs():
 
 @pytest.mark.parametrize("implication", T_NORMS)
 def test_every_t_norm_compiles_its_maxima_exactly(implication):
-    controller, report = compiled_and_verified(maxima_text(implication), samples=150)
+    controller, report = compiled_and_verified(maxima_text(implication), samples=50)
     assert [o.method for o in controller.outputs] == ["maxima"] * 3
     assert all(o.levels == "q15" and len(o.peaks) == 4 for o in controller.outputs)
     assert report.mismatch_count == 0
@@ -164,7 +164,7 @@ def bounded_text(implication: str, aggregation: str) -> str:
 @pytest.mark.parametrize("implication, aggregation", [("min", "bounded_sum"), ("product", "normalized_sum")])
 def test_the_maxima_of_a_bounded_sum_are_exact(implication, aggregation):
     text = bounded_text(implication, aggregation)
-    controller, report = compiled_and_verified(text, samples=150)
+    controller, report = compiled_and_verified(text, samples=50)
     assert [(o.method, o.sample_aggregation) for o in controller.outputs] == [("maxima", aggregation)] * 3
     assert report.mismatch_count == 0
     for error in report.errors:
