@@ -70,7 +70,10 @@ def test_random_bases_are_within_half_a_percent_or_refused(corpus):
 
 
 def test_an_ill_posed_mean_of_maxima_is_refused_with_its_cause(run_cli, tmp_path):
-    text = random_base(7)  # product implication, bounded sum, mean of maxima
+    # product implication, bounded sum, mean of maxima: its maxima are exact at the summed
+    # set's kinks, but at one point two peaks 0.0008 apart (0.8321 at B0_2's apex, 0.8313 at
+    # B0_1's) swap on the reference's own midpoint grid, which misses the narrow apex
+    text = random_base(7)
     inf = fuzzyc.loads(text, "r.fuzzy").rulebases[0].inference
     assert (inf.aggregation, inf.defuzzify) in ILL_POSED
     path = tmp_path / "r.fuzzy"
@@ -78,7 +81,7 @@ def test_an_ill_posed_mean_of_maxima_is_refused_with_its_cause(run_cli, tmp_path
     out = tmp_path / "out"
     result = run_cli("compile", path, "-o", out)
     assert result.returncode == 1 and not out.exists()
-    assert "more than --max-error 0.5%" in result.stderr and "mean_of_maxima of the set sampled" in result.stderr
+    assert "more than --max-error 0.5%" in result.stderr and "exact maxima of the summed sets" in result.stderr
     assert run_cli("compile", path, "-o", out, "--max-error", "100").returncode == 0
 
 
