@@ -22,6 +22,7 @@ from fuzzyc import build, deploy
 from conftest import ROOT, RULES
 from random_bases import random_base
 from test_exact_maxima import bounded_text, maxima_text
+from test_hedged_conditions import TWICE
 from test_level_folds import HYBRID
 from test_norms_rules import BASE as NORM_BASE
 from test_operators import BASE as OPERATOR_BASE
@@ -53,6 +54,8 @@ EXTRA_BASES = {
     # the maxima of the other t-norms' tops (their grid peaks) and of a bounded sum (ir: maxima)
     "maxima_t_norm": maxima_text("nilpotent_minimum"),
     "maxima_bounded": bounded_text("min", "bounded_sum"),
+    # conditions' hedged and combined terms, after the fuzzified ones (ir: fuzzify)
+    "hedged_combined": TWICE,
 }
 FINDING = re.compile(r"^(?P<file>[^:]+):(?P<line>\d+):\d+:(?P<id>[^:]+):(?P<message>.*)$")
 
