@@ -132,11 +132,12 @@ def _lower_rules(rb: model.RuleBase, path: str, sha: str) -> ir.Controller:
         raise Unsupported(f"'and = {rb.inference.and_}': the rules strategy has no integer fold of it")
     rb = _inlined_chains(rb)
     tested, hedged = _hedged_terms(rb)
-    combined = _combined_terms(tested)
+    dnf = [_dnf(rule.antecedent, False, tested.inference) for rule in tested.rules]
+    combined = _combined_terms(dnf)
     inputs = tuple(_fuzzifier(v, i, hedged.get(v.name, []), combined.get(v.name, [])) for i, v in enumerate(rb.inputs))
     if sum(len(i.terms) for i in inputs) > 255:
         raise Unsupported("the inputs have more than 255 terms, hedged ones included")
-    rules = tuple(_rules(tested, inputs))
+    rules = tuple(_rules(tested, inputs, dnf))
     if not rules:
         raise Unsupported("it has no rules")
     # hedged conclusions make Q30 strengths of a Q15 AND's (ir: hedges), which the outputs keep as a wide AND's
@@ -574,11 +575,11 @@ def _combined_name(parts: tuple[tuple[str, bool], ...]) -> str:
     return " and ".join(("not " if negated else "") + term for term, negated in parts)
 
 
-def _combined_terms(rb: model.RuleBase) -> dict[str, list[tuple[tuple[str, bool], ...]]]:
-    """Per input, the combined literals its rules' conjunctions take, in rule order."""
+def _combined_terms(conjunctions: list[list[dict]]) -> dict[str, list[tuple[tuple[str, bool], ...]]]:
+    """Per input, the combined literals the rules' conjunctions (per rule, _dnf's) take, in rule order."""
     found: dict[str, list[tuple[tuple[str, bool], ...]]] = {}
-    for rule in rb.rules:
-        for conj in _dnf(rule.antecedent, False, rb.inference):
+    for alternatives in conjunctions:
+        for conj in alternatives:
             for name, literal in conj.items():
                 if isinstance(literal[0], tuple) and literal[0] not in found.setdefault(name, []):
                     found[name].append(literal[0])
@@ -592,15 +593,14 @@ def _splits(rb: model.RuleBase) -> bool:
     return rb.inference.or_ == "max" and all(rb.inference_for(v).aggregation == "max" for v in rb.outputs)
 
 
-def _rules(rb: model.RuleBase, inputs: tuple[ir.Input, ...]):
-    """The IR rules, one per conjunction of each antecedent (split, or alternatives
-    OR-ed into the last: see _splits), testing the inputs' terms (hedged ones
-    included); under an AND that rounds (ir.ORDERED_ANDS) each keeps the order its
-    condition names the inputs in."""
+def _rules(rb: model.RuleBase, inputs: tuple[ir.Input, ...], dnf: list[list[dict]]):
+    """The IR rules, one per conjunction of each antecedent (`dnf`, per rule: split,
+    or alternatives OR-ed into the last: see _splits), testing the inputs' terms
+    (hedged and combined ones included); under an AND that rounds (ir.ORDERED_ANDS)
+    each keeps the order its condition names the inputs in."""
     column = {var.name: i for i, var in enumerate(rb.inputs)}
     splits = _splits(rb)
-    for rule in rb.rules:
-        conjunctions = _dnf(rule.antecedent, False, rb.inference)
+    for rule, conjunctions in zip(rb.rules, dnf):
         hedged = _conclusion_hedges(rb, rule)  # (split by `or` under max: a hedge is monotone, so exact)
         for k, conj in enumerate(conjunctions):
             literals = []
@@ -694,8 +694,9 @@ def _output(rb: model.RuleBase, var: model.Variable, index: int) -> ir.Output:
                          why="weighted average of the terms' points")
     if (inf.aggregation, inf.implication, inf.defuzzify) == ("sum", "min", "centroid") \
             and all(t.shape in TRAPEZOID_SHAPES for t in var.terms):
-        scale = area_scale(_shapes(var))
-        return ir.Output(**common, method="centroid", polys=tuple(term_polynomial(s, "min", scale) for s in _shapes(var)),
+        shapes = _shapes(var)
+        scale = area_scale(shapes)
+        return ir.Output(**common, method="centroid", polys=tuple(term_polynomial(s, "min", scale) for s in shapes),
                          sample_aggregation="sum",
                          why="exact centre of sums: the clipped terms' area and moment polynomials, rule by rule")
     if (inf.aggregation, inf.implication, inf.defuzzify) == ("sum", "product", "centroid") \

@@ -88,8 +88,7 @@ def _rules_view(c: ir.Controller) -> dict:
         corner_first[i.index] = len(trapezoid_corners)
         trapezoid_corners.extend(i.trapezoids.corners)
     combined_terms, combined_parts = [], []
-    for i, inp in enumerate(c.inputs):  # (ir: fuzzify, combined)
-        first = sum(len(j.terms) for j in c.inputs[:i])
+    for inp, first in zip(c.inputs, _offsets(len(i.terms) for i in c.inputs)):  # (ir: fuzzify, combined)
         for k, parts in enumerate(inp.combined):
             slot = inp.base_terms + len(inp.hedged) + k
             combined_terms.append(dict(slot=first + slot, first_term=first, first_part=len(combined_parts),
