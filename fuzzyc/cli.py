@@ -326,9 +326,8 @@ def cmd_compile(args) -> int:
                   f"bounds and {args.samples} random):")
             for e in errors:
                 unit = f" {e.unit}" if e.unit else ""
-                hanging = f"; {e.hanging} points hang on sub-resolution strengths" if e.hanging else ""
                 print(f"    {e.name:<10} max {e.max_error:.4g}{unit} ({e.max_percent:.3f}% of range), "
-                      f"mean {e.mean_error:.3g}{unit} ({e.mean_percent:.4f}%){hanging}")
+                      f"mean {e.mean_error:.3g}{unit} ({e.mean_percent:.4f}%){verify.hanging_note(e)}")
     return EXIT_OK
 
 

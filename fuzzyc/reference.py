@@ -171,6 +171,34 @@ class ReferenceEngine:
                 out[start:start + chunk, j] = columns[var.name] = self._defuzzify(var, strengths, columns)
         return out
 
+    def area_fraction(self, x, output: int, at: np.ndarray) -> np.ndarray:
+        """Per input row, the share of output `output`'s aggregated set's area that
+        lies left of `at` (on the discrete rule's points where the output takes it:
+        the running sum up to the point nearest `at`); nan where the set is empty.
+
+        A bisector is where it is 1/2.  Where one piece of the set holds half the
+        area to 1e-4 (two far pieces alike), the bisector jumps from one to the
+        other for a change that small: `verify` asks whether a compiled bisector
+        splits the exact set to within the degrees' resolution there."""
+        x = self.clamp(x)
+        var = self.rulebase.outputs[output]
+        inference = self.rulebase.inference_for(var)
+        pieces = self._pieces(var, self.firing(x))
+        at = np.asarray(at, dtype=float)
+        resolution = discrete_resolution(var, inference)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            if resolution is not None:
+                points = sample_points(var.lo, var.hi, resolution, inference.sampling)
+                running = np.cumsum(_sampled_sets(pieces, points, inference, slice(None)), axis=1)
+                nearest = np.abs(points[None, :] - at[:, None]).argmin(axis=1)
+                return running[np.arange(len(x)), nearest] / running[:, -1]
+            a, b, ua, ub = _linear_pieces(pieces, var.lo, var.hi, inference)
+            width = b - a
+            left = np.clip(at[:, None] - a, 0.0, width)  # each linear piece's part left of `at`
+            slope = np.where(width > 0, (ub - ua) / np.where(width > 0, width, 1.0), 0.0)
+            part = left * (ua + (ua + slope * left)) / 2
+            return part.sum(axis=1) / (width * (ua + ub) / 2).sum(axis=1)
+
     def __call__(self, **values: float) -> dict[str, float]:
         """Evaluate one point given by input name; returns {output: value}."""
         missing = set(self.input_names) - set(values)
@@ -313,27 +341,59 @@ def _discrete(pieces, var: model.Variable, inference, method: str, resolution: i
     (pyfuzzylite 8, fuzzylite/defuzzifier.py), the aggregated set sampled as its
     Aggregated term does: implication of each level and term, then aggregation."""
     x = sample_points(var.lo, var.hi, resolution, inference.sampling)
-    mu = {}
-    for term, _ in pieces:
-        if term.name not in mu:
-            mu[term.name] = term.membership(x)
     n = len(pieces[0][1])
     out = np.empty(n)
     step = max(1, _SAMPLES // resolution)
-    implication, aggregation = norms.T_NORMS[inference.implication], norms.AGGREGATIONS[inference.aggregation]
-    support = {name: np.nonzero(values)[0] for name, values in mu.items()}
+    memberships: dict[str, tuple[np.ndarray, np.ndarray]] = {}
     for start in range(0, n, step):
         rows = slice(start, start + step)
-        # each implied set folded in on its term's support only: elsewhere it is 0,
-        # and every s-norm leaves a value unchanged by 0 (the same numbers, faster)
-        total = np.zeros((len(pieces[0][1][rows]), resolution))
-        for term, level in pieces:
-            h = level[rows, None]
-            columns = support[term.name]
-            if len(columns) and h.any():
-                total[:, columns] = aggregation(total[:, columns], implication(h, mu[term.name][columns]))
+        total = _sampled_sets(pieces, x, inference, rows, memberships)
         out[rows] = (_matlab_rule if inference.sampling == "matlab" else _discrete_rule)(x[None, :], total, method)
     return out
+
+
+def _sampled_sets(pieces, x: np.ndarray, inference, rows: slice,
+                  memberships: dict[str, tuple[np.ndarray, np.ndarray]] | None = None) -> np.ndarray:
+    """The aggregated sets of `rows` at the points x, as fuzzylite's Aggregated term
+    samples them: implication of each level and term, then aggregation.
+    `memberships` keeps each term's degrees at x and their support between calls."""
+    memberships = {} if memberships is None else memberships
+    implication = norms.T_NORMS[inference.implication]
+    aggregation, in_place = norms.AGGREGATIONS[inference.aggregation], _IN_PLACE.get(inference.aggregation)
+    total = np.zeros((len(pieces[0][1][rows]), len(x)))
+    for term, level in pieces:
+        if term.name not in memberships:
+            mu = term.membership(x)
+            support = np.nonzero(mu)[0]
+            if len(support) and support[-1] - support[0] + 1 == len(support):  # one stretch: a view, no copy
+                support = slice(support[0], support[-1] + 1)
+            memberships[term.name] = mu, support
+        mu, columns = memberships[term.name]
+        h = level[rows, None]
+        # each implied set folded in on its term's support only: elsewhere it is 0,
+        # and every s-norm leaves a value unchanged by 0 (the same numbers, faster)
+        if len(mu[columns]) and h.any():
+            if in_place is not None and isinstance(columns, slice):
+                in_place(total[:, columns], implication(h, mu[columns]))
+            else:
+                total[:, columns] = aggregation(total[:, columns], implication(h, mu[columns]))
+    return total
+
+
+def _probabilistic_sum_into(t: np.ndarray, d: np.ndarray) -> None:
+    product = t * d
+    t += d
+    t -= product
+
+
+# aggregations written into their first operand, in the same float operations as norms'
+# (a + b - a b as (a + b) - (a b)): the discrete rule's time goes into them
+_IN_PLACE = {
+    "max": lambda t, d: np.maximum(t, d, out=t),
+    "sum": lambda t, d: np.add(t, d, out=t),
+    "bounded_sum": lambda t, d: np.minimum(np.add(t, d, out=t), 1.0, out=t),
+    "probabilistic_sum": _probabilistic_sum_into,
+}
 
 
 def _matlab_rule(x: np.ndarray, y: np.ndarray, method: str) -> np.ndarray:
@@ -552,11 +612,16 @@ def _overlapping(pieces):
             if support[k][0] < support[l][1] and support[l][0] < support[k][1]]
 
 
+def _linear_pieces(pieces, lo: float, hi: float, inference, points: np.ndarray | None = None):
+    """(a, b, ua, ub), each (N, M): the aggregated set is linear from ua at a to ub at b."""
+    points = _kinks(pieces, lo, hi, inference) if points is None else points
+    a, b = points[:, :-1], points[:, 1:]
+    return a, b, _aggregate(pieces, a, "right", inference), _aggregate(pieces, b, "left", inference)
+
+
 def _areas(pieces, lo: float, hi: float, inference, method: str) -> np.ndarray:
     points = _kinks(pieces, lo, hi, inference)
-    a, b = points[:, :-1], points[:, 1:]
-    ua = _aggregate(pieces, a, "right", inference)  # the set on (a, b) is linear from ua to ub
-    ub = _aggregate(pieces, b, "left", inference)
+    a, b, ua, ub = _linear_pieces(pieces, lo, hi, inference, points)
     width = b - a
     area = width * (ua + ub) / 2
     total = area.sum(axis=1)

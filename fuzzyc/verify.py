@@ -39,7 +39,7 @@ class OutputError:
     mean_error: float
     max_percent: float  # of the output's range
     mean_percent: float
-    hanging: int = 0  # points measured against strengths rounded to 2^-11 (see accuracy)
+    hanging: int = 0  # points measured against strengths rounded to 2^-11, or bisectors to 2^-11 (see accuracy)
 
 
 @dataclass
@@ -205,8 +205,19 @@ def accuracy(rb: model.RuleBase, raw_in: np.ndarray, raw_out: np.ndarray) -> lis
         # compiled degree can resolve it: there the error is taken against the
         # reference with its strengths rounded to that resolution, and counted
         rounded = np.abs(raw_out[far] * steps_out - engine.evaluate(physical[far], quantum=TABLE_TOLERANCE))
-        hanging[far] = rounded < error[far]
+        hanging[far] = rounded < error[far] - steps_out  # (counted where that changes it by more than a step)
         error[far] = np.minimum(error[far], rounded)
+        for j, var in enumerate(rb.outputs):
+            # a bisector that splits the exact set's area in halves to within that
+            # resolution is one: where half the area lies in one of two far pieces to
+            # 1e-4, the exact bisector jumps between them for a change that small
+            if rb.inference_for(var).defuzzify == "bisector":
+                rows = far[error[far, j] > steps_out[j]]
+                if len(rows):
+                    share = engine.area_fraction(physical[rows], j, raw_out[rows, j] * steps_out[j])
+                    split = np.abs(share - 0.5) <= TABLE_TOLERANCE
+                    hanging[rows[split], j] = True
+                    error[rows[split], j] = 0.0
     result = []
     for j, var in enumerate(rb.outputs):
         width = var.hi - var.lo
@@ -299,6 +310,11 @@ def verify(program: model.Program, rb: model.RuleBase | model.Controller, contro
     return report
 
 
+def hanging_note(error: OutputError) -> str:
+    """The report's note of the points measured at the degrees' resolution (see accuracy)."""
+    return f"; {error.hanging} points hang on sub-resolution differences" if error.hanging else ""
+
+
 def render_report(report: Report) -> str:
     what = "controller" if report.strategy == "composite" else "rule base"
     lines = [f"{what} {report.name} ({report.strategy} strategy): {report.points} points checked",
@@ -311,7 +327,7 @@ def render_report(report: Report) -> str:
     for e in report.errors:
         unit = f" {e.unit}" if e.unit else ""
         lines.append(f"    {e.name:<10} max {e.max_error:.4g}{unit} ({e.max_percent:.3f}% of range), "
-                     f"mean {e.mean_error:.3g}{unit} ({e.mean_percent:.4f}%)")
+                     f"mean {e.mean_error:.3g}{unit} ({e.mean_percent:.4f}%){hanging_note(e)}")
     if report.strategy == "composite":
         pass  # its rule bases' overlaps are reported when their own files are verified
     elif report.overlapped:

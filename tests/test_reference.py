@@ -80,6 +80,39 @@ def test_bisector_by_hand():
     assert one(e, x=7.5) == pytest.approx(22 / 3, abs=1e-12)
 
 
+def test_area_fraction_by_hand():
+    # The set of test_bisector_by_hand (area 4.75): 2.125 of it left of y = 7, half of
+    # it left of the bisector 22/3, none left of 0 and all of it left of 12.
+    e = two_triangles(A, B, defuzzify="bisector")
+    at = np.array([7.0, 22 / 3, 0.0, 12.0])
+    share = e.area_fraction(np.full((4, 1), 7.5), 0, at)
+    assert share == pytest.approx([2.125 / 4.75, 0.5, 0.0, 1.0], abs=1e-12)
+
+
+def test_area_fraction_on_the_discrete_rule():
+    # With `resolution = 100` the bisector is the midpoint (fuzzylite's rule) whose running
+    # sum is nearest half the total: within half a midpoint's share of 1/2, and a midpoint
+    # holds at most 0.12 (its width, the set at most 1 high) of an area above 1.5 here.
+    e = engine(f"""
+rulebase r {{
+    input x 0 .. 10 {{ partition L@0 H@10 }}
+    output y 0 .. 12 {{
+        term A = {A}
+        term B = {B}
+        default 6
+    }}
+    inference {{ defuzzify = bisector  resolution = 100 }}
+    if x is L then y is A
+    if x is H then y is B
+}}
+""")
+    x = np.array([[2.0], [5.0], [7.5]])
+    bisector = e.evaluate(x)[:, 0]
+    share = e.area_fraction(x, 0, bisector)
+    assert np.abs(share - 0.5).max() <= 0.12 / 1.5 / 2
+    assert (e.area_fraction(x, 0, bisector + 3) > 0.75).all()
+
+
 def test_mean_of_maxima_by_hand():
     # The highest level, 0.75, is the plateau [7, 9] of clipped B: its middle is 8.
     assert one(two_triangles(A, B, defuzzify="mean_of_maxima"), x=7.5) == pytest.approx(8, abs=1e-12)

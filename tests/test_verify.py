@@ -4,10 +4,12 @@ from __future__ import annotations
 
 import os
 
+import numpy as np
 import pytest
 
 import fuzzyc
 from fuzzyc import build, m68k, verify
+from fuzzyc.reference import ReferenceEngine
 
 from conftest import RULES
 
@@ -27,7 +29,10 @@ def _on_target() -> bool:
 def test_backends_agree_on_every_rule_file(path):
     program = fuzzyc.load(path)
     for rb, controller in build.controllers(program, None):
-        report = verify.verify(program, rb, controller, samples=20_000, seed=1, m68k=_on_target())
+        # (the whole raw grid of the two-input files, 2^20 points, is the main job's: `fuzzyc
+        # verify rules/*.fuzzy --m68k`, which CI runs too; here every other point verify takes)
+        report = verify.verify(program, rb, controller, samples=20_000, seed=1, m68k=_on_target(),
+                               grid_limit=1 << 16)
         assert report.points > 20_000
         assert report.mismatch_count == 0, verify.render_report(report)
         assert report.m68k_mismatches == 0
@@ -39,7 +44,7 @@ def test_backends_agree_on_every_rule_file(path):
 def test_surface_strategy_agrees_too(path):
     program = fuzzyc.load(path)
     for rb, controller in build.controllers(program, None, "surface", 4096):
-        report = verify.verify(program, rb, controller, samples=5_000, seed=2)
+        report = verify.verify(program, rb, controller, samples=5_000, seed=2, grid_limit=1 << 16)
         assert report.mismatch_count == 0, verify.render_report(report)
 
 
@@ -136,3 +141,34 @@ def test_weights_negation_or_product_and_singletons_agree(write, text):
     assert report.mismatch_count == 0 and report.m68k_mismatches == 0, verify.render_report(report)
     for error in report.errors:
         assert error.max_percent <= TARGET_PERCENT, error
+
+
+SPLIT = """
+rulebase split {
+    input x 0 .. 10 { partition L@0 H@10 }
+    output y 0 .. 100 {
+        term A = triangle(0, 5, 10)
+        term B = triangle(90, 95, 100)
+        default 50
+    }
+    inference { defuzzify = bisector }
+    if x is L then y is A
+    if x is H then y is B
+}
+"""
+
+
+def test_a_bisector_that_splits_the_area_to_its_resolution_is_one():
+    """At x = 5 each far piece holds half the area: the exact bisector is A's end (10), and
+    90, B's start, splits the area as well, so it is not an 80% error but a bisector
+    (counted as hanging).  At x = 4.99 A holds 0.501 of it, more than 2^-11 off a half:
+    there 90 is an error; and an output 3 off a well-defined bisector stays 3 off."""
+    rb = fuzzyc.loads(SPLIT, "split.fuzzy").rulebases[0]
+    x_step, y_step = float(verify._step(rb.inputs[0])), float(verify._step(rb.outputs[0]))
+    raw = np.round(np.array([[5.0], [4.99], [2.0]]) / x_step).astype(np.int64)
+    exact = ReferenceEngine(rb).evaluate(raw * x_step)[:, 0]
+    assert exact[0] == pytest.approx(10.0) and exact[1] < 10.0 and exact[2] < 10.0
+    out = np.round(np.array([90.0, 90.0, exact[2] + 3.0]) / y_step).astype(np.int64)[:, None]
+    for rows, percent, hanging in (([0], 0.0, 1), ([1], 80.0, 0), ([2], 3.0, 0)):
+        [error] = verify.accuracy(rb, raw[rows], out[rows])
+        assert error.max_percent == pytest.approx(percent, abs=0.5) and error.hanging == hanging, (rows, error)
