@@ -187,7 +187,7 @@ def compile_and_verify(row: Row, program, samples: int, grid_limit: int) -> None
 
 
 def check(path: Path, base: Path, max_rows: int | None = None, samples: int | None = VERIFY_SAMPLES,
-          grid_limit: int = VERIFY_GRID) -> Row:
+          grid_limit: int = VERIFY_GRID, high: bool = True) -> Row:
     name = str(path.relative_to(base))
     text = path.read_text()
     try:
@@ -233,25 +233,26 @@ def check(path: Path, base: Path, max_rows: int | None = None, samples: int | No
     row.rows, row.nan_rows = int(finite.sum()), int((~finite).sum()) - row.held_rows
     if finite.any():
         row.error = float(np.max(np.abs(got[finite] - expected[finite]) / span))
-    if resolutions:
-        high = pyfuzzylite_outputs(text, [fll_names[n] for n in names_in], [fll_names[n] for n in names_out], x,
-                                   HIGH_RESOLUTION)
-        ok = np.all(np.isfinite(high), axis=1)
+    if resolutions and high:
+        at_high = pyfuzzylite_outputs(text, [fll_names[n] for n in names_in], [fll_names[n] for n in names_out], x,
+                                      HIGH_RESOLUTION)
+        ok = np.all(np.isfinite(at_high), axis=1)
         if ok.any():
-            row.error_high = float(np.max(np.abs(got[ok] - high[ok]) / span))
+            row.error_high = float(np.max(np.abs(got[ok] - at_high[ok]) / span))
     if row.matched and samples is not None:
         compile_and_verify(row, program, samples, grid_limit)
     return row
 
 
 def run(max_rows: int | None = None, samples: int | None = VERIFY_SAMPLES, grid_limit: int = VERIFY_GRID,
-        quiet: bool = False) -> list[Row]:
+        quiet: bool = False, high: bool = True) -> list[Row]:
     """Every example; `samples` random points for verify (None: do not compile),
-    and the whole raw input grid where it has at most `grid_limit` points.
-    A progress bar of the examples on a terminal unless `quiet`."""
+    and the whole raw input grid where it has at most `grid_limit` points; with
+    `high`, each example with a resolution against pyfuzzylite at HIGH_RESOLUTION too
+    (the table's `vs fl@1e4`).  A progress bar of the examples on a terminal unless `quiet`."""
     base = examples_dir()
     examples = progress(sorted(base.rglob("*.fll")), desc="conformance", unit="example", quiet=quiet)
-    return [check(p, base, max_rows, samples, grid_limit) for p in examples]
+    return [check(p, base, max_rows, samples, grid_limit, high) for p in examples]
 
 
 def table(rows: list[Row]) -> str:

@@ -761,7 +761,8 @@ def test_conformance_bench_matches_what_it_imports():
     conformance = importlib.util.module_from_spec(spec)
     sys.modules["conformance"] = conformance  # dataclasses look their module up
     spec.loader.exec_module(conformance)
-    rows = conformance.run(max_rows=200, samples=400, grid_limit=0)
+    # (without pyfuzzylite at 10^4 points: the bench's column for the examples that differ)
+    rows = conformance.run(max_rows=200, samples=400, grid_limit=0, high=False)
     assert not [r for r in rows if r.crash], [r.crash for r in rows if r.crash]
     imported = [r for r in rows if r.imported]
     assert imported and all(r.matched for r in imported), conformance.table(imported)

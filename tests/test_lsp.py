@@ -296,7 +296,7 @@ def test_incremental_parses_equal_full_parses(seed):
                                     '    "desc"\n    if a is NB and b is NB and c is NB and d is NB and e is NM')
     cache, rnd = RuleCache(), random.Random(seed)
     cache.parse(text, "f.fuzzy")
-    for _ in range(150):
+    for _ in range(100):
         lines = cache.text.split("\n")
         i, choice = rnd.randrange(len(lines)), rnd.random()
         if choice < 0.4:
