@@ -32,7 +32,7 @@ from itertools import product
 
 import numpy as np
 
-from . import ir, model, terms
+from . import ir, model, norms, terms
 from .diagnostics import CompileError, Diagnostic, ERROR, Span
 from .lower_centroid import PolynomialUnsupported, area_scale, centroid_output, term_polynomial
 from .lower_maxima import MAXIMA, TRAPEZOID_SHAPES, maxima_output
@@ -526,7 +526,9 @@ def _chain(var: model.Variable) -> ir.Chain:
 
 
 def _dnf(expr: model.Expr, negate: bool, inf: model.Inference) -> list[dict[str, tuple[str, bool]]]:
-    """The antecedent as an OR of conjunctions of literals {input: (term, negated)}."""
+    """The antecedent as an OR of conjunctions of literals {input: (term, negated)}: NOT
+    pushed onto the literals by De Morgan where the OR is the AND's dual (`norms.DUALS`:
+    exact with NOT = 1 - x), an AND of ORs distributed where the OR is max."""
     if isinstance(expr, model.Is):  # hedged conditions test terms of their own by now (_hedged_terms)
         if expr.term is None:  # `is any`: always true, no literal; `is not any`: never
             return [] if expr.negated != negate else [{}]
@@ -534,8 +536,8 @@ def _dnf(expr: model.Expr, negate: bool, inf: model.Inference) -> list[dict[str,
     if isinstance(expr, model.Not):
         return _dnf(expr.operand, not negate, inf)
     is_and = isinstance(expr, model.And) != negate  # De Morgan
-    if negate and (inf.and_ != "min" or inf.or_ != "max"):
-        raise Unsupported("'not' of a compound condition needs 'and = min' and 'or = max' (De Morgan)")
+    if negate and norms.DUALS.get(inf.and_) != inf.or_:
+        raise Unsupported(f"'not' of a compound condition needs the OR dual to 'and = {inf.and_}' (De Morgan)")
     parts = [_dnf(o, negate, inf) for o in expr.operands]
     if is_and:
         result = [{}]

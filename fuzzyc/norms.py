@@ -52,6 +52,19 @@ S_NORMS = {
     "normalized_sum": lambda a, b: (a + b) / np.maximum(1.0, a + b),
 }
 
+# the s-norm dual to each t-norm under the standard negation 1 - x: S(a, b) = 1 - T(1 - a, 1 - b),
+# so that De Morgan's laws hold exactly (not (A and B) = not A or not B); each checked against the
+# formulas above (tests/test_compound_conditions.py); normalized_sum is nobody's dual
+DUALS = {
+    "min": "max",
+    "product": "probabilistic_sum",
+    "bounded_difference": "bounded_sum",
+    "drastic_product": "drastic_sum",
+    "einstein_product": "einstein_sum",
+    "hamacher_product": "hamacher_sum",
+    "nilpotent_minimum": "nilpotent_maximum",
+}
+
 # aggregation: the conorms, and the unbounded sum (several rules add up)
 AGGREGATIONS = {**S_NORMS, "sum": np.add}
 
