@@ -374,6 +374,10 @@ def _size_report(controller) -> str:
     elif controller.strategy == "rules":
         for output in controller.outputs:
             lines.append(f"  {output.name}: {_method(controller, output)}")
+        expressions = [str(r.line) for r in controller.rules if r.condition]
+        if expressions:  # (ir: strength, condition)
+            lines.append(f"  conditions that do not flatten into rows, evaluated as expressions: "
+                         f"line{'s' * (len(expressions) > 1)} {', '.join(expressions)}")
     return "\n".join(lines)
 
 

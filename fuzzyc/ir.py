@@ -93,6 +93,25 @@ floors for negative numbers too, written portably in C):
               union of its rows' bits, and a row that is no candidate has w = 0.  The exact ones give the same integers in any order; the literals
               of hamacher and einstein fold in the order the condition names them (rule
               order, as the reference engine folds), the others in input order.
+              (condition) A rule whose condition does not flatten into rows (an OR inside an
+              AND under an OR other than max, a NOT of a compound condition under an OR
+              that is not the AND's dual, one input tested twice under an AND other than
+              min) is one row with every literal DONT_CARE and its condition's tree as a
+              postfix program (rule.condition, uint16 codes), run on a stack of wide (Q30)
+              values, at most condition_depth deep:
+                literal  (input << 8) | term (NEGATED | term: 'is not'): push d << 15, d the
+                         term's degree (negated: ONE - d)
+                NOT      v = 2^30 - v
+                AND      pop b, pop a, push (Q15 ANDS) T((a + 2^14) >> 15, (b + 2^14) >> 15) << 15,
+                         T the fold's min or and_q15; (product) wide_product(a, (b + 2^14) >> 15);
+                         (einstein_product) the Einstein fold of a and (b + 2^14) >> 15
+                OR       pop b, pop a, push OR(a, b), the OR of alternatives (or_op) above
+              in the condition's order (a and b and c: a b AND c AND, the reference engine's
+              left fold); the one value left is the rule's w (Q15 ANDS: strength = (w + 2^14)
+              >> 15), and the weight and what follows apply to it.  A conjunction of literals
+              gives the integers of the row fold.  Such a rule is in every input's idle mask
+              (its literals are DONT_CARE): a NOT can make it fire where none of its terms is
+              active, so it is a candidate everywhere.
   hedges      a conclusion's hedges (`then y is very T`: rule.hedges[output], innermost first)
               turn the rule's wide strength w (after its weight) into the one that rule gives
               that output, each in int32 (a Q15 AND hedges w = strength << 15), and its Q15
@@ -275,6 +294,10 @@ HEDGE_BITS = 3
 MAX_HEDGES = 5
 
 DONT_CARE = 0xFF  # literal: the rule does not test this input
+# the operators of a rule's condition program (see strength, condition); its literals are below them
+COND_NOT = 0xFFFF
+COND_AND = 0xFFFE
+COND_OR = 0xFFFD
 NEGATED = 0x80  # literal flag: 'is not'
 NO_TERM = 0xFF  # consequent: the rule does not set this output
 
@@ -408,6 +431,20 @@ class Rule:
     # per output: the codes (HEDGE_CODES) of its conclusion's hedges, innermost first; () for
     # a rule with no hedged conclusion (see hedges)
     hedges: tuple[tuple[int, ...], ...] = ()
+    # a condition that does not flatten into rows: its postfix program (see strength,
+    # condition); () where the literals are the condition
+    condition: tuple[int, ...] = ()
+
+
+def condition_depth(rules) -> int:
+    """The most values the rules' condition programs hold on the stack at once (0: none has one)."""
+    deepest = 0
+    for rule in rules:
+        depth = 0
+        for code in rule.condition:
+            depth += 0 if code == COND_NOT else -1 if code in (COND_AND, COND_OR) else 1
+            deepest = max(deepest, depth)
+    return deepest
 
 
 def folds_in_rule_order(and_op: str, rules) -> bool:

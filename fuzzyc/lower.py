@@ -55,6 +55,11 @@ class Unsupported(Exception):
     """The rules strategy cannot represent this rule base exactly; says why."""
 
 
+class _NotFlat(Exception):
+    """A condition that does not flatten into rows (an OR of conjunctions); it is
+    evaluated as an expression instead (ir: strength, condition)."""
+
+
 # ---------------------------------------------------------------- entry point
 
 
@@ -132,7 +137,7 @@ def _lower_rules(rb: model.RuleBase, path: str, sha: str) -> ir.Controller:
         raise Unsupported(f"'and = {rb.inference.and_}': the rules strategy has no integer fold of it")
     rb = _inlined_chains(rb)
     tested, hedged = _hedged_terms(rb)
-    dnf = [_dnf(rule.antecedent, False, tested.inference) for rule in tested.rules]
+    dnf = [_flattened(rule.antecedent, tested.inference) for rule in tested.rules]
     combined = _combined_terms(dnf)
     inputs = tuple(_fuzzifier(v, i, hedged.get(v.name, []), combined.get(v.name, [])) for i, v in enumerate(rb.inputs))
     if sum(len(i.terms) for i in inputs) > 255:
@@ -140,6 +145,7 @@ def _lower_rules(rb: model.RuleBase, path: str, sha: str) -> ir.Controller:
     rules = tuple(_rules(tested, inputs, dnf))
     if not rules:
         raise Unsupported("it has no rules")
+    _check_conditions(rb, rules)
     # hedged conclusions make Q30 strengths of a Q15 AND's (ir: hedges), which the outputs keep as a wide AND's
     wide = rb.inference.and_ in ir.WIDE_ANDS or ir.hedged(rules)
     outputs = tuple(_with_level_format(rb.inference_for(v), _output(rb, v, j), wide) for j, v in enumerate(rb.outputs))
@@ -151,6 +157,10 @@ def _lower_rules(rb: model.RuleBase, path: str, sha: str) -> ir.Controller:
         if any(lit != ir.DONT_CARE and lit & ir.NEGATED for r in rules for lit in r.literals):
             raise Unsupported("weighted_sum bounds the strengths' sum by the partitions of unity, which "
                               "'is not' breaks")
+        conditions = [r.line for r in rules if r.condition]
+        if conditions:  # (a NOT, an OR other than max)
+            raise Unsupported(f"weighted_sum bounds the strengths' sum by the partitions of unity, which the "
+                              f"condition on line {conditions[0]} (evaluated as an expression) can break")
         for var in rb.inputs:
             x = _physical(var, _clamped_raw(var))
             if sum(t.membership(x) for t in var.terms).max() > 1 + 1e-9:
@@ -169,6 +179,15 @@ def _lower_rules(rb: model.RuleBase, path: str, sha: str) -> ir.Controller:
         idle=tuple(_mask(rules, i, -1, words, inp) for i, inp in enumerate(inputs)),
     )
     return _with_sizes(controller)
+
+
+def _check_conditions(rb: model.RuleBase, rules) -> None:
+    """The bounds of the rules' condition programs (ir: strength, condition): uint16
+    codes with the input in the high byte, at most 65535 of them (uint16 offsets)."""
+    if any(r.condition for r in rules) and len(rb.inputs) > 0xFF:
+        raise Unsupported("a condition evaluated as an expression addresses at most 255 inputs")
+    if sum(len(r.condition) for r in rules) > 0xFFFF:
+        raise Unsupported("the conditions evaluated as expressions have more than 65535 steps")
 
 
 def _check_weighted_sum_hedges(rb: model.RuleBase, outputs, hedged: dict) -> None:
@@ -537,13 +556,13 @@ def _dnf(expr: model.Expr, negate: bool, inf: model.Inference) -> list[dict[str,
         return _dnf(expr.operand, not negate, inf)
     is_and = isinstance(expr, model.And) != negate  # De Morgan
     if negate and norms.DUALS.get(inf.and_) != inf.or_:
-        raise Unsupported(f"'not' of a compound condition needs the OR dual to 'and = {inf.and_}' (De Morgan)")
+        raise _NotFlat(f"'not' of a compound condition needs the OR dual to 'and = {inf.and_}' (De Morgan)")
     parts = [_dnf(o, negate, inf) for o in expr.operands]
     if is_and:
         result = [{}]
         for alternatives in parts:
             if len(alternatives) > 1 and inf.or_ != "max":
-                raise Unsupported("'or' inside 'and' needs 'or = max' (distributivity)")
+                raise _NotFlat("'or' inside 'and' needs 'or = max' (distributivity)")
             result = [_merge(a, b, inf) for a in result for b in alternatives]
         return result
     return [conj for alternatives in parts for conj in alternatives]
@@ -553,16 +572,17 @@ def _merge(a: dict, b: dict, inf: model.Inference) -> dict:
     """The conjunction of two conjunctions.  Under 'and = min' an input tested more
     than once gets one combined literal ((literals...), False), whose degree is the
     min of theirs (ir: fuzzify, combined; the same test twice is one test, min(d, d) =
-    d); under the other ANDs it cannot (d d under a product, and so on)."""
+    d); under the other ANDs the condition does not flatten (d d under a product, and so
+    on: it is evaluated as an expression, ir: strength, condition)."""
     merged = dict(a)
     for name, literal in b.items():
         if name in a and a[name] != literal:
             if inf.and_ != "min":
-                raise Unsupported(f"a condition tests input '{name}' twice (one literal under 'and = min' only)")
+                raise _NotFlat(f"a condition tests input '{name}' twice (one literal under 'and = min' only)")
             parts = _literals(a[name]) + tuple(p for p in _literals(literal) if p not in _literals(a[name]))
             merged[name] = (parts, False)
         elif name in a and inf.and_ != "min":
-            raise Unsupported(f"a condition tests input '{name}' twice (one literal under 'and = min' only)")
+            raise _NotFlat(f"a condition tests input '{name}' twice (one literal under 'and = min' only)")
         else:
             merged[name] = literal
     return merged
@@ -577,11 +597,70 @@ def _combined_name(parts: tuple[tuple[str, bool], ...]) -> str:
     return " and ".join(("not " if negated else "") + term for term, negated in parts)
 
 
-def _combined_terms(conjunctions: list[list[dict]]) -> dict[str, list[tuple[tuple[str, bool], ...]]]:
-    """Per input, the combined literals the rules' conjunctions (per rule, _dnf's) take, in rule order."""
+def _flattened(expr: model.Expr, inf: model.Inference) -> list[dict[str, tuple[str, bool]]] | model.Expr:
+    """The condition as _dnf's OR of conjunctions (rows), or, where it does not flatten,
+    the condition itself with its constants folded away (`_without_constants`), which the
+    controller evaluates as an expression (ir: strength, condition)."""
+    try:
+        return _dnf(expr, False, inf)
+    except _NotFlat:
+        pass
+    simple = _without_constants(expr)
+    if isinstance(simple, bool):  # always true: one row testing nothing; never: no row
+        return [{}] if simple else []
+    try:  # (`not (a is any and b is lo)`: b is not lo)
+        return _dnf(simple, False, inf)
+    except _NotFlat:
+        return simple
+
+
+def _without_constants(expr: model.Expr) -> model.Expr | bool:
+    """The expression with `is any` (1) and `is not any` (0) folded away, or True or False
+    where nothing else is left: 1 is every t-norm's identity and every s-norm's absorbing
+    element, 0 the other way round (norms: T(1, b) = b, S(1, b) = 1, T(0, b) = 0, S(0, b)
+    = b), and NOT swaps them; exact, as the reference engine's values of these."""
+    if isinstance(expr, model.Is):
+        return expr if expr.term is not None else not expr.negated
+    if isinstance(expr, model.Not):
+        inner = _without_constants(expr.operand)
+        return (not inner) if isinstance(inner, bool) else model.Not(inner)
+    is_and = isinstance(expr, model.And)
+    kept = []
+    for operand in map(_without_constants, expr.operands):
+        if isinstance(operand, bool):
+            if operand != is_and:  # AND of 0, OR of 1
+                return operand
+            continue
+        kept.append(operand)
+    if not kept:
+        return is_and
+    return kept[0] if len(kept) == 1 else type(expr)(tuple(kept))
+
+
+def _program(expr: model.Expr, column: dict[str, int], inputs: tuple[ir.Input, ...],
+             negate: bool = False) -> list[int]:
+    """The postfix program of a condition (ir: strength, condition), in the order the
+    condition names its operands (the reference engine's left fold); a NOT of a literal
+    or of a NOT is folded into the literal (1 - (1 - x) = x exactly)."""
+    if isinstance(expr, model.Is):
+        i = column[expr.variable]
+        negated = ir.NEGATED if expr.negated != negate else 0
+        return [(i << 8) | inputs[i].terms.index(expr.term) | negated]
+    if isinstance(expr, model.Not):
+        return _program(expr.operand, column, inputs, not negate)
+    operator = ir.COND_AND if isinstance(expr, model.And) else ir.COND_OR
+    code = _program(expr.operands[0], column, inputs)
+    for operand in expr.operands[1:]:
+        code += _program(operand, column, inputs) + [operator]
+    return code + [ir.COND_NOT] if negate else code
+
+
+def _combined_terms(conjunctions: list) -> dict[str, list[tuple[tuple[str, bool], ...]]]:
+    """Per input, the combined literals the rules' conjunctions (per rule, _dnf's, or an
+    expression: none) take, in rule order."""
     found: dict[str, list[tuple[tuple[str, bool], ...]]] = {}
     for alternatives in conjunctions:
-        for conj in alternatives:
+        for conj in alternatives if isinstance(alternatives, list) else ():
             for name, literal in conj.items():
                 if isinstance(literal[0], tuple) and literal[0] not in found.setdefault(name, []):
                     found[name].append(literal[0])
@@ -595,15 +674,25 @@ def _splits(rb: model.RuleBase) -> bool:
     return rb.inference.or_ == "max" and all(rb.inference_for(v).aggregation == "max" for v in rb.outputs)
 
 
-def _rules(rb: model.RuleBase, inputs: tuple[ir.Input, ...], dnf: list[list[dict]]):
+def _rules(rb: model.RuleBase, inputs: tuple[ir.Input, ...], dnf: list):
     """The IR rules, one per conjunction of each antecedent (`dnf`, per rule: split,
     or alternatives OR-ed into the last: see _splits), testing the inputs' terms
     (hedged and combined ones included); under an AND that rounds (ir.ORDERED_ANDS)
-    each keeps the order its condition names the inputs in."""
+    each keeps the order its condition names the inputs in.  A condition that does
+    not flatten (an expression in `dnf`) is one rule with its program (ir: strength,
+    condition) and every literal DONT_CARE, so that `_mask` puts it in every input's
+    idle mask: a NOT can make it fire where none of its terms is active (`not (a is x
+    and b is y)` is 1 there), so it must be a candidate everywhere."""
     column = {var.name: i for i, var in enumerate(rb.inputs)}
     splits = _splits(rb)
     for rule, conjunctions in zip(rb.rules, dnf):
         hedged = _conclusion_hedges(rb, rule)  # (split by `or` under max: a hedge is monotone, so exact)
+        if not isinstance(conjunctions, list):
+            consequents = tuple(var.term_index(rule.consequents[var.name]) if var.name in rule.consequents
+                                else ir.NO_TERM for var in rb.outputs)
+            yield ir.Rule((ir.DONT_CARE,) * len(rb.inputs), consequents, round(rule.weight * ir.ONE), rule.line,
+                          hedges=hedged, condition=tuple(_program(conjunctions, column, inputs)))
+            continue
         for k, conj in enumerate(conjunctions):
             literals = []
             for var in rb.inputs:
@@ -878,6 +967,7 @@ def _eval_ram(c: ir.Controller) -> int:
         + c.mask_words * any(i.table or i.trapezoids for i in c.inputs)  # active, in those fuzzifiers' loops
         + (2 * max(len(o.terms) for o in maxima) if maxima else 0)  # read_maxima's lefts and rights
         + (2 * max(4 * len(o.terms) + 2 * n for o, n in zip(summed, summed_rules)) if summed else 0)  # its xs, vs
+        + ir.condition_depth(c.rules)  # the conditions' stack (ir: strength, condition)
         + 4)  # scalars
     return 4 * words
 
@@ -909,6 +999,8 @@ def _with_sizes(c: ir.Controller) -> ir.Controller:
             tables.append(("rule weights", 2 * len(c.rules)))
         if ir.hedged(c.rules):
             tables.append(("conclusion hedges", 2 * len(c.rules) * len(c.outputs)))
+        if any(r.condition for r in c.rules):  # C: the codes, and each rule's first code (ir: strength, condition)
+            tables.append(("rule conditions", 2 * (sum(len(r.condition) for r in c.rules) + len(c.rules) + 1)))
         if len({o.level_fold for o in c.outputs}) > 1:
             tables.append(("level folds", len(c.outputs)))  # C: each output's sum shift, or 0xFF for max
         for out in c.outputs:

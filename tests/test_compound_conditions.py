@@ -15,7 +15,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from fuzzyc import norms
+import fuzzyc
+from fuzzyc import build, norms, verify
 from fuzzyc.interop import import_fcl_with_warnings
 
 from conftest import compiled_and_verified
@@ -50,10 +51,99 @@ DEMORGAN_ANDS = {"MIN": "max", "PROD": "probabilistic_sum", "BDIF": "bounded_sum
                  "NIPMIN": "nilpotent_maximum", "HAMACHER": "einstein_sum"}
 
 
-@pytest.mark.parametrize("and_line", sorted(set(DEMORGAN_ANDS) - {"HAMACHER"}))
+@pytest.mark.parametrize("and_line", sorted(DEMORGAN_ANDS))
 def test_jfuzzylogic_demorgan_rules_take_the_rules_strategy(and_line):
     controller, report = compiled_and_verified(demorgan(and_line), samples=300)
     assert controller.or_op == DEMORGAN_ANDS[and_line]
     assert controller.strategy == "rules", controller.why
+    assert report.mismatch_count == 0, report.mismatches
+    assert report.errors[0].max_percent < 0.5, report.errors
+
+
+BASE = """rulebase cc {
+    inference { and = AND  or = OR  implication = min  aggregation = max  defuzzify = centroid }
+    input a 0 .. 10 { term lo = triangle(0, 0, 6)  term mid = triangle(2, 5, 8)  term hi = trapezoid(4, 8, 10, 10) }
+    input b 0 .. 10 { partition lo@0 mid@5 hi@10 }
+    input c 0 .. 10 { term lo = gaussian(0, 3)  term hi = gaussian(10, 3) }
+    output y 0 .. 10 { term lo = triangle(0, 2, 5)  term mid = triangle(2, 5, 8)  term hi = triangle(5, 8, 10)
+                        default 5 }
+    if a is mid and (b is lo or c is hi) then y is mid
+    if not (a is lo and b is hi) then y is lo weight 0.6
+    if not (a is hi or (b is mid and not c is lo)) then y is hi weight 0.8
+    if a is hi and b is hi then y is mid
+    if a is lo and (b is mid or not (c is hi and b is lo)) then y is very hi weight 0.5
+    if a is mid and a is not hi and c is lo then y is lo weight 0.4
+}
+"""
+LINES = {"or in and": 8, "not and": 9, "not or": 10, "plain": 11, "nested": 12, "twice": 13}
+
+# (and, or): dual pairs and others, Q15 and wide ANDs, every OR
+PAIRS = [("min", "max"), ("product", "probabilistic_sum"), ("product", "max"), ("min", "bounded_sum"),
+         ("hamacher_product", "einstein_sum"), ("einstein_product", "hamacher_sum"),
+         ("bounded_difference", "nilpotent_maximum"), ("drastic_product", "normalized_sum"),
+         ("nilpotent_minimum", "drastic_sum")]
+
+
+def compound(and_: str, or_: str) -> str:
+    return BASE.replace("AND", and_).replace("OR", or_)
+
+
+def _expressions(controller) -> set[int]:
+    """The source lines of the rules evaluated as expressions (ir: strength, condition)."""
+    return {r.line for r in controller.rules if r.condition}
+
+
+@pytest.mark.parametrize("and_, or_", PAIRS)
+def test_compound_conditions_take_the_rules_strategy_within_half_a_percent(and_, or_):
+    controller, report = compiled_and_verified(compound(and_, or_), samples=400)
+    assert controller.strategy == "rules", controller.why
+    # what flattens into rows: a NOT of a compound under a dual pair; an OR inside an AND
+    # under max (also where De Morgan makes one: 'not or', 'nested'); one input tested twice
+    # under min (a combined term)
+    dual, max_or = norms.DUALS[and_] == or_, or_ == "max"
+    flat = {"plain"}.union(*(kinds for kinds, applies in (
+        ({"not and"}, dual), ({"not or", "nested"}, dual and max_or), ({"or in and"}, max_or),
+        ({"twice"}, and_ == "min")) if applies))
+    assert _expressions(controller) == {line for kind, line in LINES.items() if kind not in flat}
+    assert report.mismatch_count == 0, report.mismatches
+    assert report.errors[0].max_percent < 0.5, report.errors
+
+
+def test_the_operators_of_a_condition_matter():
+    """The same base measured against the reference of another OR is far off: the conditions
+    above weigh in the output (else the comparison would prove nothing about them)."""
+    program = fuzzyc.loads(compound("min", "bounded_sum"), "t.fuzzy")
+    ((_, controller),) = build.controllers(program, None)
+    other = fuzzyc.loads(compound("min", "max"), "t.fuzzy")
+    ((rb, _),) = build.controllers(other, None)
+    assert verify.measure(rb, controller, samples=300)[1][0].max_percent > 5
+
+
+GAPS = """rulebase gaps {
+    inference { and = product  or = max  implication = min  aggregation = max  defuzzify = centroid }
+    input x 0 .. 10 { term near = triangle(0, 2, 4) }
+    input z 0 .. 10 { term far = triangle(6, 8, 10) }
+    output y 0 .. 10 { term lo = triangle(0, 2, 4)  term hi = triangle(6, 8, 10)  default 5 }
+    if not (x is near and z is far) then y is hi
+    if x is near then y is lo
+    if (x is any or z is far) and not (z is far and x is any) then y is lo weight 0.25
+}
+"""
+
+
+def test_a_negated_compound_fires_where_none_of_its_terms_is_active():
+    """`not (x is near and z is far)` under product and max (not dual) is 1 where neither
+    term of x is active: its rule is a candidate everywhere (in every idle mask), so at
+    x = 9, z = 8 the output is hi's centroid, 8, not the default.  The constants (`is any`)
+    fold away: the third rule is `z is not far`, a row (0 there)."""
+    program = fuzzyc.loads(GAPS, "gaps.fuzzy")
+    ((rb, controller),) = build.controllers(program, None)
+    assert controller.strategy == "rules", controller.why
+    assert [bool(r.condition) for r in controller.rules] == [True, False, False]
+    module = verify.load_python_module(fuzzyc.backends.python.render(controller)["gaps.py"], "gaps")
+    raw = [round(value / i["step"]) for value, i in zip((9.0, 8.0), module.INPUTS)]
+    step = module.OUTPUTS[0]["step"]
+    assert abs(module._eval_one(raw)[0] * step - 8.0) < 0.01
+    controller, report = compiled_and_verified(GAPS, samples=300)
     assert report.mismatch_count == 0, report.mismatches
     assert report.errors[0].max_percent < 0.5, report.errors

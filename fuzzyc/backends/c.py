@@ -5,7 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from .. import ir
-from .view import environment, hedge_view, level_folds, lifted_sums, norm_view, sampled_norms, strides
+from .view import condition_view, environment, hedge_view, level_folds, lifted_sums, norm_view, sampled_norms, strides
 
 
 @dataclass(frozen=True)
@@ -142,7 +142,7 @@ def _rules_view(c: ir.Controller) -> dict:
         lifted=any(o.method in ("centroid", "maxima") and o.levels == "normalised" and o.implication == "min"
                    for o in c.outputs),
         weighted=any(r.weight != ir.ONE for r in c.rules),
-        **norm_view(c), **sampled_norms(c), **hedge_view(c), **level_folds(c),
+        **norm_view(c), **condition_view(c), **sampled_norms(c), **hedge_view(c), **level_folds(c),
         linear=[row for o in c.outputs for row in (o.linear or ((0,) * (len(c.inputs) + 1),) * len(o.terms))]
         if any(o.linear for o in c.outputs) else [],
     )

@@ -57,13 +57,33 @@ def idle_integers(c: ir.Controller) -> list[int]:
 def norm_view(c: ir.Controller) -> dict:
     """How the rules' AND and OR fold (ir: strength): wide_and, its strengths folded in
     Q30; ordered, the literals folded in the order each condition names them;
-    or_groups, some rule's alternatives OR-ed by or_op into one strength; wide_products,
-    whether the wide_product helper is used (by the AND or the OR)."""
+    or_groups, some rule's alternatives OR-ed by or_op into one strength; conditions,
+    some rule's condition evaluated as an expression (condition_view); or_wide, whether
+    the OR of wide strengths is used (by either); wide_products, whether the
+    wide_product helper is used (by the AND or the OR)."""
     or_groups = any(r.or_next for r in c.rules)
+    conditions = any(r.condition for r in c.rules)
     return dict(wide_and=c.and_op in ir.WIDE_ANDS, ordered=ir.folds_in_rule_order(c.and_op, c.rules),
-                or_groups=or_groups, or_op=c.or_op,
+                or_groups=or_groups, or_op=c.or_op, conditions=conditions, or_wide=or_groups or conditions,
                 wide_products=c.and_op in ir.WIDE_ANDS or (
-                    or_groups and c.or_op in ("probabilistic_sum", "einstein_sum", "hamacher_sum")))
+                    (or_groups or conditions) and c.or_op in ("probabilistic_sum", "einstein_sum", "hamacher_sum")))
+
+
+def condition_view(c: ir.Controller) -> dict:
+    """The rules' condition programs (ir: strength, condition) as both backends hold them:
+    every code in rule order (condition_code), rule r's from condition_first[r] to
+    condition_first[r + 1], and the stack depth they need."""
+    first = _offsets_of(len(r.condition) for r in c.rules)
+    return dict(condition_code=[code for r in c.rules for code in r.condition], condition_first=first,
+                condition_depth=max(1, ir.condition_depth(c.rules)))
+
+
+def _offsets_of(counts) -> list[int]:
+    """The running sums 0, n0, n0 + n1, ..., all of them (one more than counts)."""
+    result = [0]
+    for n in counts:
+        result.append(result[-1] + n)
+    return result
 
 
 def sampled_norms(c: ir.Controller) -> dict:
