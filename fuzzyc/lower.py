@@ -544,10 +544,19 @@ def _chain(var: model.Variable) -> ir.Chain:
                     slopes=tuple(slopes), frac_bits=frac_bits)
 
 
+# dual pairs whose integer folds (ir: strength) are not each other's duals, so that De Morgan
+# does not flatten them exactly: the nilpotent minimum tests a + b > ONE strictly, the nilpotent
+# maximum takes a sum within four Q15 steps of 1 as 1 (for the degrees' rounding).  Flattened,
+# `not (a or b)` at a + b = 1 fired 0.5 (the strict AND of the complements of floor-rounded
+# degrees) where the reference takes 0: tests/data/jfuzzylogic/demorgan.fcl 4.19% of the range
+# off; evaluated as written (an expression) 0.090%, on the whole raw grid
+_NOT_DUAL_IN_INTEGERS = ("nilpotent_minimum",)
+
+
 def _dnf(expr: model.Expr, negate: bool, inf: model.Inference) -> list[dict[str, tuple[str, bool]]]:
     """The antecedent as an OR of conjunctions of literals {input: (term, negated)}: NOT
     pushed onto the literals by De Morgan where the OR is the AND's dual (`norms.DUALS`:
-    exact with NOT = 1 - x), an AND of ORs distributed where the OR is max."""
+    exact with NOT = 1 - x) in the integers too, an AND of ORs distributed where the OR is max."""
     if isinstance(expr, model.Is):  # hedged conditions test terms of their own by now (_hedged_terms)
         if expr.term is None:  # `is any`: always true, no literal; `is not any`: never
             return [] if expr.negated != negate else [{}]
@@ -555,7 +564,7 @@ def _dnf(expr: model.Expr, negate: bool, inf: model.Inference) -> list[dict[str,
     if isinstance(expr, model.Not):
         return _dnf(expr.operand, not negate, inf)
     is_and = isinstance(expr, model.And) != negate  # De Morgan
-    if negate and norms.DUALS.get(inf.and_) != inf.or_:
+    if negate and (norms.DUALS.get(inf.and_) != inf.or_ or inf.and_ in _NOT_DUAL_IN_INTEGERS):
         raise _NotFlat(f"'not' of a compound condition needs the OR dual to 'and = {inf.and_}' (De Morgan)")
     parts = [_dnf(o, negate, inf) for o in expr.operands]
     if is_and:

@@ -16,8 +16,9 @@ import numpy as np
 import pytest
 
 import fuzzyc
-from fuzzyc import build, norms, verify
-from fuzzyc.interop import import_fcl_with_warnings
+from fuzzyc import CompileError, build, norms, verify
+from fuzzyc.interop import export_fll, import_fcl_with_warnings, import_fll
+from fuzzyc.reference import ReferenceEngine
 
 from conftest import compiled_and_verified
 
@@ -58,6 +59,21 @@ def test_jfuzzylogic_demorgan_rules_take_the_rules_strategy(and_line):
     assert controller.strategy == "rules", controller.why
     assert report.mismatch_count == 0, report.mismatches
     assert report.errors[0].max_percent < 0.5, report.errors
+
+
+def test_the_nilpotent_pair_is_evaluated_as_written_where_its_degrees_sum_to_one():
+    """The nilpotent pair is dual, but not its integer folds (a strict AND, an OR that takes
+    a sum within four Q15 steps of 1 as 1): on the line x2 = x1 + 0.2, where the degrees of
+    demorgan.fcl's terms sum to one, `not (x1 is value or x2 is value2)` flattened into the
+    AND of the complements fired 0.5 (4.2% of the range off); evaluated as written, the
+    compiled output stays within 0.5% there."""
+    program = fuzzyc.loads(demorgan("NIPMIN"), "t.fuzzy")
+    ((rb, controller),) = build.controllers(program, None)
+    assert [bool(r.condition) for r in controller.rules if not r.or_next] == [True, False, True, False]
+    module = verify.load_python_module(fuzzyc.backends.python.render(controller)["demorgan.py"], "demorgan")
+    x1 = np.arange(0, 701)
+    raw = np.stack([x1, x1 + 200], axis=1)  # (raw steps of 0.001)
+    assert verify.accuracy(rb, raw, module.eval_raw(raw))[0].max_percent < 0.5
 
 
 BASE = """rulebase cc {
@@ -147,3 +163,17 @@ def test_a_negated_compound_fires_where_none_of_its_terms_is_active():
     controller, report = compiled_and_verified(GAPS, samples=300)
     assert report.mismatch_count == 0, report.mismatches
     assert report.errors[0].max_percent < 0.5, report.errors
+
+
+@pytest.mark.parametrize("and_, or_", [("bounded_difference", "bounded_sum"), ("hamacher_product", "hamacher_sum")])
+def test_fll_export_pushes_not_onto_terms_under_every_dual_pair(and_, or_):
+    """FLL has 'not' only on terms: the exporter rewrites a NOT of a compound by De Morgan,
+    exact under every dual pair (the same outputs after the round trip), and refuses
+    the others."""
+    program = fuzzyc.loads(compound(and_, or_), "t.fuzzy")
+    again = fuzzyc.loads(import_fll(export_fll(program), "again.fll"))
+    x = np.random.default_rng(5).uniform(0, 10, (300, 3))
+    first, second = (ReferenceEngine(p.rulebases[0]).evaluate(x) for p in (program, again))
+    assert np.allclose(first, second, rtol=0, atol=1e-9)
+    with pytest.raises(CompileError, match="dual pair"):
+        export_fll(fuzzyc.loads(compound(and_, "max"), "t.fuzzy"))

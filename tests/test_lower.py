@@ -271,10 +271,12 @@ TWICE = """rulebase twice {{
 """
 
 
-def test_one_test_twice_is_one_literal_under_min_only():
-    # min(d, d) = d; under a product the rule's strength is d^2 z, which one literal cannot give
+def test_one_test_twice_is_one_literal_under_min_and_an_expression_under_product():
+    # min(d, d) = d; under a product the rule's strength is d^2 z, which one literal cannot
+    # give: its condition is evaluated as an expression (ir: strength, condition)
     _, c = _lowered(TWICE.format(and_="min"))
-    assert c.strategy == "rules" and c.rules[0].literals == (0, 0)
-    program = fuzzyc.loads(TWICE.format(and_="product"), "t.fuzzy")
-    [(_, c)] = build.controllers(program, None)
-    assert c.strategy == "surface" and "tests input 'x' twice" in c.why
+    assert c.strategy == "rules" and c.rules[0].literals == (0, 0) and not c.rules[0].condition
+    c, report = compiled_and_verified(TWICE.format(and_="product"), samples=300)
+    assert c.strategy == "rules" and c.rules[0].literals == (ir.DONT_CARE,) * 2
+    assert c.rules[0].condition == (0, 256, ir.COND_AND, 0, ir.COND_AND)
+    assert report.mismatch_count == 0 and report.errors[0].max_percent < 0.5, report.errors

@@ -21,6 +21,7 @@ from fuzzyc import build, deploy
 
 from conftest import ROOT, RULES
 from random_bases import random_base
+from test_compound_conditions import compound
 from test_exact_maxima import bounded_text, maxima_text
 from test_hedged_conditions import TWICE
 from test_level_folds import HYBRID
@@ -56,6 +57,10 @@ EXTRA_BASES = {
     "maxima_bounded": bounded_text("min", "bounded_sum"),
     # conditions' hedged and combined terms, after the fuzzified ones (ir: fuzzify)
     "hedged_combined": TWICE,
+    # conditions evaluated as expressions (ir: strength, condition): a min, a Q15 and a wide AND
+    "conditions_min": compound("min", "bounded_sum"),
+    "conditions_q15": compound("hamacher_product", "einstein_sum"),
+    "conditions_wide": compound("product", "probabilistic_sum"),
 }
 FINDING = re.compile(r"^(?P<file>[^:]+):(?P<line>\d+):\d+:(?P<id>[^:]+):(?P<message>.*)$")
 

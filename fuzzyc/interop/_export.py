@@ -86,8 +86,8 @@ def expr_words(expr: model.Expr, is_: str, not_: str, and_: str, or_: str, top: 
 
 def push_not(expr: model.Expr, negate: bool = False) -> model.Expr:
     """The expression with NOT only on literals (De Morgan).  Exact for the dual
-    pairs min/max and product/probabilistic_sum with NOT = 1 - x:
-    1 - max(a, b) = min(1 - a, 1 - b) and 1 - (a + b - ab) = (1 - a)(1 - b)."""
+    pairs (norms.DUALS) with NOT = 1 - x: 1 - max(a, b) = min(1 - a, 1 - b),
+    1 - (a + b - ab) = (1 - a)(1 - b), and so on."""
     if isinstance(expr, model.Is):
         return replace(expr, negated=expr.negated != negate)
     if isinstance(expr, model.Not):

@@ -49,7 +49,7 @@ import re
 import numpy as np
 
 from .. import format as fmt
-from .. import expression, model, terms
+from .. import expression, model, norms, terms
 from ..diagnostics import Diagnostic
 from ._common import (IRule, ITerm, IVar, Source, Where, build, check_term_shape, clip, finite, merge_settings,
                       points_shape, ramp, require_choice, widen_to_points)
@@ -453,7 +453,6 @@ _OR_OUT = {v: k for k, v in DISJUNCTION.items() if v != "sum"}
 _AGG_OUT = {v: k for k, v in AGGREGATION.items()}
 _DEFUZZ_OUT = {"centroid": "Centroid", "bisector": "Bisector", "mean_of_maxima": "MeanOfMaximum",
                "smallest_of_maxima": "SmallestOfMaximum", "largest_of_maxima": "LargestOfMaximum"}
-_DUALS = {("min", "max"), ("product", "probabilistic_sum")}
 
 # the default resolution of exported integral defuzzifiers (fuzzylite's own default is 100)
 RESOLUTION = 10_000
@@ -553,10 +552,10 @@ def export_fll(program_or_rulebase, rulebase: str | None = None, resolution: int
     for r, conclusions in exported_rules(rb):
         antecedent = r.antecedent
         if has_not(antecedent):  # FLL has 'not' only as a hedge on a term
-            if (inf.and_, inf.or_) not in _DUALS:
-                export_error(rb, r.line, f"'not' over an expression needs and/or to be a dual pair (min/max or "
-                                         f"product/probabilistic_sum) to be rewritten for FLL, not "
-                                         f"{inf.and_}/{inf.or_}")
+            if norms.DUALS.get(inf.and_) != inf.or_:
+                export_error(rb, r.line, f"'not' over an expression needs and/or to be a dual pair (min/max, "
+                                         f"product/probabilistic_sum, ...: norms.DUALS) to be rewritten for FLL, "
+                                         f"not {inf.and_}/{inf.or_}")
             antecedent = push_not(antecedent)
         then = " and ".join(conclusion_words(c, "is") for c in conclusions)
         weight = f" with {fmt.number(r.weight)}" if r.weight != 1.0 else ""
