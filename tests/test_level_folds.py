@@ -24,6 +24,7 @@ from fuzzyc.reference import ReferenceEngine
 
 from conftest import compiled_and_verified
 from random_bases import random_base
+from test_compound_conditions import compound
 from test_takagi_sugeno import NO_TERMS
 
 HYBRID = """rulebase hybrid {
@@ -126,7 +127,8 @@ def test_a_centroid_under_max_beside_points_under_sum(case):
 # lifted ones (rule_lift); linear terms and an input without terms (offset, a spare degree
 # slot); and the two folds of a hybrid base
 STACK_BASES = {f"random{seed}": random_base(seed) for seed in (0, 1, 10, 52, 78, 47)}
-STACK_BASES.update(no_terms=NO_TERMS, hybrid=HYBRID.replace("AND", "product"))
+STACK_BASES.update(no_terms=NO_TERMS, hybrid=HYBRID.replace("AND", "product"),
+                   conditions=compound("min", "bounded_sum"))  # the condition programs' stack
 
 
 def _stack_usage(compiler: str, flags: list[str], files: dict[str, str], name: str, directory: Path) -> int:
