@@ -54,11 +54,16 @@ DEMORGAN_ANDS = {"MIN": "max", "PROD": "probabilistic_sum", "BDIF": "bounded_sum
 
 @pytest.mark.parametrize("and_line", sorted(DEMORGAN_ANDS))
 def test_jfuzzylogic_demorgan_rules_take_the_rules_strategy(and_line):
-    controller, report = compiled_and_verified(demorgan(and_line), samples=300)
+    """Within 0.5% of the reference; C = Python where some condition is a program (the
+    rows that the others flatten into are the OR alternatives' own, tested there)."""
+    program = fuzzyc.loads(demorgan(and_line), "t.fuzzy")
+    ((rb, controller),) = build.controllers(program, None)
     assert controller.or_op == DEMORGAN_ANDS[and_line]
     assert controller.strategy == "rules", controller.why
-    assert report.mismatch_count == 0, report.mismatches
-    assert report.errors[0].max_percent < 0.5, report.errors
+    assert verify.measure(rb, controller, samples=300)[1][0].max_percent < 0.5
+    if any(r.condition for r in controller.rules):
+        report = verify.verify(program, rb, controller, samples=300, grid_limit=0)
+        assert report.mismatch_count == 0, report.mismatches
 
 
 def test_the_nilpotent_pair_is_evaluated_as_written_where_its_degrees_sum_to_one():
