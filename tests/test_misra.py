@@ -12,6 +12,7 @@ import fnmatch
 import re
 import shutil
 import subprocess
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 import pytest
@@ -62,6 +63,9 @@ EXTRA_BASES = {
     "conditions_q15": compound("hamacher_product", "einstein_sum"),
     "conditions_wide": compound("product", "probabilistic_sum"),
 }
+# the surface strategy's C is one template whatever the rule base: a two-input and a five-input
+# table, and a composite of several (the other rule files' surfaces add only sizes, and 40 s)
+SURFACE_FILES = ("path_tracking", "collision_avoidance", "navigation")
 FINDING = re.compile(r"^(?P<file>[^:]+):(?P<line>\d+):\d+:(?P<id>[^:]+):(?P<message>.*)$")
 
 
@@ -76,7 +80,7 @@ def generated_folders(directory: Path) -> list[Path]:
     """Write every generated C file, one folder per translation-unit set; returns the folders."""
     folders: dict[str, dict[str, str]] = {}
     for path in RULES:
-        for strategy in ("auto", "surface"):
+        for strategy in ("auto", "surface") if path.stem in SURFACE_FILES else ("auto",):
             folders[f"{path.stem}-{strategy}"] = _controller_files(fuzzyc.load(path), strategy)
     for seed in RANDOM_SEEDS:
         folders[f"random{seed}"] = _controller_files(fuzzyc.loads(random_base(seed), f"random{seed}.fuzzy"), "rules")
@@ -128,10 +132,9 @@ def _deviation_of(finding: dict, table) -> tuple[str, str] | None:
 def findings(tmp_path_factory) -> list[dict]:
     if shutil.which("cppcheck") is None:
         pytest.fail("cppcheck is missing: .ci/run installs it (with its MISRA addon)")
-    result = []
-    for folder in generated_folders(tmp_path_factory.mktemp("misra")):
-        result += cppcheck(folder)
-    return result
+    folders = generated_folders(tmp_path_factory.mktemp("misra"))
+    with ThreadPoolExecutor(max_workers=2) as pool:  # cppcheck processes: a second core where one is idle
+        return [finding for found in pool.map(cppcheck, folders) for finding in found]
 
 
 def test_the_addon_runs(tmp_path):
