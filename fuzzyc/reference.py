@@ -185,13 +185,21 @@ class ReferenceEngine:
         inference = self.rulebase.inference_for(var)
         pieces = self._pieces(var, self.firing(x))
         at = np.asarray(at, dtype=float)
+        if not pieces:  # no rule concludes it
+            return np.full(len(x), np.nan)
         resolution = discrete_resolution(var, inference)
         with np.errstate(invalid="ignore", divide="ignore"):
             if resolution is not None:
                 points = sample_points(var.lo, var.hi, resolution, inference.sampling)
-                running = np.cumsum(_sampled_sets(pieces, points, inference, slice(None)), axis=1)
                 nearest = np.abs(points[None, :] - at[:, None]).argmin(axis=1)
-                return running[np.arange(len(x)), nearest] / running[:, -1]
+                share = np.empty(len(x))
+                memberships: dict[str, tuple[np.ndarray, np.ndarray]] = {}
+                step = max(1, _SAMPLES // resolution)  # (rows of the sets held at once, as _discrete)
+                for start in range(0, len(x), step):
+                    rows = slice(start, start + step)
+                    running = np.cumsum(_sampled_sets(pieces, points, inference, rows, memberships), axis=1)
+                    share[rows] = running[np.arange(len(running)), nearest[rows]] / running[:, -1]
+                return share
             a, b, ua, ub = _linear_pieces(pieces, var.lo, var.hi, inference)
             width = b - a
             left = np.clip(at[:, None] - a, 0.0, width)  # each linear piece's part left of `at`
