@@ -5,7 +5,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from .. import ir
-from .view import condition_view, environment, hedge_view, level_folds, lifted_sums, norm_view, sampled_norms, strides
+from .view import (condition_view, environment, hedge_view, level_folds, lifted_sums, norm_view, offsets, sampled_norms,
+                   strides)
 
 
 @dataclass(frozen=True)
@@ -30,14 +31,6 @@ class _Variable:
 def _variables(c: ir.Controller) -> list[_Variable]:
     return [_Variable(kind, tag, v.name, v.unit, v.terms, v.raw_lo, v.raw_hi, v.step_num, v.step_den)
             for kind, tag, group in (("input", "IN", c.inputs), ("output", "OUT", c.outputs)) for v in group]
-
-
-def _offsets(counts) -> list[int]:
-    result, total = [], 0
-    for n in counts:
-        result.append(total)
-        total += n
-    return result
 
 
 @dataclass(frozen=True)
@@ -88,7 +81,7 @@ def _rules_view(c: ir.Controller) -> dict:
         corner_first[i.index] = len(trapezoid_corners)
         trapezoid_corners.extend(i.trapezoids.corners)
     combined_terms, combined_parts = [], []
-    for inp, first in zip(c.inputs, _offsets(len(i.terms) for i in c.inputs)):  # (ir: fuzzify, combined)
+    for inp, first in zip(c.inputs, offsets(len(i.terms) for i in c.inputs)):  # (ir: fuzzify, combined)
         for k, parts in enumerate(inp.combined):
             slot = inp.base_terms + len(inp.hedged) + k
             combined_terms.append(dict(slot=first + slot, first_term=first, first_part=len(combined_parts),
@@ -106,14 +99,14 @@ def _rules_view(c: ir.Controller) -> dict:
         trapezoid_inputs=trapezoid_inputs, trapezoid_corners=trapezoid_corners, corner_first=corner_first,
         combined_terms=combined_terms, combined_parts=combined_parts,
         sampled=bool(sampled), total_samples=sum(o.samples for o in c.outputs),
-        sample_first=_offsets(o.samples for o in c.outputs), sample_start=sample_starts,
+        sample_first=offsets(o.samples for o in c.outputs), sample_start=sample_starts,
         sample_count=sample_counts, sample_offset=sample_offsets, sample_values=sample_values or [0],
         per_rule=any(o.sample_aggregation != "max" for o in sampled),
         summed_maxima=bool(summed),
         summed_centroids=bool(summed_centroids),
         lifted_sums=lifted_sums(c),
         rule_shifts=[o.rule_shift if o in summed_centroids else 0xFF for o in c.outputs],
-        summed_first=_offsets(concluding[o.index] if o in summed else 0 for o in c.outputs),
+        summed_first=offsets(concluding[o.index] if o in summed else 0 for o in c.outputs),
         summed_rules=max(1, sum(concluding[o.index] for o in summed)),
         summed_kinks=max([4 * len(o.terms) + 2 * concluding[o.index] for o in summed] or [1]),
         implication_code=ir.SAMPLED_IMPLICATIONS, aggregation_code=ir.SAMPLED_AGGREGATIONS,
@@ -121,13 +114,13 @@ def _rules_view(c: ir.Controller) -> dict:
         chain_tables=tables, table_of=table_of, degree_tables=degree_tables, bias=ir.TABLE_BIAS,
         chain_inputs=[i for i in c.inputs if i.chain is not None],
         table_inputs=[i for i in c.inputs if i.table is not None],
-        first_term=_offsets(len(i.terms) for i in c.inputs), total_terms=sum(len(i.terms) for i in c.inputs),
+        first_term=offsets(len(i.terms) for i in c.inputs), total_terms=sum(len(i.terms) for i in c.inputs),
         # an input without terms starts at the end of degree[]; no rule reads it, but
         # the compiler cannot see that, so the array gets a spare slot
         degree_slots=sum(len(i.terms) for i in c.inputs) + any(not i.terms for i in c.inputs),
-        out_first=_offsets(len(o.terms) for o in c.outputs),
+        out_first=offsets(len(o.terms) for o in c.outputs),
         total_out_terms=sum(len(o.terms) for o in c.outputs),
-        overlap_first=_offsets(len(o.overlaps) for o in c.outputs),
+        overlap_first=offsets(len(o.overlaps) for o in c.outputs),
         polys=polys if any(o.method == "centroid" for o in c.outputs) else [],
         positions=positions if any(o.method in ("singletons", "weighted_sum") for o in c.outputs) else [],
         singleton_outputs=any(o.method == "singletons" for o in c.outputs),

@@ -73,17 +73,20 @@ def condition_view(c: ir.Controller) -> dict:
     """The rules' condition programs (ir: strength, condition) as both backends hold them:
     every code in rule order (condition_code), rule r's from condition_first[r] to
     condition_first[r + 1], and the stack depth they need."""
-    first = _offsets_of(len(r.condition) for r in c.rules)
+    first = offsets((len(r.condition) for r in c.rules), end=True)
     return dict(condition_code=[code for r in c.rules for code in r.condition], condition_first=first,
                 condition_depth=max(1, ir.condition_depth(c.rules)))
 
 
-def _offsets_of(counts) -> list[int]:
-    """The running sums 0, n0, n0 + n1, ..., all of them (one more than counts)."""
-    result = [0]
+def offsets(counts, *, end: bool = False) -> list[int]:
+    """The running sums 0, n0, n0 + n1, ...: where each run of these lengths starts when
+    they are laid end to end in one array, and with `end`, where the last one ends too
+    (one more than counts: run r is then [first[r], first[r + 1]))."""
+    result, total = [], 0
     for n in counts:
-        result.append(result[-1] + n)
-    return result
+        result.append(total)
+        total += n
+    return result + [total] if end else result
 
 
 def sampled_norms(c: ir.Controller) -> dict:
