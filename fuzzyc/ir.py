@@ -361,6 +361,16 @@ class Input:
         """How many terms the fuzzifier computes (the hedged and combined ones follow them)."""
         return len(self.terms) - len(self.hedged) - len(self.combined)
 
+    def first_slot(self, kind: str) -> int:
+        """Where the terms of a kind start in `terms` (ir: fuzzify): the "base" ones (the
+        fuzzifier's), then the "hedged", then the "combined"."""
+        return {"base": 0, "hedged": self.base_terms, "combined": self.base_terms + len(self.hedged)}[kind]
+
+    def term_kind(self, slot: int) -> tuple[str, int]:
+        """The kind of the term in `slot` and its index among the terms of that kind."""
+        kind = next(k for k in ("combined", "hedged", "base") if slot >= self.first_slot(k))
+        return kind, slot - self.first_slot(kind)
+
 
 @dataclass(frozen=True)
 class Polynomial:

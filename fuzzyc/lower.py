@@ -724,12 +724,12 @@ def _needed_term(inp: ir.Input, slot: int) -> int | None:
     """The fuzzified term that must be active for the term in `slot` to be non-zero
     (ir: fuzzify): itself, a hedged term's base, a combined term's first un-negated
     literal's; None where none must be (every literal of a combined term negated)."""
-    if slot < inp.base_terms:
+    kind, k = inp.term_kind(slot)
+    if kind == "base":
         return slot
-    k = slot - inp.base_terms
-    if k < len(inp.hedged):
+    if kind == "hedged":
         return inp.hedged[k][0]
-    return next((_needed_term(inp, p) for p in inp.combined[k - len(inp.hedged)] if not p & ir.NEGATED), None)
+    return next((_needed_term(inp, p) for p in inp.combined[k] if not p & ir.NEGATED), None)
 
 
 def _mask(rules, input_index: int, term: int, words: int, inp: ir.Input) -> tuple[int, ...]:

@@ -237,6 +237,17 @@ def test_hedged_conditions_hedge_their_base_terms_at_run_time():
     assert report.mismatch_count == 0 and report.errors[0].max_percent < 0.2
 
 
+def test_an_inputs_terms_are_laid_out_base_then_hedged_then_combined():
+    # ir.Input states the layout once; lower's masks and both backends' slots read it
+    inp = ir.Input("x", 0, 0, 10, 1, 1, None, ("A", "B", "C", "very A", "A and not C", "B and C"), None, 0,
+                   hedged=((0, (ir.HEDGE_CODES["very"],)),), combined=((0, 2 | ir.NEGATED), (1, 2)))
+    assert [inp.first_slot(kind) for kind in ("base", "hedged", "combined")] == [0, 3, 4]
+    assert [inp.term_kind(slot) for slot in range(6)] == [
+        ("base", 0), ("base", 1), ("base", 2), ("hedged", 0), ("combined", 0), ("combined", 1)]
+    plain = ir.Input("y", 1, 0, 10, 1, 1, None, ("A", "B", "A and B"), None, 0, combined=((0, 1),))
+    assert plain.first_slot("hedged") == plain.first_slot("combined") == 2 and plain.term_kind(2) == ("combined", 0)
+
+
 NARROW = """rulebase narrow {
     input x -2 .. 2 { term left = triangle(-2, -2, 0)  term ok = triangle(-0.1, 0, 0.1)  term right = triangle(0, 2, 2) }
     output force -101 .. 101 {

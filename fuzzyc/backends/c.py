@@ -83,7 +83,7 @@ def _rules_view(c: ir.Controller) -> dict:
     combined_terms, combined_parts = [], []
     for inp, first in zip(c.inputs, offsets(len(i.terms) for i in c.inputs)):  # (ir: fuzzify, combined)
         for k, parts in enumerate(inp.combined):
-            slot = inp.base_terms + len(inp.hedged) + k
+            slot = inp.first_slot("combined") + k
             combined_terms.append(dict(slot=first + slot, first_term=first, first_part=len(combined_parts),
                                        parts=len(parts), input=inp.name, term=inp.terms[slot]))
             combined_parts.extend(parts)

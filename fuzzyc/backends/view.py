@@ -111,7 +111,7 @@ def hedge_view(c: ir.Controller) -> dict:
     emit the arithmetic of those only, and none for a base without them."""
     codes = {code for r in c.rules for chain in r.hedges for code in chain}
     codes |= {code for inp in c.inputs for _, chain in inp.hedged for code in chain}
-    hedged_terms = [(i, inp.base_terms + k, base, ir.packed(chain)) for i, inp in enumerate(c.inputs)
+    hedged_terms = [(i, inp.first_slot("hedged") + k, base, ir.packed(chain)) for i, inp in enumerate(c.inputs)
                     for k, (base, chain) in enumerate(inp.hedged)]
     return dict(hedged=any(r.hedges for r in c.rules), hedged_terms=hedged_terms, hedge_codes=sorted(codes))
 
