@@ -5,8 +5,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from .. import ir
-from .view import (condition_view, environment, hedge_view, level_folds, lifted_sums, norm_view, offsets, sampled_norms,
-                   strides)
+from .view import (combined_view, condition_view, environment, hedge_view, level_folds, lifted_sums, norm_view,
+                   offsets, sampled_norms, strides)
 
 
 @dataclass(frozen=True)
@@ -80,13 +80,6 @@ def _rules_view(c: ir.Controller) -> dict:
     for i in trapezoid_inputs:
         corner_first[i.index] = len(trapezoid_corners)
         trapezoid_corners.extend(i.trapezoids.corners)
-    combined_terms, combined_parts = [], []
-    for inp, first in zip(c.inputs, offsets(len(i.terms) for i in c.inputs)):  # (ir: fuzzify, combined)
-        for k, parts in enumerate(inp.combined):
-            slot = inp.first_slot("combined") + k
-            combined_terms.append(dict(slot=first + slot, first_term=first, first_part=len(combined_parts),
-                                       parts=len(parts), input=inp.name, term=inp.terms[slot]))
-            combined_parts.extend(parts)
     maxima = [o for o in c.outputs if o.method == "maxima"]
     # outputs folded rule by rule outside the sampled method: maxima and centroids of summed sets
     summed = [o for o in maxima if o.sample_aggregation != "max"]
@@ -97,7 +90,6 @@ def _rules_view(c: ir.Controller) -> dict:
         maxima=bool(maxima), maxima_terms=max([len(o.terms) for o in maxima] or [1]),
         maxima_corners=[z for o in c.outputs for z in (o.corners or ((0, 0, 0, 0),) * len(o.terms))],
         trapezoid_inputs=trapezoid_inputs, trapezoid_corners=trapezoid_corners, corner_first=corner_first,
-        combined_terms=combined_terms, combined_parts=combined_parts,
         sampled=bool(sampled), total_samples=sum(o.samples for o in c.outputs),
         sample_first=offsets(o.samples for o in c.outputs), sample_start=sample_starts,
         sample_count=sample_counts, sample_offset=sample_offsets, sample_values=sample_values or [0],
@@ -135,7 +127,8 @@ def _rules_view(c: ir.Controller) -> dict:
         lifted=any(o.method in ("centroid", "maxima") and o.levels == "normalised" and o.implication == "min"
                    for o in c.outputs),
         weighted=any(r.weight != ir.ONE for r in c.rules),
-        **norm_view(c), **condition_view(c), **sampled_norms(c), **hedge_view(c), **level_folds(c),
+        **norm_view(c), **condition_view(c), **sampled_norms(c), **hedge_view(c), **combined_view(c),
+        **level_folds(c),
         linear=[row for o in c.outputs for row in (o.linear or ((0,) * (len(c.inputs) + 1),) * len(o.terms))]
         if any(o.linear for o in c.outputs) else [],
     )

@@ -116,6 +116,20 @@ def hedge_view(c: ir.Controller) -> dict:
     return dict(hedged=any(r.hedges for r in c.rules), hedged_terms=hedged_terms, hedge_codes=sorted(codes))
 
 
+def combined_view(c: ir.Controller) -> dict:
+    """The inputs' combined terms (ir: fuzzify, combined), for both backends to gate their
+    code on (none for a base without them) and for the C's table: each one's slot in
+    degree[], its input's first slot, its first literal in combined_parts and how many."""
+    combined_terms, combined_parts = [], []
+    for inp, first in zip(c.inputs, offsets(len(i.terms) for i in c.inputs)):
+        for k, parts in enumerate(inp.combined):
+            slot = inp.first_slot("combined") + k
+            combined_terms.append(dict(slot=first + slot, first_term=first, first_part=len(combined_parts),
+                                       parts=len(parts), input=inp.name, term=inp.terms[slot]))
+            combined_parts.extend(parts)
+    return dict(combined_terms=combined_terms, combined_parts=combined_parts)
+
+
 def lifted_sums(c: ir.Controller) -> bool:
     """Whether the centres of sums lift their rules' wide strengths (ir: centroid): under a
     wide AND (levels "wide"), all of them, as the AND is the controller's."""
