@@ -73,17 +73,20 @@ def condition_view(c: ir.Controller) -> dict:
     """The rules' condition programs (ir: strength, condition) as both backends hold them:
     every code in rule order (condition_code), rule r's from condition_first[r] to
     condition_first[r + 1], and the stack depth they need."""
-    first = _offsets_of(len(r.condition) for r in c.rules)
+    first = offsets((len(r.condition) for r in c.rules), end=True)
     return dict(condition_code=[code for r in c.rules for code in r.condition], condition_first=first,
                 condition_depth=max(1, ir.condition_depth(c.rules)))
 
 
-def _offsets_of(counts) -> list[int]:
-    """The running sums 0, n0, n0 + n1, ..., all of them (one more than counts)."""
-    result = [0]
+def offsets(counts, *, end: bool = False) -> list[int]:
+    """The running sums 0, n0, n0 + n1, ...: where each run of these lengths starts when
+    they are laid end to end in one array, and with `end`, where the last one ends too
+    (one more than counts: run r is then [first[r], first[r + 1]))."""
+    result, total = [], 0
     for n in counts:
-        result.append(result[-1] + n)
-    return result
+        result.append(total)
+        total += n
+    return result + [total] if end else result
 
 
 def sampled_norms(c: ir.Controller) -> dict:
@@ -108,9 +111,23 @@ def hedge_view(c: ir.Controller) -> dict:
     emit the arithmetic of those only, and none for a base without them."""
     codes = {code for r in c.rules for chain in r.hedges for code in chain}
     codes |= {code for inp in c.inputs for _, chain in inp.hedged for code in chain}
-    hedged_terms = [(i, inp.base_terms + k, base, ir.packed(chain)) for i, inp in enumerate(c.inputs)
+    hedged_terms = [(i, inp.first_slot("hedged") + k, base, ir.packed(chain)) for i, inp in enumerate(c.inputs)
                     for k, (base, chain) in enumerate(inp.hedged)]
     return dict(hedged=any(r.hedges for r in c.rules), hedged_terms=hedged_terms, hedge_codes=sorted(codes))
+
+
+def combined_view(c: ir.Controller) -> dict:
+    """The inputs' combined terms (ir: fuzzify, combined), for both backends to gate their
+    code on (none for a base without them) and for the C's table: each one's slot in
+    degree[], its input's first slot, its first literal in combined_parts and how many."""
+    combined_terms, combined_parts = [], []
+    for inp, first in zip(c.inputs, offsets(len(i.terms) for i in c.inputs)):
+        for k, parts in enumerate(inp.combined):
+            slot = inp.first_slot("combined") + k
+            combined_terms.append(dict(slot=first + slot, first_term=first, first_part=len(combined_parts),
+                                       parts=len(parts), input=inp.name, term=inp.terms[slot]))
+            combined_parts.extend(parts)
+    return dict(combined_terms=combined_terms, combined_parts=combined_parts)
 
 
 def lifted_sums(c: ir.Controller) -> bool:
