@@ -21,13 +21,13 @@ RULEBASE_FILES = [p for p in RULES if "\nrulebase " in p.read_text(encoding="utf
 
 
 # The test files that take longest, longest first (their sums of --durations on two workers:
-# 692 s for test_random_bases.py down to 56 s for test_progress.py, on a shared machine).
+# 185 s for test_interop.py down to 24 s for test_formatter.py; the whole suite 1,256 s).
 # pytest-xdist (--dist loadfile, pyproject.toml) hands whole files to whichever worker is free, in
 # collection order: started first, the long files run beside the many short ones instead of one
 # of them running alone at the end.  Only the order changes; every test runs as before.
-LONGEST_FIRST = ("test_random_bases.py", "test_verify.py", "test_interop.py", "test_sim.py", "test_firmware.py",
-                 "test_drive.py", "test_misra.py", "test_lsp.py", "test_backends.py", "test_formatter.py",
-                 "test_bspline.py", "test_takagi_sugeno.py", "test_progress.py")
+LONGEST_FIRST = ("test_interop.py", "test_random_bases.py", "test_sim.py", "test_verify.py", "test_drive.py",
+                 "test_misra.py", "test_firmware.py", "test_backends.py", "test_lsp.py", "test_progress.py",
+                 "test_takagi_sugeno.py", "test_formatter.py")
 
 
 @pytest.hookimpl(trylast=True)
