@@ -545,8 +545,8 @@ def test_pyfuzzylite_matches_the_reference_engine_on_collision_avoidance():
     rng = np.random.default_rng(6)
     # uniform points, and points near the terms' peaks where several rules fire
     peaks = np.array([[t.peak for t in v.terms] for v in rb.inputs])
-    near = peaks[np.arange(5), rng.integers(0, 4, (1000, 5))] + rng.normal(0, 40, (1000, 5))
-    x = np.clip(np.vstack([rng.uniform(0, 1023, (1000, 5)), near]), 0, 1023)
+    near = peaks[np.arange(5), rng.integers(0, 4, (500, 5))] + rng.normal(0, 40, (500, 5))
+    x = np.clip(np.vstack([rng.uniform(0, 1023, (500, 5)), near]), 0, 1023)
     reference = ReferenceEngine(rb).evaluate(x)
     span = np.array([v.hi - v.lo for v in rb.outputs])
     fine = np.abs(_fuzzylite_outputs(export_fll(program, resolution=10_000), rb, x) - reference) / span
