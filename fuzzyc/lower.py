@@ -697,9 +697,8 @@ def _rules(rb: model.RuleBase, inputs: tuple[ir.Input, ...], dnf: list):
     for rule, conjunctions in zip(rb.rules, dnf):
         hedged = _conclusion_hedges(rb, rule)  # (split by `or` under max: a hedge is monotone, so exact)
         if not isinstance(conjunctions, list):
-            consequents = tuple(var.term_index(rule.consequents[var.name]) if var.name in rule.consequents
-                                else ir.NO_TERM for var in rb.outputs)
-            yield ir.Rule((ir.DONT_CARE,) * len(rb.inputs), consequents, round(rule.weight * ir.ONE), rule.line,
+            yield ir.Rule((ir.DONT_CARE,) * len(rb.inputs), _consequent_terms(rb, rule.consequents),
+                          round(rule.weight * ir.ONE), rule.line,
                           hedges=hedged, condition=tuple(_program(conjunctions, column, inputs)))
             continue
         for k, conj in enumerate(conjunctions):
@@ -712,12 +711,15 @@ def _rules(rb: model.RuleBase, inputs: tuple[ir.Input, ...], dnf: list):
                     name = _combined_name(term) if isinstance(term, tuple) else term
                     literals.append(inputs[column[var.name]].terms.index(name) | (ir.NEGATED if negated else 0))
             or_next = not splits and k + 1 < len(conjunctions)
-            then = {} if or_next else rule.consequents
-            consequents = tuple(var.term_index(then[var.name]) if var.name in then else ir.NO_TERM
-                                for var in rb.outputs)
+            consequents = _consequent_terms(rb, {} if or_next else rule.consequents)
             order = tuple(column[name] for name in conj) if rb.inference.and_ in ir.ORDERED_ANDS else ()
             weight = ir.ONE if or_next else round(rule.weight * ir.ONE)
             yield ir.Rule(tuple(literals), consequents, weight, rule.line, order, or_next, () if or_next else hedged)
+
+
+def _consequent_terms(rb: model.RuleBase, then: dict[str, str]) -> tuple[int, ...]:
+    """Per output: the index of the term `then` concludes on it, or NO_TERM."""
+    return tuple(var.term_index(then[var.name]) if var.name in then else ir.NO_TERM for var in rb.outputs)
 
 
 def _needed_term(inp: ir.Input, slot: int) -> int | None:
