@@ -220,12 +220,16 @@ floors for negative numbers too, written portably in C):
               H = ONE), [b, b] where E < h (the grid misses the apex or plateau, which the
               reference then sees at its best midpoint), else (min, nilpotent_minimum) with
               u = H (min) or max(H, ONE - H) (nilpotent_minimum: mu + h > 1 and mu >= h)
-              l = a + (((u (b - a) >> lift) + 2^14) >> 15), r = d - (((u (d - c) >> lift) + 2^14) >> 15)
-              (lift: see centroid; 0 but for min);  smallest: the
-              least l; largest: the greatest r; mean: over the union of the [l, r] sorted by l,
-              (M + L) / 2L with L its length and M the sum of length * (l + r) of its pieces,
-              or, if L = 0, (S + n/2) / n over its n distinct points with sum S;  the point p
-              (Q14) gives out = raw_lo + ((p * (raw_hi - raw_lo) + 2^13) >> 14)
+              l = (a << 15) + ((u (b - a)) >> lift), r = (d << 15) - ((u (d - c)) >> lift), in
+              Q29 (the others' ends are Q14 << 15), so that a plateau a few Q14 steps long
+              keeps its length (lift: see centroid; 0 but for min);  a Q29 end e is the
+              point (e + 2^14) >> 15;  smallest: the least l; largest: the greatest r; mean:
+              over the union of the [l, r] sorted by l, with n_i the length of piece i (Q29),
+              m_i = (l_i + r_i + 2^14) >> 15 twice its midpoint (Q14, <= 2^15), L the sum of
+              n_i and k the least shift with L >> k < 2^15: w_i = n_i >> k, W = sum w_i,
+              M = sum w_i m_i (< 2^30), (M + W) / 2W; or, if L = 0, (S + n/2) / n over its n
+              distinct points with sum S;  the point p (Q14) gives out = raw_lo + ((p *
+              (raw_hi - raw_lo) + 2^13) >> 14)
               Summed (sample_aggregation = "sum", min or product implication): the set is
               the sum over the firing rules of min(s, mu_t(x)) (or (mu_t(x) s + 2^14) >> 15),
               s a rule's Q15 strength and mu_t(x) = ((x - a) << 15) / (b - a) on a rising

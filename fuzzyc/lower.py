@@ -976,7 +976,7 @@ def _eval_ram(c: ir.Controller) -> int:
         + len(c.inputs) * any(o.linear for o in outs)  # offset
         + sum(o.samples for o in outs)  # set
         + c.mask_words * any(i.table or i.trapezoids for i in c.inputs)  # active, in those fuzzifiers' loops
-        + (2 * max(len(o.terms) for o in maxima) if maxima else 0)  # read_maxima's lefts and rights
+        + (4 * max(len(o.terms) for o in maxima) if maxima else 0)  # read_maxima's lefts, rights, lengths, middles
         + (2 * max(4 * len(o.terms) + 2 * n for o, n in zip(summed, summed_rules)) if summed else 0)  # its xs, vs
         + ir.condition_depth(c.rules)  # the conditions' stack (ir: strength, condition)
         + 4)  # scalars

@@ -64,11 +64,11 @@ def test_every_t_norm_compiles_its_maxima_exactly(implication):
     assert [o.method for o in controller.outputs] == ["maxima"] * 3
     assert all(o.levels == "q15" and len(o.peaks) == 4 for o in controller.outputs)
     assert report.mismatch_count == 0
-    # half an output step (0.05%), half a reference cell and the Q14 corners; more for a mean
-    # of two short plateaus 5 apart (nilpotent minimum: apex and narrow at 0.984, 0.08 and
-    # 0.05 long), weighed by their lengths in Q14 steps, and in cells by the reference
+    # half an output step (0.05%), half a reference cell and the Q14 corners, also for the
+    # mean of two short plateaus 5 apart (nilpotent minimum: apex and narrow at 0.984, 0.08 and
+    # 0.05 long), weighed by their lengths in Q29 (0.2% when their ends were rounded to Q14)
     for error in report.errors:
-        assert error.max_percent < (0.07 if error.name != "y_mean" else 0.2), error
+        assert error.max_percent < 0.07, error
 
 
 def _evaluate(implication: str, rows):
@@ -191,3 +191,37 @@ def test_the_maxima_of_a_hamacher_sum_are_refused_with_their_cause(run_cli, writ
     line = next(row for row in result.stderr.splitlines() if "y_mean" in row)
     assert line.startswith(f"{path}:5:1: error: output 'y_mean' of 's' compiles with an error of ")
     assert "no exact maxima under hamacher_sum aggregation" in line and "ill-posed in fixed point" in line
+
+
+SHORT_PLATEAUS = """rulebase plateaus {
+    inference { and = min implication = min aggregation = max defuzzify = mean_of_maxima }
+    input x 0 .. 1 { partition lo@0 hi@1 }
+    input z 0 .. 1 { partition lo@0 hi@1 }
+    output y 0 .. 10 {
+        term left = triangle(0, 1, 3)
+        term right = triangle(6, 9, 10)
+        default 5
+    }
+    if x is hi then y is left
+    if z is hi then y is right
+}
+"""
+
+
+def test_a_mean_of_short_tied_plateaus_weighs_their_true_lengths():
+    """x = z = 0.999 clips both triangles at one level: plateaus 0.003 and 0.004 long (5 and 7
+    Q14 steps), 8 apart, whose mean is 5.571.  With ends rounded to Q14 their lengths were off
+    by up to a step each, which moved the mean by 0.099 (1% of the range); the Q29 ends keep it within
+    an output step."""
+    program = fuzzyc.loads(SHORT_PLATEAUS, "plateaus.fuzzy")
+    [(rb, controller)] = build.controllers(program, None)
+    assert [o.method for o in controller.outputs] == ["maxima"]
+    from fuzzyc.verify import load_python_module, render
+
+    python = load_python_module(render(controller, "python")[f"{controller.name}.py"], controller.name)
+    steps = np.array([float(i.step_num) / i.step_den for i in controller.inputs])
+    raw = np.array([np.round(np.array([v, v]) / steps) for v in np.linspace(0.998, 0.999, 11)], dtype=np.int64)
+    got = python.eval_raw(raw)[:, 0] * float(controller.outputs[0].step_num) / controller.outputs[0].step_den
+    reference = ReferenceEngine(rb).evaluate(raw * steps)[:, 0]
+    assert reference == pytest.approx(5.571, abs=0.01)  # (0.003 * 1.0005 + 0.004 * 8.999) / 0.007 at 0.999
+    assert np.abs(got - reference).max() < 0.011  # an output step (0.01) and the Q15 level's rounding
