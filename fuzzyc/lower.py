@@ -556,10 +556,9 @@ _NOT_DUAL_IN_INTEGERS = ("nilpotent_minimum",)
 def _dnf(expr: model.Expr, negate: bool, inf: model.Inference) -> list[dict[str, tuple[str, bool]]]:
     """The antecedent as an OR of conjunctions of literals {input: (term, negated)}: NOT
     pushed onto the literals by De Morgan where the OR is the AND's dual (`norms.DUALS`:
-    exact with NOT = 1 - x) in the integers too, an AND of ORs distributed where the OR is max."""
+    exact with NOT = 1 - x) in the integers too, an AND of ORs distributed where the OR is max.
+    `is any` is folded away before (_flattened)."""
     if isinstance(expr, model.Is):  # hedged conditions test terms of their own by now (_hedged_terms)
-        if expr.term is None:  # `is any`: always true, no literal; `is not any`: never
-            return [] if expr.negated != negate else [{}]
         return [{expr.variable: (expr.term, expr.negated != negate)}]
     if isinstance(expr, model.Not):
         return _dnf(expr.operand, not negate, inf)
@@ -607,17 +606,14 @@ def _combined_name(parts: tuple[tuple[str, bool], ...]) -> str:
 
 
 def _flattened(expr: model.Expr, inf: model.Inference) -> list[dict[str, tuple[str, bool]]] | model.Expr:
-    """The condition as _dnf's OR of conjunctions (rows), or, where it does not flatten,
-    the condition itself with its constants folded away (`_without_constants`), which the
-    controller evaluates as an expression (ir: strength, condition)."""
-    try:
-        return _dnf(expr, False, inf)
-    except _NotFlat:
-        pass
+    """The condition with its constants folded away (`_without_constants`: `not (a is any
+    and b is lo)` is `b is not lo`) as _dnf's OR of conjunctions (rows), or, where it does
+    not flatten, as itself, which the controller evaluates as an expression (ir: strength,
+    condition)."""
     simple = _without_constants(expr)
     if isinstance(simple, bool):  # always true: one row testing nothing; never: no row
         return [{}] if simple else []
-    try:  # (`not (a is any and b is lo)`: b is not lo)
+    try:
         return _dnf(simple, False, inf)
     except _NotFlat:
         return simple
