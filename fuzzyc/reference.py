@@ -207,6 +207,66 @@ class ReferenceEngine:
             part = left * (ua + (ua + slope * left)) / 2
             return part.sum(axis=1) / (width * (ua + ub) / 2).sum(axis=1)
 
+    def maxima_band(self, x, output: int, at: np.ndarray, depths: tuple[float, ...],
+                    within: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+        """Per input row, how far output `output`'s aggregated set lies below its highest
+        value at its highest point within `within` of `at` (gap, N: a compiled output is
+        rounded to its step), and for each depth d the mean of the points where the
+        set is within d of its highest (means, N x len(depths)): the mean of maxima of
+        the set with those points raised to its top, a set changed by at most d.  nan
+        where the set is empty or the band has no length.
+
+        The maxima are ill-posed where the set stays within a degree step of its top over
+        a wide stretch or at two far peaks: the exact maximum moves by the output's width
+        for a change of the set far below the degrees' resolution.  A point at most g
+        below the top is the smallest and the largest of maxima of a set changed by 2g
+        (raised there, lowered beside it), so `verify` asks whether a compiled maximum is
+        that of a set within the degrees' resolution of the exact one."""
+        x = self.clamp(x)
+        var = self.rulebase.outputs[output]
+        inference = self.rulebase.inference_for(var)
+        pieces = self._pieces(var, self.firing(x))
+        at = np.asarray(at, dtype=float)
+        gap, means = np.full(len(x), np.nan), np.full((len(x), len(depths)), np.nan)
+        if not pieces:  # no rule concludes it
+            return gap, means
+        resolution = discrete_resolution(var, inference)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            if resolution is not None:
+                points = sample_points(var.lo, var.hi, resolution, inference.sampling)
+                distance = np.abs(points[None, :] - at[:, None])
+                near = (distance <= within) | (distance == distance.min(axis=1, keepdims=True))
+                memberships: dict[str, tuple[np.ndarray, np.ndarray]] = {}
+                step = max(1, _SAMPLES // resolution)  # (rows of the sets held at once, as _discrete)
+                for start in range(0, len(x), step):
+                    rows = slice(start, start + step)
+                    y = _sampled_sets(pieces, points, inference, rows, memberships)
+                    top = y.max(axis=1)
+                    gap[rows] = np.where(top > 0, top - np.where(near[rows], y, 0.0).max(axis=1), np.nan)
+                    for k, depth in enumerate(depths):
+                        band = (y > 0) & (y >= top[:, None] - depth)
+                        means[rows, k] = (band * points).sum(axis=1) / band.sum(axis=1)
+                return gap, means
+            kinks = _kinks(pieces, var.lo, var.hi, inference)
+            a, b, ua, ub = _linear_pieces(pieces, var.lo, var.hi, inference, kinks)
+            top = np.maximum(ua, ub).max(axis=1)
+            # the set's highest point within the window: at its ends or a kink inside it
+            window = np.concatenate([(at - within)[:, None], (at + within)[:, None],
+                                     np.where(np.abs(kinks - at[:, None]) <= within, kinks, at[:, None])], axis=1)
+            here = np.maximum(_aggregate(pieces, window, "left", inference),
+                              _aggregate(pieces, window, "right", inference)).max(axis=1)
+            gap = np.where(top > _TOL, top - here, np.nan)
+            for k, depth in enumerate(depths):
+                floor = (top - depth)[:, None]
+                # each linear piece's stretch at or above the floor
+                rise = np.where(ub != ua, (floor - ua) / np.where(ub != ua, ub - ua, 1.0), 0.0)
+                cut = a + np.clip(rise, 0.0, 1.0) * (b - a)
+                start = np.where(ua >= floor, a, np.where(ub >= floor, cut, b))
+                end = np.where(ub >= floor, b, np.where(ua >= floor, cut, a))
+                length = np.maximum(end - start, 0.0)
+                means[:, k] = np.where(top > _TOL, (length * (start + end) / 2).sum(axis=1) / length.sum(axis=1), np.nan)
+            return gap, means
+
     def __call__(self, **values: float) -> dict[str, float]:
         """Evaluate one point given by input name; returns {output: value}."""
         missing = set(self.input_names) - set(values)

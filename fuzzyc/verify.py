@@ -218,6 +218,24 @@ def accuracy(rb: model.RuleBase, raw_in: np.ndarray, raw_out: np.ndarray) -> lis
                     split = np.abs(share - 0.5) <= TABLE_TOLERANCE
                     hanging[rows[split], j] = True
                     error[rows[split], j] = 0.0
+            # maxima the same way: a compiled smallest or largest of maxima within half that
+            # resolution of the exact set's top is the exact one of a set changed by at most
+            # the resolution, and a compiled mean of maxima is measured also against the means
+            # of the set raised to its top where it is within 2^-15 .. 2^-11 of it
+            elif rb.inference_for(var).defuzzify in _MAXIMA:
+                rows = far[error[far, j] > steps_out[j]]
+                if len(rows):
+                    at = raw_out[rows, j] * steps_out[j]
+                    gap, means = engine.maxima_band(physical[rows], j, at, _BANDS, steps_out[j] / 2)
+                    if rb.inference_for(var).defuzzify == "mean_of_maxima":
+                        banded = np.nanmin(np.abs(means - at[:, None]), axis=1, initial=np.inf)
+                        moved = banded < error[rows, j] - steps_out[j]
+                        hanging[rows[moved], j] = True
+                        error[rows[moved], j] = banded[moved]
+                    else:
+                        top = gap <= TABLE_TOLERANCE / 2
+                        hanging[rows[top], j] = True
+                        error[rows[top], j] = 0.0
     result = []
     for j, var in enumerate(rb.outputs):
         width = var.hi - var.lo
@@ -225,6 +243,10 @@ def accuracy(rb: model.RuleBase, raw_in: np.ndarray, raw_out: np.ndarray) -> lis
                                   float(100 * error[:, j].max() / width), float(100 * error[:, j].mean() / width),
                                   int(hanging[:, j].sum())))
     return result
+
+
+_MAXIMA = ("mean_of_maxima", "smallest_of_maxima", "largest_of_maxima")
+_BANDS = tuple(TABLE_TOLERANCE / 2 ** k for k in range(5))  # 2^-11 .. 2^-15: the depths of accuracy's raised tops
 
 
 MEASURE_GRID_LIMIT = 1 << 12  # compile's check: the raw grid only when it is this small

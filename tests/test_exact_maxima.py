@@ -184,9 +184,11 @@ def test_the_maxima_of_a_bounded_sum_are_exact(implication, aggregation):
 
 def test_the_maxima_of_a_hamacher_sum_are_refused_with_their_cause(run_cli, write, tmp_path):
     """A Hamacher sum is 1 only where an implied set is 1, but where several rules fire near 1
-    it is within a Q15 step of 1 over a wide stretch: compile's check refuses, saying so."""
+    it is within a Q15 step of 1 over a wide stretch: compile's check refuses, saying so.  (With
+    100 random points it finds nothing beyond 0.5% since verify takes the maxima as a backward
+    error, means of the set raised to its top within 2^-15 .. 2^-11; with 1,000, 21.6%.)"""
     path = write("h.fuzzy", bounded_text("min", "hamacher_sum"))
-    result = run_cli("compile", path, "-o", tmp_path / "out", "--samples", "100")
+    result = run_cli("compile", path, "-o", tmp_path / "out", "--samples", "1000")
     assert result.returncode == 1
     line = next(row for row in result.stderr.splitlines() if "y_mean" in row)
     assert line.startswith(f"{path}:5:1: error: output 'y_mean' of 's' compiles with an error of ")

@@ -89,6 +89,21 @@ def test_area_fraction_by_hand():
     assert share == pytest.approx([2.125 / 4.75, 0.5, 0.0, 1.0], abs=1e-12)
 
 
+def test_maxima_band_by_hand():
+    # A = triangle(0, 2, 4) at 0.25 and B = triangle(6, 8, 10) at 0.75 (x = 7.5), clipped:
+    # plateaus [0.5, 3.5] at 0.25 and [7.5, 8.5] at 0.75.  At 8 the set is at its top (gap 0);
+    # at 7 it is 0.5 (gap 0.25), and within 0.5 of 7 it reaches 0.75 (at 7.5, gap 0).  Within
+    # 0.25 of the top (0.5 and up) the set is [7, 9] (mean 8); within 0.5 of it (0.25 and up)
+    # [0.5, 3.5] and [6.5, 9.5]: mean (3 * 2 + 3 * 8) / 6 = 5.
+    e = two_triangles("triangle(0, 2, 4)", "triangle(6, 8, 10)", defuzzify="mean_of_maxima")
+    x = np.full((2, 1), 7.5)
+    gap, means = e.maxima_band(x, 0, np.array([8.0, 7.0]), (0.25, 0.5))
+    assert gap == pytest.approx([0.0, 0.25], abs=1e-12)
+    assert np.abs(means - [[8.0, 5.0]]).max() < 1e-12
+    gap, _ = e.maxima_band(x, 0, np.array([8.0, 7.0]), (0.25,), within=0.5)
+    assert gap == pytest.approx([0.0, 0.0], abs=1e-12)
+
+
 def test_area_fraction_on_the_discrete_rule():
     # With `resolution = 100` the bisector is the midpoint (fuzzylite's rule) whose running
     # sum is nearest half the total: within half a midpoint's share of 1/2, and a midpoint

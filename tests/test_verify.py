@@ -172,3 +172,39 @@ def test_a_bisector_that_splits_the_area_to_its_resolution_is_one():
     for rows, percent, hanging in (([0], 0.0, 1), ([1], 80.0, 0), ([2], 3.0, 0)):
         [error] = verify.accuracy(rb, raw[rows], out[rows])
         assert error.max_percent == pytest.approx(percent, abs=0.5) and error.hanging == hanging, (rows, error)
+
+
+TIED_PEAKS = """
+rulebase tied {{
+    input x 0 .. 10 {{ partition lo@0 hi@10 }}
+    input z 0 .. 10 {{ partition lo@0 hi@10 }}
+    output y 0 .. 100 {{
+        term A = triangle(0, 20, 40)
+        term B = triangle(59.996, 80, 100)
+        default 50
+    }}
+    inference {{ defuzzify = {method}  resolution = 100 }}
+    if x is hi then y is A
+    if z is hi then y is B
+}}
+"""
+
+
+@pytest.mark.parametrize("method, tie, wrong, wrong_percent", [("smallest_of_maxima", 19.5, 15.0, 64.5),
+                                                                ("mean_of_maxima", 50.0, 35.0, 15.0)])
+def test_maxima_that_tie_to_the_resolution_are_maxima(method, tie, wrong, wrong_percent):
+    """Both rules fire at 1; on the reference's 100 midpoints A's apex is seen at 0.975 (19.5
+    and 20.5) and B's at 0.975005 (79.5): the exact smallest and mean of maxima are 79.5, B's.
+    A's 19.5 is 5e-6 below the top: it is the smallest of maxima of a set changed by 1e-5,
+    and 50 the mean of maxima of the set raised to its top where it is within 2^-15 of it
+    (19.5, 20.5, 79.5, 80.5): both are counted as hanging, not as a 60% and a 29.5% error.
+    An output that is no maximum of any such set stays an error: 15 (at 0.75), and 35 for the
+    mean, 15 from the nearest such mean (and 44.5 from the exact one)."""
+    rb = fuzzyc.loads(TIED_PEAKS.format(method=method), "tied.fuzzy").rulebases[0]
+    x_step, y_step = float(verify._step(rb.inputs[0])), float(verify._step(rb.outputs[0]))
+    raw = np.round(np.array([[10.0, 10.0]]) / x_step).astype(np.int64)
+    assert ReferenceEngine(rb).evaluate(raw * x_step)[0, 0] == pytest.approx(79.5)
+    for output, percent, hanging in ((tie, 0.0, 1), (wrong, wrong_percent, int(method == "mean_of_maxima"))):
+        out = np.round(np.array([[output]]) / y_step).astype(np.int64)
+        [error] = verify.accuracy(rb, raw, out)
+        assert error.max_percent == pytest.approx(percent, abs=0.1) and error.hanging == hanging, (output, error)
