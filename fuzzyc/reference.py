@@ -629,7 +629,13 @@ def _pairwise_centroid(var: model.Variable, pieces) -> np.ndarray:
 def _implied(term: model.Term, level: np.ndarray, y: np.ndarray, side: str, implication: str) -> np.ndarray:
     """One-sided value at y (N, M) of a term implied by its level (N,)."""
     xs, ms = terms.polyline(term.shape, term.params)
-    mu = terms.one_sided(xs, ms, y, side)
+    if len(xs) > 1 and (np.diff(xs) > 0).all():
+        # continuous inside its ends: numpy's interpolation, several times faster on the
+        # kinks of many rows than the general one-sided limit (the same values to an ulp)
+        mu = np.interp(y, xs, ms, left=0.0, right=0.0)
+        mu[y == (xs[0] if side == "left" else xs[-1])] = 0.0
+    else:
+        mu = terms.one_sided(xs, ms, y, side)
     lv = level[:, None]
     return np.minimum(mu, lv) if implication == "min" else mu * lv
 
