@@ -248,6 +248,11 @@ def _with_rule_shift(output: ir.Output, rules) -> ir.Output:
     return replace(output, rule_shift=max(0, math.ceil(math.log2(max(1, ir.concluding(rules, output.index))))))
 
 
+# the aggregations whose sets folded rule by rule are kept lifted (ir: sampled, lifted): those
+# with a simple form in the lifted domain (lambda S(a, b) of lambda a and lambda b)
+LIFTED_AGGREGATIONS = ("sum", "bounded_sum", "normalized_sum", "probabilistic_sum")
+
+
 def _with_level_format(inf: model.Inference, output: ir.Output, wide: bool) -> ir.Output:
     """The output with the format of its levels (see `ir`, levels): normalised where its
     value does not change when all its levels are scaled alike (a weighted average of
@@ -275,6 +280,11 @@ def _with_level_format(inf: model.Inference, output: ir.Output, wide: bool) -> i
         return replace(output, levels="wide")
     if output.method == "centroid" and output.sample_aggregation == "sum" and wide:
         return replace(output, levels="wide")  # the centre of sums lifts its rules' wide strengths (ir: centroid)
+    if (output.method == "sampled" and output.sample_aggregation in LIFTED_AGGREGATIONS
+            and (inf.implication == "product" or (inf.implication == "min" and wide))):
+        return replace(output, levels="wide")  # a set folded rule by rule, lifted (ir: sampled, lifted)
+    if output.method == "maxima" and output.sample_aggregation == "sum" and inf.implication == "product":
+        return replace(output, levels="wide")  # summed maxima of scaled sets: the strengths lifted alike (ir: maxima)
     return output
 
 
@@ -971,6 +981,8 @@ def _eval_ram(c: ir.Controller) -> int:
         + len(outs) * any(o.method in ("centroid", "maxima") and o.levels == "normalised"
                           and o.implication == "min" for o in outs)  # lift
         + len(outs) * (2 + any(o.levels == "wide" for o in centres) if centres else 0)  # rule_area, _moment, _lift
+        + len(outs) * any(o.method == "sampled" and o.sample_aggregation != "max" and o.levels == "wide"
+                          for o in outs)  # set_lift
         + (2 * max(1, sum(summed_rules)) + len(outs) if summed else 0)  # fired_term, fired_strength, fired
         + c.mask_words  # candidates
         + len(c.inputs) * any(o.linear for o in outs)  # offset

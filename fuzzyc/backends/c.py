@@ -5,8 +5,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from .. import ir
-from .view import (combined_view, condition_view, environment, hedge_view, level_folds, lifted_sums, norm_view,
-                   offsets, sampled_norms, strides)
+from .view import (combined_view, condition_view, environment, hedge_view, level_folds, lifted_sets, lifted_sums,
+                   norm_view, offsets, sampled_norms, strides)
 
 
 @dataclass(frozen=True)
@@ -128,7 +128,7 @@ def _rules_view(c: ir.Controller) -> dict:
                    for o in c.outputs),
         weighted=any(r.weight != ir.ONE for r in c.rules),
         **norm_view(c), **condition_view(c), **sampled_norms(c), **hedge_view(c), **combined_view(c),
-        **level_folds(c),
+        **level_folds(c), **lifted_sets(c),
         linear=[row for o in c.outputs for row in (o.linear or ((0,) * (len(c.inputs) + 1),) * len(o.terms))]
         if any(o.linear for o in c.outputs) else [],
     )

@@ -3,8 +3,8 @@
 from __future__ import annotations
 
 from .. import ir
-from .view import (combined_view, condition_view, environment, hedge_view, idle_integers, level_folds, lifted_sums,
-                   mask_integers, norm_view, sampled_norms, strides)
+from .view import (combined_view, condition_view, environment, hedge_view, idle_integers, level_folds, lifted_sets,
+                   lifted_sums, mask_integers, norm_view, sampled_norms, strides)
 
 
 def render(c: ir.Controller) -> dict[str, str]:
@@ -14,5 +14,6 @@ def render(c: ir.Controller) -> dict[str, str]:
         implication_code=ir.SAMPLED_IMPLICATIONS, aggregation_code=ir.SAMPLED_AGGREGATIONS,
         defuzzify_code=ir.SAMPLED_DEFUZZIFIERS, lifted_sums=c.strategy == "rules" and lifted_sums(c), **norm_view(c),
         **condition_view(c), **sampled_norms(c), **hedge_view(c), **combined_view(c), **level_folds(c),
+        **lifted_sets(c),
     )
     return {f"{c.name}.py": text}

@@ -136,6 +136,15 @@ def lifted_sums(c: ir.Controller) -> bool:
     return any(o.method == "centroid" and o.sample_aggregation != "max" and o.levels == "wide" for o in c.outputs)
 
 
+def lifted_sets(c: ir.Controller) -> dict:
+    """Whether some sampled output folds its rules' sets lifted (lifted_sets, ir: sampled,
+    lifted) and whether some summed maxima output lifts its rules' strengths alike
+    (lifted_maxima, ir: maxima): levels "wide" on an output that reads no levels."""
+    per_rule = [o for o in c.outputs if o.sample_aggregation != "max" and o.levels == "wide"]
+    return dict(lifted_sets=any(o.method == "sampled" for o in per_rule),
+                lifted_maxima=any(o.method == "maxima" for o in per_rule))
+
+
 def level_folds(c: ir.Controller) -> dict:
     """How the levels fold the rules' wide strengths (ir: levels): fold "max" or "sum"
     when every output folds so, with the one sum_shift of the summing outputs, printed
