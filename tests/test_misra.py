@@ -32,8 +32,9 @@ from test_or_alternatives import ALTERNATIVES
 from test_takagi_sugeno import NO_TERMS, VARIANTS
 
 DEVIATIONS = ROOT / "docs" / "misra.md"
-RANDOM_SEEDS = (0, 1, 2, 10, 52, 78, 47)  # trapezoid corners with: centroid (overlaps, lifted), maxima, sampled
-# (max), sampled per rule, summed maxima, summed centroid, summed centroid lifted (product AND)
+RANDOM_SEEDS = (0, 1, 2, 10, 52, 78, 47, 131)  # trapezoid corners with: centroid (overlaps, lifted), maxima,
+# sampled (max), sampled per rule, the same lifted, summed maxima, summed centroid, summed centroid lifted
+# (product AND), summed maxima lifted (product implication)
 # paths no file in rules/ takes: linear terms, sum aggregation's level shift, rule weights,
 # the weighted sum, an input without terms, the other t-norms
 EXTRA_BASES = {
