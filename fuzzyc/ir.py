@@ -146,7 +146,9 @@ floors for negative numbers too, written portably in C):
               arithmetic below scales them back, so that thin clipped sets keep their ratios.
               A centre of sums (centroid of summed clipped sets) under a wide AND keeps
               them wide too (levels = "wide"): it reads no levels, but lifts each rule's
-              wide strength (see centroid).
+              wide strength (see centroid); so do the sets folded rule by rule that are
+              lifted (see sampled, lifted) and the summed maxima of product-scaled sets
+              (see maxima, summed).
   centroid    for every term with level h > 0:
                   area   += (G0 - ((G1 * h) >> 15)) * h
                   moment += (P0 + ASR((P1 + ASR(P2 * h, 15)) * h, 15)) * h
@@ -202,6 +204,26 @@ floors for negative numbers too, written portably in C):
                 einstein_sum        e = ONE + p, (((x + y) << 15) + (e >> 1)) / e (uint32)
                 hamacher_sum        ONE - hamacher_product(ONE - x, ONE - y) (ONE if either is 0)
                 nilpotent_maximum   ONE if x + y >= ONE - 4 (as the OR), else max(x, y)
+              (lifted) a set folded rule by rule under sum, bounded_sum, normalized_sum or
+              probabilistic_sum with product implication, or min implication on wide
+              strengths (a wide AND or hedged conclusions), keeps levels = "wide": its
+              samples are the true set times 2^L, L (set_lift) starting at Lmax = 30
+              (product) or 15 (min); a rule with w > 0 (its wide strength for the output)
+              first lowers L to the largest L' <= L with w <= 2^30 >> L' and, if L' < L,
+              rounds every sample of the output down to it, a = (a >> D) + ((a >> (D - 1))
+              & 1), D = L - L'; then h = w << (L - 15) (L >= 15) or (w + 2^(14-L)) >> (15 - L)
+              (so h <= ONE, and h > ONE / 2 for the strongest rule so far unless L = Lmax),
+              cap = ONE << min(L, 15), and per sample v = min(h, mu << L) (min; L <= 15) or
+              (mu h + 2^14) >> 15, folded as a[k] += v (sum), min(cap, a[k] + v) (bounded),
+              min(cap, a[k] + v - p) with p = (wide_product(a[k], v) + 2^(L-1)) >> L (L > 0;
+              p = wide_product(a[k], v) at L = 0) (probabilistic: lambda S(a / lambda, v / lambda)
+              for lambda = 2^L ONE).  At L = 0 this is the Q15 fold above, integer for integer;
+              a thinner strongest rule keeps 14 bits of its own set where Q15 kept a few
+              steps or none.  Each sample's error, in 2^-L Q15 steps: 1/2 per implied sample
+              (product; min: exact but for h's rounding), 1 per probabilistic product, 1/2 per
+              lowering of L.  Bounds: v <= h <= ONE, a[k] <= cap <= 2^30 (bounded, probabilistic:
+              for L > 15 the cap, 2^30 < lambda, is not reached below 2^15 rules) and a[k] <=
+              the rules' count times ONE < 2^31 (sum, as in Q15); mu << L <= 2^30 (min)
               then b[k] = a[k] >> s, s the smallest shift with (max of a) >> s
               <= sample_limit = floor(2^30 / 2N^2) (no sum below can overflow), and
                 centroid   moment = sum (2k + 1) b[k], area = 2N sum b[k]
@@ -229,7 +251,14 @@ floors for negative numbers too, written portably in C):
               Summed (sample_aggregation = "sum", min or product implication): the set is
               the sum over the firing rules of min(s, mu_t(x)) (or (mu_t(x) s + 2^14) >> 15),
               s a rule's Q15 strength and mu_t(x) = ((x - a) << 15) / (b - a) on a rising
-              edge (ONE on [b, c], (d - x) << 15 / (d - c) falling, 0 outside); its kinks
+              edge (ONE on [b, c], (d - x) << 15 / (d - c) falling, 0 outside).  Under
+              product implication (levels = "wide": its maxima do not move when all the
+              strengths are scaled alike) s is the rule's wide strength w > 0 lifted alike
+              instead: L the largest <= 30 with max w <= 2^30 >> L, s = w << (L - 15) (L >= 15)
+              or (w + 2^(14-L)) >> (15 - L), and the rule's value at x is s mu_t(x) rounded
+              once: s on [b, c], ((x - a) s + ((b - a) >> 1)) / (b - a) rising, ((d - x) s
+              + ((d - c) >> 1)) / (d - c) falling ((x - a) s < 2^29), so that a falling
+              and a rising edge over the same span that sum to a plateau keep it; its kinks
               are the terms' corners and (min) each rule's a + ((s (b - a) + 2^15 - 1) >> 15),
               d - ((s (d - c) + 2^15 - 1) >> 15) (rounded into its plateau), sorted without repeats; V = the highest value
               at a kink (0 or no rule: the default); smallest / largest: the first / last
@@ -423,7 +452,8 @@ class Output:
     defuzzify: str = "centroid"  # or bisector, mean_of_maxima, smallest_of_maxima, largest_of_maxima
     corners: tuple[tuple[int, int, int, int], ...] = ()  # maxima: each term's a, b, c, d in Q14 coordinates
     peaks: tuple[int, ...] = ()  # maxima of a t-norm other than min and product: each term's grid peak, Q15
-    levels: str = "q15"  # its levels in Q15, "normalised" to a top near ONE, or kept "wide" (see levels)
+    levels: str = "q15"  # its levels in Q15, "normalised" to a top near ONE, or kept "wide" (see levels;
+    # on an output folded rule by rule: its rules' wide strengths lifted, see sampled and maxima)
     rule_shift: int = 0  # centroid of summed sets: each rule's area and moment >> rule_shift (see centroid)
     level_fold: str = "max"  # or "sum": how its terms' levels fold the rules' wide strengths (see levels)
     sum_shift: int = 0  # level_fold = sum: each wide strength is added shifted right by it

@@ -270,7 +270,13 @@ def _with_level_format(inf: model.Inference, output: ir.Output, wide: bool) -> i
     strengths are exact multiples of a Q15 step, and hamacher_product, never below half
     the smaller degree, so as coarse as min) have nothing below a step to lift, unless a
     conclusion hedges their strengths (`very`: a square, as thin as a product): `wide`
-    says whether the strengths are Q30 (a wide AND, or some hedged conclusion)."""
+    says whether the strengths are Q30 (a wide AND, or some hedged conclusion).
+
+    Sets folded rule by rule (ir: sampled, lifted) keep "wide" too: under product
+    implication (a Q15 strength of a few steps scales a term to a few distinct samples,
+    whatever the AND) and under min implication on Q30 strengths, for the aggregations
+    with a lifted form (LIFTED_AGGREGATIONS); and the summed maxima of product-scaled
+    sets, whose maxima do not move when the strengths are scaled alike (ir: maxima)."""
     if output.method == "singletons" or (inf.implication == "product" and inf.aggregation == "max"
                                          and output.method in ("centroid", "maxima", "sampled")):
         return replace(output, levels="normalised")
@@ -975,14 +981,17 @@ def _eval_ram(c: ir.Controller) -> int:
     summed = [o for o in maxima if o.sample_aggregation != "max"]  # summed maxima: kinks of the sums
     centres = [o for o in outs if o.method == "centroid" and o.sample_aggregation != "max"]  # centres of sums
     summed_rules = [ir.concluding(c.rules, o.index) for o in summed]
+    lifted = [o for o in outs if o.method == "sampled" and o.sample_aggregation != "max" and o.levels == "wide"]
     words = (
         sum(len(i.terms) for i in c.inputs) + any(not i.terms for i in c.inputs)  # degree (and a spare slot)
         + sum(len(o.terms) for o in outs)  # level
         + len(outs) * any(o.method in ("centroid", "maxima") and o.levels == "normalised"
                           and o.implication == "min" for o in outs)  # lift
         + len(outs) * (2 + any(o.levels == "wide" for o in centres) if centres else 0)  # rule_area, _moment, _lift
-        + len(outs) * any(o.method == "sampled" and o.sample_aggregation != "max" and o.levels == "wide"
-                          for o in outs)  # set_lift
+        # set_lift, and fold_lifted inlined into the rules' loop: its seven scalars (n, now, h, cap, k,
+        # v, p) a lifted output, as gcc keeps more of them on the stack the more lifted outputs share
+        # the loop (the 47 such random seeds of 0-199 against -fstack-usage on the CPU32 and x86-64)
+        + (len(outs) + 7 * len(lifted) if lifted else 0)
         + (2 * max(1, sum(summed_rules)) + len(outs) if summed else 0)  # fired_term, fired_strength, fired
         + c.mask_words  # candidates
         + len(c.inputs) * any(o.linear for o in outs)  # offset

@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 
 import fuzzyc
-from fuzzyc import build, verify
+from fuzzyc import build, ir, verify
 from fuzzyc.reference import ReferenceEngine
 
 from conftest import compiled_and_verified
@@ -105,6 +105,20 @@ def test_edges_summing_to_a_plateau_keep_it():
     exact = ReferenceEngine(rb).evaluate(raw * 0.001)[:, 0]
     assert np.allclose(exact, 7.0)
     assert np.allclose(python.eval_raw(raw)[:, 0] * float(verify._step(rb.outputs[0])), 7.0)
+
+
+def test_hedged_conclusions_under_a_min_and_fold_lifted():
+    """A conclusion's hedge makes Q30 strengths of a min AND's (ir: hedges): `very` of a degree
+    at 0.05 is 0.0025, `extremely` less; the min-clipped set folded rule by rule then keeps them
+    lifted (levels wide) instead of the firing floor of a Q15 set, C == Python on the hedged rows."""
+    text = _text("and = min implication = min aggregation = probabilistic_sum defuzzify = centroid", NESTED)
+    text = text.replace("then y is a", "then y is very a").replace("then y is c", "then y is extremely c")
+    controller, report = compiled_and_verified(text, samples=200)
+    [output] = controller.outputs
+    assert output.method == "sampled" and output.levels == "wide"
+    assert all(ir.FIRES not in chain for r in controller.rules for chain in r.hedges)  # no firing floor (ir: hedges)
+    assert report.mismatch_count == 0, verify.render_report(report)
+    assert max(e.max_percent for e in report.errors) < 0.5, verify.render_report(report)
 
 
 @pytest.mark.parametrize("seed", [89, 119, 124, 131, 179, 197])
