@@ -62,11 +62,11 @@ def test_random_bases_are_within_half_a_percent_or_refused(corpus):
             errors[seed] = _error(rb, controller)
     beyond = {s: round(e, 2) for s, e in errors.items() if e > 0.5}
     print(f"{len(errors) - len(beyond)} of {len(errors)} within 0.5%; beyond: {beyond}; refused class: {refused}")
-    # measured today: 86 of the 88 (docs/benchmarks.md, "Rule bases as people write them"); the
-    # other two are the exact mean of maxima of two clipped plateaus a few Q14 steps long whose
-    # levels tie (55) and a bounded sum folded rule by rule in Q15 (84); compile refuses them by
-    # its own check.  This holds the line, it is not the goal.
-    assert len(errors) >= 85 and len(beyond) <= 2, beyond
+    # measured today: 87 of the 88 (docs/benchmarks.md, "Rule bases as people write them"); the
+    # other is the exact mean of maxima of two clipped plateaus a few Q14 steps long whose levels
+    # tie (55); compile refuses it by its own check (84, a bounded sum folded rule by rule, 0.64%
+    # in Q15, is lifted now: 0.23%).  This holds the line, it is not the goal.
+    assert len(errors) >= 85 and len(beyond) <= 1, beyond
 
 
 def test_an_ill_posed_mean_of_maxima_is_refused_with_its_cause(run_cli, tmp_path):
