@@ -216,13 +216,14 @@ floors for negative numbers too, written portably in C):
               cap = ONE << min(L, 15), and per sample v = min(h, mu << L) (min; L <= 15) or
               (mu h + 2^14) >> 15, folded as a[k] += v (sum), min(cap, a[k] + v) (bounded),
               min(cap, a[k] + v - (((a[k] >> L) v + 2^14) >> 15)) (probabilistic: lambda
-              S(a / lambda, v / lambda) for lambda = 2^L ONE; a[k] >> L <= 2^15).  At L = 0 this is the Q15 fold above, integer for integer;
-              a thinner strongest rule keeps 14 bits of its own set where Q15 kept a few
-              steps or none.  Each sample's error, in 2^-L Q15 steps: 1/2 per implied sample
-              (product; min: exact but for h's rounding), 3/2 per probabilistic product, 1/2 per
-              lowering of L.  Bounds: v <= h <= ONE, a[k] <= cap <= 2^30 (bounded, probabilistic:
-              for L > 15 the cap, 2^30 < lambda, is not reached below 2^15 rules) and a[k] <=
-              the rules' count times ONE < 2^31 (sum, as in Q15); mu << L <= 2^30 (min)
+              S(a / lambda, v / lambda) for lambda = 2^L ONE; a[k] >> L <= 2^15).  At L = 0
+              this is the Q15 fold above, integer for integer; a thinner strongest rule keeps
+              14 bits of its own set where Q15 kept a few steps or none.  Each sample's
+              error, in 2^-L Q15 steps: 1/2 per implied sample (product; min: exact but for
+              h's rounding), 3/2 per probabilistic product, 1/2 per lowering of L.  Bounds:
+              v <= h <= ONE, a[k] <= cap <= 2^30 (bounded, probabilistic: for L > 15 the cap,
+              2^30 < lambda, is not reached below 2^15 rules) and a[k] <= the rules' count
+              times ONE < 2^31 (sum, as in Q15); mu << L <= 2^30 (min).  Either way,
               then b[k] = a[k] >> s, s the smallest shift with (max of a) >> s
               <= sample_limit = floor(2^30 / 2N^2) (no sum below can overflow), and
                 centroid   moment = sum (2k + 1) b[k], area = 2N sum b[k]
