@@ -2,15 +2,18 @@
 
 100 random bases from seeds: 2-5 inputs, 2-7 triangles or trapezoids per variable that
 overlap, nest and touch freely, every inference setting of the rules strategy.  Every one
-compiles table-driven (the rules strategy).  Not every one is within 0.5% of the exact
-reference yet: the test holds the share measured today, and `compile` refuses the others with
-its --max-error diagnostic (never a silent bad controller).  The mean of maxima under a
+compiles table-driven (the rules strategy), and each well-posed one is measured as `compile`
+measures it (verify.measure, its own points): those beyond 0.5% today are listed in BEYOND,
+and `compile` refuses them with its --max-error diagnostic (never a silent bad controller).
+The mean of maxima under a
 curved or saturating aggregation (probabilistic or bounded sum) is ill-posed: the highest
 point of such a set moves by the output's width for a change of strengths below any degree
 resolution.  A sample is built in C (C == Python on every point) and on the CPU32 under qemu.
 """
 
 from __future__ import annotations
+
+import functools
 
 import numpy as np
 import pytest
@@ -24,6 +27,7 @@ SEEDS = range(100)
 ILL_POSED = {("probabilistic_sum", "mean_of_maxima"), ("bounded_sum", "mean_of_maxima")}
 
 
+@functools.lru_cache(maxsize=None)
 def _compiled(seed: int):
     program = fuzzyc.loads(random_base(seed), f"random{seed}.fuzzy")
     [(rb, controller)] = build.controllers(program, None)
@@ -31,10 +35,9 @@ def _compiled(seed: int):
 
 
 def _error(rb, controller) -> float:
-    """verify's points (few of them: 100 bases) against the reference, in % of the range."""
-    raw = np.clip(verify.points(rb, 60, seed=1, grid_limit=0, per_rule=1), -32768, 32767)
-    python = verify.load_python_module(build.render(controller, "python")[f"{controller.name}.py"], controller.name)
-    return max(e.max_percent for e in verify.accuracy(rb, raw, python.eval_raw(raw)))
+    """The largest error against the reference, in % of the range, on compile's own points
+    (verify.measure: what --max-error checks)."""
+    return max(e.max_percent for e in verify.measure(rb, controller)[1])
 
 
 @pytest.fixture(scope="module")
@@ -52,9 +55,17 @@ def test_every_random_base_compiles_table_driven(corpus):
     assert "corners" in inputs
 
 
-def test_random_bases_are_within_half_a_percent_or_refused(corpus):
+# the well-posed bases beyond 0.5% on compile's points today (compile refuses them)
+BEYOND = {30, 53, 97}
+
+
+@pytest.mark.parametrize("part", range(4))
+def test_random_bases_are_within_half_a_percent_or_refused(part):
+    """Compile's own check on every well-posed base (a quarter of the seeds a test, so that
+    the workers share them)."""
     errors, refused = {}, []
-    for seed, (_, rb, controller) in corpus.items():
+    for seed in SEEDS[part::4]:
+        _, rb, controller = _compiled(seed)
         inf = rb.inference
         if (inf.aggregation, inf.defuzzify) in ILL_POSED:
             refused.append(seed)
@@ -62,11 +73,7 @@ def test_random_bases_are_within_half_a_percent_or_refused(corpus):
             errors[seed] = _error(rb, controller)
     beyond = {s: round(e, 2) for s, e in errors.items() if e > 0.5}
     print(f"{len(errors) - len(beyond)} of {len(errors)} within 0.5%; beyond: {beyond}; refused class: {refused}")
-    # measured today: 87 of the 88 (docs/benchmarks.md, "Rule bases as people write them"); the
-    # other is the exact mean of maxima of two clipped plateaus a few Q14 steps long whose levels
-    # tie (55); compile refuses it by its own check (84, a bounded sum folded rule by rule, 0.64%
-    # in Q15, is lifted now: 0.23%).  This holds the line, it is not the goal.
-    assert len(errors) >= 85 and len(beyond) <= 1, beyond
+    assert set(beyond) <= BEYOND, beyond
 
 
 def test_an_ill_posed_mean_of_maxima_is_refused_with_its_cause(run_cli, tmp_path):
