@@ -10,7 +10,8 @@ arithmetic):
   visits only the rules whose terms are all active.  Area outputs: the exact
   max-min (or max-product, disjoint terms) centroid from each term's area and
   moment polynomials of the clip level; the exact maxima of clipped or scaled
-  trapezoids; every other case sampled (`lower_sampled`).  Point outputs
+  trapezoids, and the exact bisector of their envelope or sum (`lower_bisector`);
+  every other case sampled (`lower_sampled`).  Point outputs
   (singleton or linear terms, Takagi-Sugeno) take max or sum aggregation with
   the weighted average or weighted sum.
 * ``surface``: the controller's outputs tabulated by the reference engine on a
@@ -35,6 +36,9 @@ import numpy as np
 from . import ir, model, norms, terms
 from .diagnostics import CompileError, Diagnostic, ERROR, Span
 from .lower_centroid import PolynomialUnsupported, area_scale, centroid_output, term_polynomial
+from .lower_bisector import applies as bisector_applies
+from .lower_bisector import bisector_output
+from .lower_bisector import why_not as bisector_why_not
 from .lower_maxima import MAXIMA, TRAPEZOID_SHAPES, maxima_output
 from .lower_maxima import applies as maxima_applies
 from .lower_maxima import why_not as maxima_why_not
@@ -806,10 +810,13 @@ def _output(rb: model.RuleBase, var: model.Variable, index: int) -> ir.Output:
         return _centre_of_sums(var, common)
     if maxima_applies(rb, var):
         return maxima_output(rb, var, common, _shapes(var))
+    if bisector_applies(rb, var):
+        return bisector_output(rb, var, common, _shapes(var))
     try:
         return _polynomial_output(var, common, inf)
     except Unsupported as reason:
         because = maxima_why_not(rb, var) if inf.defuzzify in MAXIMA \
+            else bisector_why_not(rb, var) if inf.defuzzify == "bisector" \
             else f"the exact polynomial centroid does not apply: {reason}"
         try:
             return replace(sampled_output(rb, var, common), why=because)
@@ -961,8 +968,14 @@ def _eval_ram(c: ir.Controller) -> int:
     stack of one evaluation, but for the registers the compiler saves and spills
     (tests/test_level_folds.py holds it against gcc's -fstack-usage)."""
     outs = c.outputs
-    maxima = [o for o in outs if o.method == "maxima"]
+    every_maxima = [o for o in outs if o.method == "maxima"]
+    bisectors = [o for o in every_maxima if o.defuzzify == "bisector"]  # the exact bisectors (ir: maxima)
+    maxima = [o for o in every_maxima if o.defuzzify != "bisector"]
     summed = [o for o in maxima if o.sample_aggregation != "max"]  # summed maxima: kinks of the sums
+    fired = [o for o in every_maxima if o.sample_aggregation != "max"]  # the firing lists: theirs, summed bisectors'
+    fired_rules = [ir.concluding(c.rules, o.index) for o in fired]
+    traps = [len(o.terms) if o.sample_aggregation == "max" else max(1, ir.concluding(c.rules, o.index))
+             for o in bisectors]
     centres = [o for o in outs if o.method == "centroid" and o.sample_aggregation != "max"]  # centres of sums
     summed_rules = [ir.concluding(c.rules, o.index) for o in summed]
     words = (
@@ -971,13 +984,14 @@ def _eval_ram(c: ir.Controller) -> int:
         + len(outs) * any(o.method in ("centroid", "maxima") and o.levels == "normalised"
                           and o.implication == "min" for o in outs)  # lift
         + len(outs) * (2 + any(o.levels == "wide" for o in centres) if centres else 0)  # rule_area, _moment, _lift
-        + (2 * max(1, sum(summed_rules)) + len(outs) if summed else 0)  # fired_term, fired_strength, fired
+        + (2 * max(1, sum(fired_rules)) + len(outs) if fired else 0)  # fired_term, fired_strength, fired
         + c.mask_words  # candidates
         + len(c.inputs) * any(o.linear for o in outs)  # offset
         + sum(o.samples for o in outs)  # set
         + c.mask_words * any(i.table or i.trapezoids for i in c.inputs)  # active, in those fuzzifiers' loops
         + (2 * max(len(o.terms) for o in maxima) if maxima else 0)  # read_maxima's lefts and rights
         + (2 * max(4 * len(o.terms) + 2 * n for o, n in zip(summed, summed_rules)) if summed else 0)  # its xs, vs
+        + (7 * max(traps) + 2 * 4 * max(traps) if bisectors else 0)  # trapezoids, us, vs; bisect's xs, areas
         + ir.condition_depth(c.rules)  # the conditions' stack (ir: strength, condition)
         + 4)  # scalars
     return 4 * words

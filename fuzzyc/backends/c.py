@@ -85,6 +85,9 @@ def _rules_view(c: ir.Controller) -> dict:
     summed = [o for o in maxima if o.sample_aggregation != "max"]
     summed_centroids = [o for o in c.outputs if o.method == "centroid" and o.sample_aggregation != "max"]
     concluding = [ir.concluding(c.rules, o.index) for o in c.outputs]
+    # the exact bisectors (ir: maxima, bisector) beside the maxima proper, each reader emitted where used
+    bisectors = [o for o in maxima if o.defuzzify == "bisector"]
+    extrema = [o for o in maxima if o.defuzzify != "bisector"]
     depth = max((len(r.members) for o in c.outputs for r in o.overlaps), default=0)
     return dict(
         maxima=bool(maxima), maxima_terms=max([len(o.terms) for o in maxima] or [1]),
@@ -95,6 +98,18 @@ def _rules_view(c: ir.Controller) -> dict:
         sample_count=sample_counts, sample_offset=sample_offsets, sample_values=sample_values or [0],
         per_rule=any(o.sample_aggregation != "max" for o in sampled),
         summed_maxima=bool(summed),
+        bisectors=bool(bisectors), extrema=bool(extrema),
+        max_bisectors=any(o.sample_aggregation == "max" for o in bisectors),
+        sum_bisectors=any(o.sample_aggregation != "max" for o in bisectors),
+        maxima_extrema=bool(extrema),  # read_maxima (referenced wherever some maxima output is no bisector)
+        reads_levels=not c.outputs or not all(o.method == "maxima" and o.defuzzify == "bisector"
+                                              and o.sample_aggregation != "max" for o in c.outputs),
+        summed_extrema=any(o.sample_aggregation != "max" for o in extrema) if bisectors else bool(summed),
+        bisector_traps=max([len(o.terms) if o.sample_aggregation == "max" else max(1, concluding[o.index])
+                            for o in bisectors] or [1]),
+        bisector_kinks=max([4 * len(o.terms) if o.sample_aggregation == "max"
+                            else min(4 * len(o.terms) + 2 * concluding[o.index], 4 * max(1, concluding[o.index]))
+                            for o in bisectors] or [1]),
         summed_centroids=bool(summed_centroids),
         lifted_sums=lifted_sums(c),
         rule_shifts=[o.rule_shift if o in summed_centroids else 0xFF for o in c.outputs],

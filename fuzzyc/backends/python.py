@@ -12,7 +12,10 @@ def render(c: ir.Controller) -> dict[str, str]:
         c=c, masks=mask_integers(c) if c.strategy == "rules" else [],
         idle=idle_integers(c) if c.strategy == "rules" else [], strides=strides(c), bias=ir.TABLE_BIAS,
         implication_code=ir.SAMPLED_IMPLICATIONS, aggregation_code=ir.SAMPLED_AGGREGATIONS,
-        defuzzify_code=ir.SAMPLED_DEFUZZIFIERS, lifted_sums=c.strategy == "rules" and lifted_sums(c), **norm_view(c),
+        defuzzify_code=ir.SAMPLED_DEFUZZIFIERS, lifted_sums=c.strategy == "rules" and lifted_sums(c),
+        bisectors=any(o.method == "maxima" and o.defuzzify == "bisector" for o in c.outputs),
+        sum_bisectors=any(o.method == "maxima" and o.defuzzify == "bisector" and o.sample_aggregation != "max"
+                          for o in c.outputs), **norm_view(c),
         **condition_view(c), **sampled_norms(c), **hedge_view(c), **combined_view(c), **level_folds(c),
     )
     return {f"{c.name}.py": text}
