@@ -23,6 +23,7 @@ from fuzzyc import build, deploy
 from conftest import ROOT, RULES
 from random_bases import random_base
 from test_compound_conditions import compound
+from test_exact_bisector import bisector_text, mixed_text
 from test_exact_maxima import bounded_text, maxima_text
 from test_hedged_conditions import TWICE
 from test_level_folds import HYBRID
@@ -56,6 +57,9 @@ EXTRA_BASES = {
     # the maxima of the other t-norms' tops (their grid peaks) and of a bounded sum (ir: maxima)
     "maxima_t_norm": maxima_text("nilpotent_minimum"),
     "maxima_bounded": bounded_text("min", "bounded_sum"),
+    # the exact bisectors of max and of summed sets (ir: maxima, bisector), alone and beside the maxima
+    "bisector_min": bisector_text("min"),
+    "bisector_mixed": mixed_text("product"),
     # conditions' hedged and combined terms, after the fuzzified ones (ir: fuzzify)
     "hedged_combined": TWICE,
     # conditions evaluated as expressions (ir: strength, condition): a min, a Q15 and a wide AND
