@@ -45,8 +45,12 @@ CASES = {
                                      POINTS + "        term d = triangle(2, 5, 8)\n", "normalised"),
     "min-clipped mean of maxima": ("and = product implication = min defuzzify = mean_of_maxima", POINTS,
                                    "normalised"),
+    # (the exact bisector: its clipped levels lifted, the clip points taken at the true ones, as the maxima's)
     "min-clipped bisector, nested": ("and = product implication = min defuzzify = bisector",
-                                     POINTS + "        term d = triangle(2, 5, 8)\n", "wide"),
+                                     POINTS + "        term d = triangle(2, 5, 8)\n", "normalised"),
+    # (a curved term: the set sampled, its min-clipped samples kept wide)
+    "min-clipped bisector, curved": ("and = product implication = min defuzzify = bisector",
+                                     POINTS.replace("triangle(6, 9, 10)", "gaussian(8, 1)"), "wide"),
     # (summed rule by rule: each rule's wide strength lifted by the output's running lift)
     "min-clipped centre of sums, nested": ("and = product implication = min aggregation = sum defuzzify = centroid",
                                            POINTS + "        term d = triangle(2, 5, 8)\n", "wide"),
