@@ -244,6 +244,35 @@ floors for negative numbers too, written portably in C):
               together while d >= 2^16.  The pieces with r > l: smallest = the first l,
               largest = the last r, mean (M + L) / 2L; none: the first / last / rounded mean
               of the kinks with v >= ONE (V < ONE: as the sum above)
+              Bisector (defuzzify = "bisector", max or sum aggregation, min or product
+              implication; `lower_bisector`): each firing term (max: its level h, the true one
+              times 2^lift) or rule (sum) implies a trapezoid a <= l <= r <= d of height H:
+              max: H = h, (min) l = a + ((((h (b - a)) >> lift) + 2^14) >> 15), r = d - ((((h
+              (d - c)) >> lift) + 2^14) >> 15) (as the maxima's), (product) l = b, r = c;  sum:
+              from the rules' wide strengths w (Q30), k the least with (max w) >> k <= ONE,
+              H = w >> k, (min) l, r as under max at h = (w + 2^14) >> 15, lift 0 (product:
+              b, c), and the sum shift S the least with (sum of H) >> S <= ONE (max: none).
+              Kinks: every trapezoid's a, l, r, d, sorted without repeats; on each interval
+              [x0, x1] of width W between neighbouring kinks each trapezoid with a < x1 and
+              x0 < d is linear from u to v: rising (x1 <= l) u = (H (x0 - a) + ((l - a) >> 1))
+              / (l - a), v likewise at x1; flat (x1 <= r) H, H; falling (H (d - x) + ((d - r)
+              >> 1)) / (d - r); the set there is (sum) one line (sum u) >> S to (sum v) >> S,
+              or (max) their upper envelope: from the line highest at x0 (ties: the higher at
+              x1), each next line the one ending higher (v_j > v) that overtakes it first, at
+              t = (W (u - u_j) + (D >> 1)) / D, D = (v_j - v) + (u - u_j) (t = the current
+              position if u_j >= u, never before it; ties: the higher v_j), the value there
+              u + ((v - u) t + (W >> 1)) / W (v < u: u - ((u - v) t + (W >> 1)) / W); its
+              pieces (t0, y0) .. (t1, y1) have twice their area (t1 - t0)(y0 + y1) (within
+              2^30: values <= ONE, widths summing to <= 2^14), summed to T (0: the default).
+              The first piece (in order) with A > 0 and A >= (R + 1) >> 1, R = T - twice the
+              area before it, holds the bisector: with N = (R + 1) >> 1, over its width w
+              P(s) = 2 y0 s +- (q s + ((g - q w) s) / w), g = |y1 - y0| s, q = g / w (+ if
+              y1 >= y0): twice its area left of s, to 1; bisection for the least s with P(s)
+              >= N between lo = ceil(N / 2 max(y)) - 1 and hi = min(w, ceil(N / 2 min(y)))
+              (w if min(y) = 0), taking lo where N - P(lo) < P(hi) - N; the point p = x0 +
+              t0 + s (Q14), then out as above.  It is the nearest Q14 step to the bisector
+              of the integer set (the corners and clip points within half a Q14 step, the
+              values at the kinks within a Q15 step of the exact set's)
   divide      area == 0: out = default_raw.  Else s = the smallest shift with
               (area >> s) < 2^15;  q = min(((moment >> s) << ratio_shift) / (area >> s), 65536)
               out = raw_lo + ((q * (raw_hi - raw_lo) + 2^15) >> 16)

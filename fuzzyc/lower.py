@@ -991,7 +991,7 @@ def _eval_ram(c: ir.Controller) -> int:
         + c.mask_words * any(i.table or i.trapezoids for i in c.inputs)  # active, in those fuzzifiers' loops
         + (2 * max(len(o.terms) for o in maxima) if maxima else 0)  # read_maxima's lefts and rights
         + (2 * max(4 * len(o.terms) + 2 * n for o, n in zip(summed, summed_rules)) if summed else 0)  # its xs, vs
-        + (7 * max(traps) + 2 * 4 * max(traps) if bisectors else 0)  # trapezoids, us, vs; bisect's xs, areas
+        + (15 * max(traps) + 24 if bisectors else 0)  # trapezoids, us, vs, bisect's xs, areas; their scalars
         + ir.condition_depth(c.rules)  # the conditions' stack (ir: strength, condition)
         + 4)  # scalars
     return 4 * words

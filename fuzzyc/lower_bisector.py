@@ -44,7 +44,7 @@ def why_not(rb: model.RuleBase, var: model.Variable) -> str:
     if inf.resolution is not None:
         return f"the reference integrates it by fuzzylite's midpoints (resolution = {inf.resolution})"
     if inf.implication not in LINEAR:
-        return f"no exact bisector of {inf.implication}-implied sets: they are curved"
+        return f"no exact bisector of {inf.implication}-implied sets: the reference integrates them by midpoints"
     if inf.aggregation not in AGGREGATIONS:
         return f"no exact bisector under {inf.aggregation} aggregation: the reference integrates it by midpoints"
     return f"the exact bisector of summed sets keeps at most {MAX_SUMMED_RULES} rules an output"
