@@ -10,7 +10,8 @@ arithmetic):
   visits only the rules whose terms are all active.  Area outputs: the exact
   max-min (or max-product, disjoint terms) centroid from each term's area and
   moment polynomials of the clip level; the exact maxima of clipped or scaled
-  trapezoids; every other case sampled (`lower_sampled`).  Point outputs
+  trapezoids, and the exact bisector of their envelope or sum (`lower_bisector`);
+  every other case sampled (`lower_sampled`).  Point outputs
   (singleton or linear terms, Takagi-Sugeno) take max or sum aggregation with
   the weighted average or weighted sum.
 * ``surface``: the controller's outputs tabulated by the reference engine on a
@@ -35,6 +36,9 @@ import numpy as np
 from . import ir, model, norms, terms
 from .diagnostics import CompileError, Diagnostic, ERROR, Span
 from .lower_centroid import PolynomialUnsupported, area_scale, centroid_output, term_polynomial
+from .lower_bisector import applies as bisector_applies
+from .lower_bisector import bisector_output
+from .lower_bisector import why_not as bisector_why_not
 from .lower_maxima import MAXIMA, TRAPEZOID_SHAPES, maxima_output
 from .lower_maxima import applies as maxima_applies
 from .lower_maxima import why_not as maxima_why_not
@@ -276,7 +280,8 @@ def _with_level_format(inf: model.Inference, output: ir.Output, wide: bool) -> i
     implication (a Q15 strength of a few steps scales a term to a few distinct samples,
     whatever the AND) and under min implication on Q30 strengths, for the aggregations
     with a lifted form (LIFTED_AGGREGATIONS); and the summed maxima of product-scaled
-    sets, whose maxima do not move when the strengths are scaled alike (ir: maxima)."""
+    sets, whose maxima do not move when the strengths are scaled alike (ir: maxima; a
+    summed bisector reads the wide strengths themselves, ir: maxima, bisector)."""
     if output.method == "singletons" or (inf.implication == "product" and inf.aggregation == "max"
                                          and output.method in ("centroid", "maxima", "sampled")):
         return replace(output, levels="normalised")
@@ -289,7 +294,8 @@ def _with_level_format(inf: model.Inference, output: ir.Output, wide: bool) -> i
     if (output.method == "sampled" and output.sample_aggregation in LIFTED_AGGREGATIONS
             and (inf.implication == "product" or (inf.implication == "min" and wide))):
         return replace(output, levels="wide")  # a set folded rule by rule, lifted (ir: sampled, lifted)
-    if output.method == "maxima" and output.sample_aggregation == "sum" and inf.implication == "product":
+    if (output.method == "maxima" and output.defuzzify != "bisector" and output.sample_aggregation == "sum"
+            and inf.implication == "product"):
         return replace(output, levels="wide")  # summed maxima of scaled sets: the strengths lifted alike (ir: maxima)
     return output
 
@@ -818,10 +824,13 @@ def _output(rb: model.RuleBase, var: model.Variable, index: int) -> ir.Output:
         return _centre_of_sums(var, common)
     if maxima_applies(rb, var):
         return maxima_output(rb, var, common, _shapes(var))
+    if bisector_applies(rb, var):
+        return bisector_output(rb, var, common, _shapes(var))
     try:
         return _polynomial_output(var, common, inf)
     except Unsupported as reason:
         because = maxima_why_not(rb, var) if inf.defuzzify in MAXIMA \
+            else bisector_why_not(rb, var) if inf.defuzzify == "bisector" \
             else f"the exact polynomial centroid does not apply: {reason}"
         try:
             return replace(sampled_output(rb, var, common), why=because)
@@ -973,8 +982,14 @@ def _eval_ram(c: ir.Controller) -> int:
     stack of one evaluation, but for the registers the compiler saves and spills
     (tests/test_level_folds.py holds it against gcc's -fstack-usage)."""
     outs = c.outputs
-    maxima = [o for o in outs if o.method == "maxima"]
+    every_maxima = [o for o in outs if o.method == "maxima"]
+    bisectors = [o for o in every_maxima if o.defuzzify == "bisector"]  # the exact bisectors (ir: maxima)
+    maxima = [o for o in every_maxima if o.defuzzify != "bisector"]
     summed = [o for o in maxima if o.sample_aggregation != "max"]  # summed maxima: kinks of the sums
+    fired = [o for o in every_maxima if o.sample_aggregation != "max"]  # the firing lists: theirs, summed bisectors'
+    fired_rules = [ir.concluding(c.rules, o.index) for o in fired]
+    traps = [len(o.terms) if o.sample_aggregation == "max" else max(1, ir.concluding(c.rules, o.index))
+             for o in bisectors]
     centres = [o for o in outs if o.method == "centroid" and o.sample_aggregation != "max"]  # centres of sums
     summed_rules = [ir.concluding(c.rules, o.index) for o in summed]
     lifted = [o for o in outs if o.method == "sampled" and o.sample_aggregation != "max" and o.levels == "wide"]
@@ -988,13 +1003,14 @@ def _eval_ram(c: ir.Controller) -> int:
         # v, p) a lifted output, as gcc keeps more of them on the stack the more lifted outputs share
         # the loop (the 47 such random seeds of 0-199 against -fstack-usage on the CPU32 and x86-64)
         + (len(outs) + 7 * len(lifted) if lifted else 0)
-        + (2 * max(1, sum(summed_rules)) + len(outs) if summed else 0)  # fired_term, fired_strength, fired
+        + (2 * max(1, sum(fired_rules)) + len(outs) if fired else 0)  # fired_term, fired_strength, fired
         + c.mask_words  # candidates
         + len(c.inputs) * any(o.linear for o in outs)  # offset
         + sum(o.samples for o in outs)  # set
         + c.mask_words * any(i.table or i.trapezoids for i in c.inputs)  # active, in those fuzzifiers' loops
         + (4 * max(len(o.terms) for o in maxima) if maxima else 0)  # read_maxima's lefts, rights, lengths, middles
         + (2 * max(4 * len(o.terms) + 2 * n for o, n in zip(summed, summed_rules)) if summed else 0)  # its xs, vs
+        + (15 * max(traps) + 24 if bisectors else 0)  # trapezoids, us, vs, bisect's xs, areas; their scalars
         + ir.condition_depth(c.rules)  # the conditions' stack (ir: strength, condition)
         + 4)  # scalars
     return 4 * words

@@ -2,10 +2,9 @@
 
 100 random bases from seeds: 2-5 inputs, 2-7 triangles or trapezoids per variable that
 overlap, nest and touch freely, every inference setting of the rules strategy.  Every one
-compiles table-driven (the rules strategy), and each well-posed one is measured as `compile`
-measures it (verify.measure, its own points): those beyond 0.5% today are listed in BEYOND,
-and `compile` refuses them with its --max-error diagnostic (never a silent bad controller).
-The mean of maxima under a
+compiles table-driven (the rules strategy), and each well-posed one is within 0.5% of the
+exact reference, measured as `compile` measures it (verify.measure, its own points: what
+--max-error checks).  The mean of maxima under a
 curved or saturating aggregation (probabilistic or bounded sum) is ill-posed: the highest
 point of such a set moves by the output's width for a change of strengths below any degree
 resolution.  A sample is built in C (C == Python on every point) and on the CPU32 under qemu.
@@ -55,10 +54,6 @@ def test_every_random_base_compiles_table_driven(corpus):
     assert "corners" in inputs
 
 
-# the well-posed bases beyond 0.5% on compile's points today (compile refuses them)
-BEYOND = {30, 53, 97}
-
-
 @pytest.mark.parametrize("part", range(4))
 def test_random_bases_are_within_half_a_percent_or_refused(part):
     """Compile's own check on every well-posed base (a quarter of the seeds a test, so that
@@ -73,7 +68,7 @@ def test_random_bases_are_within_half_a_percent_or_refused(part):
             errors[seed] = _error(rb, controller)
     beyond = {s: round(e, 2) for s, e in errors.items() if e > 0.5}
     print(f"{len(errors) - len(beyond)} of {len(errors)} within 0.5%; beyond: {beyond}; refused class: {refused}")
-    assert set(beyond) <= BEYOND, beyond
+    assert not beyond, beyond
 
 
 def test_an_ill_posed_mean_of_maxima_is_refused_with_its_cause(run_cli, tmp_path):

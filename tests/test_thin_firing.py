@@ -30,8 +30,8 @@ CASES = {
         "and = product implication = product aggregation = probabilistic_sum defuzzify = centroid", NESTED, "sampled"),
     "product, bounded sum, bisector": (
         "and = product implication = product aggregation = bounded_sum defuzzify = bisector", NESTED, "sampled"),
-    "product, sum, bisector": (
-        "and = product implication = product aggregation = sum defuzzify = bisector", NESTED, "sampled"),
+    "product, sum, bisector": (  # the exact bisector, which reads the rules' wide strengths itself
+        "and = product implication = product aggregation = sum defuzzify = bisector", NESTED, "maxima"),
     "min, probabilistic sum, centroid": (
         "and = product implication = min aggregation = probabilistic_sum defuzzify = centroid", NESTED, "sampled"),
     "min, normalized sum, centroid": (
@@ -55,7 +55,8 @@ def test_thin_sets_folded_rule_by_rule_keep_their_shape(case):
     text = _text(inference, terms)
     controller, report = compiled_and_verified(text, samples=200)
     [output] = controller.outputs
-    assert output.method == method and output.sample_aggregation != "max" and output.levels == "wide"
+    assert output.method == method and output.sample_aggregation != "max"
+    assert output.levels == "wide" or output.defuzzify == "bisector"
     assert report.mismatch_count == 0, verify.render_report(report)  # C == Python, thin points included
     rb = fuzzyc.loads(text, "t.fuzzy").rulebases[0]
     raw = _thin_points(rb)
