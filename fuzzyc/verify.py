@@ -25,6 +25,7 @@ import numpy as np
 from . import ir, model, terms
 from .build import render
 from .lower import TABLE_TOLERANCE, _raw_bounds, _step
+from .lower_maxima import MAXIMA
 from .reference import ControllerEngine, ReferenceEngine, discrete_resolution
 
 GRID_LIMIT = 1 << 22
@@ -222,7 +223,7 @@ def accuracy(rb: model.RuleBase, raw_in: np.ndarray, raw_out: np.ndarray) -> lis
             # resolution of the exact set's top is the exact one of a set changed by at most
             # the resolution, and a compiled mean of maxima is measured also against the means
             # of the set raised to its top where it is within 2^-15 .. 2^-11 of it
-            elif rb.inference_for(var).defuzzify in _MAXIMA:
+            elif rb.inference_for(var).defuzzify in MAXIMA:
                 rows = far[error[far, j] > steps_out[j]]
                 if len(rows):
                     at = raw_out[rows, j] * steps_out[j]
@@ -245,7 +246,6 @@ def accuracy(rb: model.RuleBase, raw_in: np.ndarray, raw_out: np.ndarray) -> lis
     return result
 
 
-_MAXIMA = ("mean_of_maxima", "smallest_of_maxima", "largest_of_maxima")
 _BANDS = tuple(TABLE_TOLERANCE / 2 ** k for k in range(5))  # 2^-11 .. 2^-15: the depths of accuracy's raised tops
 
 
