@@ -340,6 +340,9 @@ def _method(controller, output) -> str:
     return f"rules strategy, {output.why}"
 
 
+THIN_FIRING = 1.0 / 256  # the --max-error diagnostic: below this (128 Q15 steps) the strongest rule fires thinly
+
+
 def _check_errors(built, measured, max_error: float) -> None:
     """A compiled output farther than --max-error (% of its range) from the
     reference is an error: never a silent bad controller."""
@@ -349,12 +352,18 @@ def _check_errors(built, measured, max_error: float) -> None:
         for e, output in zip(errors, controller.outputs):
             if e.max_percent > max_error:
                 var = next(v for v in rb.outputs if v.name == output.name)
+                where = ", ".join(f"{v.name} = {x:.6g}" for v, x in zip(rb.inputs, e.worst))
+                note = "raise --max-error, give the output a finer step or `resolution = N`, or simplify its terms"
+                if e.strongest < THIN_FIRING:
+                    note = (f"every rule fires below {e.strongest:.2g} there, at the edge of the rules' cover, "
+                            "where the output is a ratio of strengths finer than the compiled degrees resolve: "
+                            "a rule for those inputs, or wider terms, removes the gap; or " + note)
                 problems.append(Diagnostic(
                     ERROR, f"output '{output.name}' of '{controller.name}' compiles with an error of "
                            f"{e.max_percent:.3f}% of its range (mean {e.mean_percent:.3f}%), more than "
-                           f"--max-error {max_error:g}%: {_method(controller, output)}",
-                    Span(getattr(rb, "source_path", "") or controller.source_path, var.line, 1),
-                    "raise --max-error, give the output a finer step or `resolution = N`, or simplify its terms"))
+                           f"--max-error {max_error:g}%: {_method(controller, output)}; worst at {where}: "
+                           f"{e.compiled:.6g} compiled, {e.exact:.6g} exact",
+                    Span(getattr(rb, "source_path", "") or controller.source_path, var.line, 1), note))
     if problems:
         raise CompileError(problems)
 

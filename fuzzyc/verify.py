@@ -41,6 +41,11 @@ class OutputError:
     max_percent: float  # of the output's range
     mean_percent: float
     hanging: int = 0  # points measured against strengths rounded to 2^-11, or bisectors to 2^-11 (see accuracy)
+    # the worst point: its inputs, the compiled and the exact output there, and its strongest rule's strength
+    worst: tuple[float, ...] = ()
+    compiled: float = float("nan")
+    exact: float = float("nan")
+    strongest: float = float("nan")
 
 
 @dataclass
@@ -240,9 +245,13 @@ def accuracy(rb: model.RuleBase, raw_in: np.ndarray, raw_out: np.ndarray) -> lis
     result = []
     for j, var in enumerate(rb.outputs):
         width = var.hi - var.lo
+        k = int(error[:, j].argmax())
+        strongest = float(engine.firing(physical[k:k + 1]).max(initial=0.0)) if isinstance(rb, model.RuleBase) \
+            else float("nan")
         result.append(OutputError(var.name, var.unit, float(error[:, j].max()), float(error[:, j].mean()),
                                   float(100 * error[:, j].max() / width), float(100 * error[:, j].mean() / width),
-                                  int(hanging[:, j].sum())))
+                                  int(hanging[:, j].sum()), tuple(float(v) for v in physical[k]),
+                                  float(raw_out[k, j] * steps_out[j]), float(exact[k, j]), strongest))
     return result
 
 

@@ -208,3 +208,42 @@ def test_maxima_that_tie_to_the_resolution_are_maxima(method, tie, wrong, wrong_
         out = np.round(np.array([[output]]) / y_step).astype(np.int64)
         [error] = verify.accuracy(rb, raw, out)
         assert error.max_percent == pytest.approx(percent, abs=0.1) and error.hanging == hanging, (output, error)
+
+
+GAP = """
+rulebase gap {
+    input x 0 .. 1 { partition lo@0 hi@1 }
+    input z 0 .. 1 { partition lo@0 hi@1 }
+    output y 0 .. 100 {
+        term A = triangle(0, 10, 20)
+        term B = triangle(80, 90, 100)
+        default 50
+    }
+    if x is hi then y is A
+    if z is hi then y is B
+}
+"""
+
+
+def test_the_max_error_diagnostic_names_the_worst_point_and_thin_firing():
+    """No rule covers x and z both low: near 0 both rules fire thinly, and the output is the
+    ratio of two strengths of a few dozen Q15 steps (at x = 0.001, z = 0.002: 0.58% off).  The
+    measurement keeps the worst point, its compiled and exact output and its strongest rule's
+    strength, and compile's diagnostic names them and the gap in the rules' cover."""
+    from fuzzyc import build
+    from fuzzyc.cli import _check_errors
+    from fuzzyc.diagnostics import CompileError
+
+    program = fuzzyc.loads(GAP, "gap.fuzzy")
+    [(rb, controller)] = build.controllers(program, None)
+    steps = np.array([float(verify._step(v)) for v in rb.inputs])
+    raw = np.round(np.array([[0.001, 0.002], [0.5, 0.5], [1.0, 0.0]]) / steps).astype(np.int64)
+    python = verify.load_python_module(verify.render(controller, "python")["gap.py"], "gap")
+    [error] = verify.accuracy(rb, raw, python.eval_raw(raw))
+    assert error.worst == pytest.approx((0.001, 0.002), abs=1e-4) and error.strongest == pytest.approx(0.002, abs=1e-4)
+    assert abs(error.compiled - error.exact) >= error.max_error - 1e-9  # (the error may be the rounded reference's)
+    assert error.max_percent > 0.5
+    with pytest.raises(CompileError) as refused:
+        _check_errors([(rb, controller)], {"gap": (len(raw), [error])}, 0.5)
+    text = str(refused.value)
+    assert "worst at x = 0.001, z = 0.002:" in text and "every rule fires below 0.002 there" in text, text
