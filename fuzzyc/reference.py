@@ -211,20 +211,24 @@ class ReferenceEngine:
                     within: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
         """Per input row, how far output `output`'s aggregated set lies below its highest
         value at its highest point within `within` of `at` (gap, N: a compiled output is
-        rounded to its step), and for each depth d the mean of the points where the
-        set is within d of its highest (means, N x len(depths)): the mean of maxima of
-        the set with those points raised to its top, a set changed by at most d.  nan
-        where the set is empty or the band has no length.
+        rounded to its step), or inf where, for a smallest (largest) of maxima, the set
+        does not fall 2 within (or a cell of the discrete rule) left (right) of `at`: a
+        point inside a plateau is no end of it; and for each depth d the mean of the
+        points where the set is within d of its highest (means, N x len(depths)): the
+        mean of maxima of the set with those points raised to its top, a set changed by
+        at most d.  nan where the set is empty or the band has no length.
 
         The maxima are ill-posed where the set stays within a degree step of its top over
         a wide stretch or at two far peaks: the exact maximum moves by the output's width
         for a change of the set far below the degrees' resolution.  A point at most g
-        below the top is the smallest and the largest of maxima of a set changed by 2g
-        (raised there, lowered beside it), so `verify` asks whether a compiled maximum is
-        that of a set within the degrees' resolution of the exact one."""
+        below the top, where the set falls on its outer side, is the smallest (largest) of
+        maxima of a set changed by 2g (raised there, lowered beside it) that keeps its
+        plateaus flat, so `verify` asks whether a compiled maximum is that of a set within
+        the degrees' resolution of the exact one."""
         x = self.clamp(x)
         var = self.rulebase.outputs[output]
         inference = self.rulebase.inference_for(var)
+        side = {"smallest_of_maxima": -1, "largest_of_maxima": 1}.get(inference.defuzzify, 0)  # its outer side
         pieces = self._pieces(var, self.firing(x))
         at = np.asarray(at, dtype=float)
         gap, means = np.full(len(x), np.nan), np.full((len(x), len(depths)), np.nan)
@@ -236,13 +240,18 @@ class ReferenceEngine:
                 points = sample_points(var.lo, var.hi, resolution, inference.sampling)
                 distance = np.abs(points[None, :] - at[:, None])
                 near = (distance <= within) | (distance == distance.min(axis=1, keepdims=True))
+                past = at + side * max(2 * within, points[1] - points[0])  # (a cell of the rule at least)
+                outer = np.abs(points[None, :] - past[:, None]).argmin(axis=1)
+                beyond = (past < var.lo) | (past > var.hi)
                 memberships: dict[str, tuple[np.ndarray, np.ndarray]] = {}
                 step = max(1, _SAMPLES // resolution)  # (rows of the sets held at once, as _discrete)
                 for start in range(0, len(x), step):
                     rows = slice(start, start + step)
                     y = _sampled_sets(pieces, points, inference, rows, memberships)
                     top = y.max(axis=1)
-                    gap[rows] = np.where(top > 0, top - np.where(near[rows], y, 0.0).max(axis=1), np.nan)
+                    here = np.where(near[rows], y, 0.0).max(axis=1)
+                    falls = beyond[rows] | (y[np.arange(len(y)), outer[rows]] < here) | (side == 0)
+                    gap[rows] = np.where(top > 0, np.where(falls, top - here, np.inf), np.nan)
                     for k, depth in enumerate(depths):
                         band = (y > 0) & (y >= top[:, None] - depth)
                         means[rows, k] = (band * points).sum(axis=1) / band.sum(axis=1)
@@ -255,7 +264,11 @@ class ReferenceEngine:
                                      np.where(np.abs(kinks - at[:, None]) <= within, kinks, at[:, None])], axis=1)
             here = np.maximum(_aggregate(pieces, window, "left", inference),
                               _aggregate(pieces, window, "right", inference)).max(axis=1)
-            gap = np.where(top > _TOL, top - here, np.nan)
+            past = (at + side * 2 * within)[:, None]
+            outside = np.maximum(_aggregate(pieces, past, "left", inference),
+                                 _aggregate(pieces, past, "right", inference))[:, 0]
+            falls = (outside < here) | (side == 0)
+            gap = np.where(top > _TOL, np.where(falls, top - here, np.inf), np.nan)
             for k, depth in enumerate(depths):
                 floor = (top - depth)[:, None]
                 # each linear piece's stretch at or above the floor

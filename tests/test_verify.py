@@ -247,3 +247,27 @@ def test_the_max_error_diagnostic_names_the_worst_point_and_thin_firing():
         _check_errors([(rb, controller)], {"gap": (len(raw), [error])}, 0.5)
     text = str(refused.value)
     assert "worst at x = 0.001, z = 0.002:" in text and "every rule fires below 0.002 there" in text, text
+
+
+def test_a_smallest_of_maxima_inside_a_plateau_stays_an_error():
+    """A clipped plateau is flat in the exact set as in any set its strengths can give: B clipped
+    at 0.75 tops on 7.5 .. 8.5, and 8 is on its top but not its smallest point: 0.5 off (5%), not
+    a maximum of a nearby set; 7.5 is the exact one."""
+    rb = fuzzyc.loads("""
+rulebase plateau {
+    input x 0 .. 10 { partition L@0 H@10 }
+    output y 0 .. 10 {
+        term A = triangle(0, 2, 4)
+        term B = triangle(6, 8, 10)
+        default 5
+    }
+    inference { defuzzify = smallest_of_maxima }
+    if x is L then y is A
+    if x is H then y is B
+}
+""", "plateau.fuzzy").rulebases[0]
+    x_step, y_step = float(verify._step(rb.inputs[0])), float(verify._step(rb.outputs[0]))
+    raw = np.round(np.array([[7.5]]) / x_step).astype(np.int64)
+    for output, percent in ((8.0, 5.0), (7.5, 0.0)):
+        [error] = verify.accuracy(rb, raw, np.round(np.array([[output]]) / y_step).astype(np.int64))
+        assert error.max_percent == pytest.approx(percent, abs=0.06) and error.hanging == 0, (output, error)
