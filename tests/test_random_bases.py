@@ -55,7 +55,7 @@ def test_every_random_base_compiles_table_driven(corpus):
 
 
 @pytest.mark.parametrize("part", range(4))
-def test_random_bases_are_within_half_a_percent_or_refused(part):
+def test_every_well_posed_random_base_is_within_half_a_percent(part):
     """Compile's own check on every well-posed base (a quarter of the seeds a test, so that
     the workers share them)."""
     errors, refused = {}, []
