@@ -56,8 +56,8 @@ def test_every_random_base_compiles_table_driven(corpus):
 
 @pytest.mark.parametrize("part", range(4))
 def test_every_well_posed_random_base_is_within_half_a_percent(part):
-    """Compile's own check on every well-posed base (a quarter of the seeds a test, so that
-    the workers share them)."""
+    """Compile's own check on every well-posed base, a quarter of the seeds a test (the
+    corpus is compiled once: _compiled keeps it)."""
     errors, refused = {}, []
     for seed in SEEDS[part::4]:
         _, rb, controller = _compiled(seed)
