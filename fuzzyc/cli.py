@@ -327,7 +327,7 @@ def cmd_compile(args) -> int:
             for e in errors:
                 unit = f" {e.unit}" if e.unit else ""
                 print(f"    {e.name:<10} max {e.max_error:.4g}{unit} ({e.max_percent:.3f}% of range), "
-                      f"mean {e.mean_error:.3g}{unit} ({e.mean_percent:.4f}%){verify.hanging_note(e)}")
+                      f"mean {e.mean_error:.3g}{unit} ({e.mean_percent:.4f}%){verify.error_notes(e)}")
     return EXIT_OK
 
 
@@ -346,13 +346,14 @@ THIN_FIRING = 1.0 / 256  # the --max-error diagnostic: below this (128 Q15 steps
 def _check_errors(built, measured, max_error: float) -> None:
     """A compiled output farther than --max-error (% of its range) from the
     reference is an error: never a silent bad controller."""
+    from . import verify
+
     problems = []
     for rb, controller in built:
         _, errors = measured[controller.name]
         for e, output in zip(errors, controller.outputs):
             if e.max_percent > max_error:
                 var = next(v for v in rb.outputs if v.name == output.name)
-                where = ", ".join(f"{v.name} = {x:.6g}" for v, x in zip(rb.inputs, e.worst))
                 note = "raise --max-error, give the output a finer step or `resolution = N`, or simplify its terms"
                 if e.strongest < THIN_FIRING:
                     note = (f"every rule fires below {e.strongest:.2g} there, at the edge of the rules' cover, "
@@ -361,7 +362,7 @@ def _check_errors(built, measured, max_error: float) -> None:
                 problems.append(Diagnostic(
                     ERROR, f"output '{output.name}' of '{controller.name}' compiles with an error of "
                            f"{e.max_percent:.3f}% of its range (mean {e.mean_percent:.3f}%), more than "
-                           f"--max-error {max_error:g}%: {_method(controller, output)}; worst at {where}: "
+                           f"--max-error {max_error:g}%: {_method(controller, output)}; worst at {verify.worst_point(e)}: "
                            f"{e.compiled:.6g} compiled, {e.exact:.6g} exact",
                     Span(getattr(rb, "source_path", "") or controller.source_path, var.line, 1), note))
     if problems:

@@ -41,8 +41,9 @@ class OutputError:
     max_percent: float  # of the output's range
     mean_percent: float
     hanging: int = 0  # points measured against strengths rounded to 2^-11, or bisectors to 2^-11 (see accuracy)
-    # the worst point: its inputs, the compiled and the exact output there, and its strongest rule's strength
-    worst: tuple[float, ...] = ()
+    # the worst point: its inputs (name, value), the compiled and the exact output there, and its
+    # strongest rule's strength
+    worst: tuple[tuple[str, float], ...] = ()
     compiled: float = float("nan")
     exact: float = float("nan")
     strongest: float = float("nan")
@@ -250,7 +251,8 @@ def accuracy(rb: model.RuleBase, raw_in: np.ndarray, raw_out: np.ndarray) -> lis
             else float("nan")
         result.append(OutputError(var.name, var.unit, float(error[:, j].max()), float(error[:, j].mean()),
                                   float(100 * error[:, j].max() / width), float(100 * error[:, j].mean() / width),
-                                  int(hanging[:, j].sum()), tuple(float(v) for v in physical[k]),
+                                  int(hanging[:, j].sum()),
+                                  tuple((v.name, float(x)) for v, x in zip(rb.inputs, physical[k])),
                                   float(raw_out[k, j] * steps_out[j]), float(exact[k, j]), strongest))
     return result
 
@@ -341,9 +343,16 @@ def verify(program: model.Program, rb: model.RuleBase | model.Controller, contro
     return report
 
 
-def hanging_note(error: OutputError) -> str:
-    """The report's note of the points measured at the degrees' resolution (see accuracy)."""
-    return f"; {error.hanging} points hang on sub-resolution differences" if error.hanging else ""
+def error_notes(error: OutputError) -> str:
+    """The report's notes: the points measured at the degrees' resolution (see accuracy), and
+    where the error is largest."""
+    hang = f"; {error.hanging} points hang on sub-resolution differences" if error.hanging else ""
+    return hang + (f"; worst at {worst_point(error)}" if error.max_error > 0 else "")
+
+
+def worst_point(error: OutputError) -> str:
+    """The inputs of the output's worst point, as `name = value, ...`."""
+    return ", ".join(f"{name} = {value:.6g}" for name, value in error.worst)
 
 
 def render_report(report: Report) -> str:
@@ -358,7 +367,7 @@ def render_report(report: Report) -> str:
     for e in report.errors:
         unit = f" {e.unit}" if e.unit else ""
         lines.append(f"    {e.name:<10} max {e.max_error:.4g}{unit} ({e.max_percent:.3f}% of range), "
-                     f"mean {e.mean_error:.3g}{unit} ({e.mean_percent:.4f}%){hanging_note(e)}")
+                     f"mean {e.mean_error:.3g}{unit} ({e.mean_percent:.4f}%){error_notes(e)}")
     if report.strategy == "composite":
         pass  # its rule bases' overlaps are reported when their own files are verified
     elif report.overlapped:

@@ -240,7 +240,10 @@ def test_the_max_error_diagnostic_names_the_worst_point_and_thin_firing():
     raw = np.round(np.array([[0.001, 0.002], [0.5, 0.5], [1.0, 0.0]]) / steps).astype(np.int64)
     python = verify.load_python_module(verify.render(controller, "python")["gap.py"], "gap")
     [error] = verify.accuracy(rb, raw, python.eval_raw(raw))
-    assert error.worst == pytest.approx((0.001, 0.002), abs=1e-4) and error.strongest == pytest.approx(0.002, abs=1e-4)
+    assert [name for name, _ in error.worst] == ["x", "z"]
+    assert [v for _, v in error.worst] == pytest.approx([0.001, 0.002], abs=1e-4)
+    assert error.strongest == pytest.approx(0.002, abs=1e-4)
+    assert verify.error_notes(error) == "; worst at x = 0.001, z = 0.002"
     assert abs(error.compiled - error.exact) >= error.max_error - 1e-9  # (the error may be the rounded reference's)
     assert error.max_percent > 0.5
     with pytest.raises(CompileError) as refused:
