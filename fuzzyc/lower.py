@@ -988,8 +988,14 @@ def _eval_ram(c: ir.Controller) -> int:
     summed = [o for o in maxima if o.sample_aggregation != "max"]  # summed maxima: kinks of the sums
     fired = [o for o in every_maxima if o.sample_aggregation != "max"]  # the firing lists: theirs, summed bisectors'
     fired_rules = [ir.concluding(c.rules, o.index) for o in fired]
-    traps = [len(o.terms) if o.sample_aggregation == "max" else max(1, ir.concluding(c.rules, o.index))
-             for o in bisectors]
+    # the exact bisectors' arrays (templates/c/bisector.c.j2), sized by the largest of them: T
+    # trapezoids (5 words) and K kinks; the max path keeps the trapezoids, two words a trapezoid
+    # and two a kink, the sum path the trapezoids and four words a kink, and some 12 scalars
+    traps = max([len(o.terms) if o.sample_aggregation == "max" else max(1, ir.concluding(c.rules, o.index))
+                 for o in bisectors], default=0)
+    kinks = max([4 * len(o.terms) if o.sample_aggregation == "max" else
+                 min(4 * len(o.terms) + 2 * ir.concluding(c.rules, o.index), 4 * max(1, ir.concluding(c.rules, o.index)))
+                 for o in bisectors], default=0)
     centres = [o for o in outs if o.method == "centroid" and o.sample_aggregation != "max"]  # centres of sums
     summed_rules = [ir.concluding(c.rules, o.index) for o in summed]
     lifted = [o for o in outs if o.method == "sampled" and o.sample_aggregation != "max" and o.levels == "wide"]
@@ -1010,7 +1016,8 @@ def _eval_ram(c: ir.Controller) -> int:
         + c.mask_words * any(i.table or i.trapezoids for i in c.inputs)  # active, in those fuzzifiers' loops
         + (4 * max(len(o.terms) for o in maxima) if maxima else 0)  # read_maxima's lefts, rights, lengths, middles
         + (2 * max(4 * len(o.terms) + 2 * n for o, n in zip(summed, summed_rules)) if summed else 0)  # its xs, vs
-        + (15 * max(traps) + 24 if bisectors else 0)  # trapezoids, us, vs, bisect's xs, areas; their scalars
+        + (7 * traps + 2 * kinks if any(o.sample_aggregation == "max" for o in bisectors) else 0)
+        + (5 * traps + 4 * kinks + 12 if any(o.sample_aggregation != "max" for o in bisectors) else 0)
         + ir.condition_depth(c.rules)  # the conditions' stack (ir: strength, condition)
         + 4)  # scalars
     return 4 * words
