@@ -548,6 +548,24 @@ def concluding(rules, output: int) -> int:
     return sum(r.consequents[output] != NO_TERM for r in rules)
 
 
+def bisector_sizes(outputs, rules) -> tuple[int, int]:
+    """(trapezoids, kinks): the lengths of the exact bisectors' arrays (see maxima, bisector),
+    the largest of any bisector output (1, 1 without one): a max bisector's terms and four
+    corners a term; a summed one's concluding rules and their corners, at most four a rule and
+    at most four a term plus two clip points a rule."""
+    traps, kinks = [1], [1]
+    for o in outputs:
+        if o.method == "maxima" and o.defuzzify == "bisector":
+            if o.sample_aggregation == "max":
+                traps.append(len(o.terms))
+                kinks.append(4 * len(o.terms))
+            else:
+                n = concluding(rules, o.index)
+                traps.append(max(1, n))
+                kinks.append(min(4 * len(o.terms) + 2 * n, 4 * max(1, n)))
+    return max(traps), max(kinks)
+
+
 @dataclass(frozen=True)
 class Sizes:
     """What the generated code needs, as values: reported and exported as macros."""

@@ -988,14 +988,10 @@ def _eval_ram(c: ir.Controller) -> int:
     summed = [o for o in maxima if o.sample_aggregation != "max"]  # summed maxima: kinks of the sums
     fired = [o for o in every_maxima if o.sample_aggregation != "max"]  # the firing lists: theirs, summed bisectors'
     fired_rules = [ir.concluding(c.rules, o.index) for o in fired]
-    # the exact bisectors' arrays (templates/c/bisector.c.j2), sized by the largest of them: T
-    # trapezoids (5 words) and K kinks; the max path keeps the trapezoids, two words a trapezoid
-    # and two a kink, the sum path the trapezoids and four words a kink, and some 12 scalars
-    traps = max([len(o.terms) if o.sample_aggregation == "max" else max(1, ir.concluding(c.rules, o.index))
-                 for o in bisectors], default=0)
-    kinks = max([4 * len(o.terms) if o.sample_aggregation == "max" else
-                 min(4 * len(o.terms) + 2 * ir.concluding(c.rules, o.index), 4 * max(1, ir.concluding(c.rules, o.index)))
-                 for o in bisectors], default=0)
+    # the exact bisectors' arrays (ir.bisector_sizes): T trapezoids (5 words) and K kinks;
+    # the max path keeps the trapezoids, two words a trapezoid and two a kink, the sum path the
+    # trapezoids, four words a kink and some 12 scalars
+    traps, kinks = ir.bisector_sizes(c.outputs, c.rules)
     centres = [o for o in outs if o.method == "centroid" and o.sample_aggregation != "max"]  # centres of sums
     summed_rules = [ir.concluding(c.rules, o.index) for o in summed]
     lifted = [o for o in outs if o.method == "sampled" and o.sample_aggregation != "max" and o.levels == "wide"]

@@ -89,6 +89,7 @@ def _rules_view(c: ir.Controller) -> dict:
     bisectors = [o for o in maxima if o.defuzzify == "bisector"]
     extrema = [o for o in maxima if o.defuzzify != "bisector"]
     depth = max((len(r.members) for o in c.outputs for r in o.overlaps), default=0)
+    bisector_sizes = ir.bisector_sizes(c.outputs, c.rules)
     return dict(
         maxima=bool(maxima), maxima_terms=max([len(o.terms) for o in maxima] or [1]),
         maxima_corners=[z for o in c.outputs for z in (o.corners or ((0, 0, 0, 0),) * len(o.terms))],
@@ -105,11 +106,7 @@ def _rules_view(c: ir.Controller) -> dict:
         reads_levels=not c.outputs or not all(o.method == "maxima" and o.defuzzify == "bisector"
                                               and o.sample_aggregation != "max" for o in c.outputs),
         summed_extrema=any(o.sample_aggregation != "max" for o in extrema) if bisectors else bool(summed),
-        bisector_traps=max([len(o.terms) if o.sample_aggregation == "max" else max(1, concluding[o.index])
-                            for o in bisectors] or [1]),
-        bisector_kinks=max([4 * len(o.terms) if o.sample_aggregation == "max"
-                            else min(4 * len(o.terms) + 2 * concluding[o.index], 4 * max(1, concluding[o.index]))
-                            for o in bisectors] or [1]),
+        bisector_traps=bisector_sizes[0], bisector_kinks=bisector_sizes[1],
         summed_centroids=bool(summed_centroids),
         lifted_sums=lifted_sums(c),
         rule_shifts=[o.rule_shift if o in summed_centroids else 0xFF for o in c.outputs],
