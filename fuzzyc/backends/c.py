@@ -5,8 +5,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from .. import ir
-from .view import (combined_view, condition_view, environment, hedge_view, level_folds, lifted_sets, lifted_sums,
-                   norm_view, offsets, sampled_norms, strides)
+from .view import (bisector_view, combined_view, condition_view, environment, hedge_view, level_folds, lifted_sets,
+                   lifted_sums, norm_view, offsets, sampled_norms, strides)
 
 
 @dataclass(frozen=True)
@@ -85,8 +85,7 @@ def _rules_view(c: ir.Controller) -> dict:
     summed = [o for o in maxima if o.sample_aggregation != "max"]
     summed_centroids = [o for o in c.outputs if o.method == "centroid" and o.sample_aggregation != "max"]
     concluding = [ir.concluding(c.rules, o.index) for o in c.outputs]
-    # the exact bisectors (ir: maxima, bisector) beside the maxima proper, each reader emitted where used
-    bisectors = [o for o in maxima if o.defuzzify == "bisector"]
+    # the maxima proper, beside the exact bisectors (ir: maxima, bisector): each reader emitted where used
     extrema = [o for o in maxima if o.defuzzify != "bisector"]
     depth = max((len(r.members) for o in c.outputs for r in o.overlaps), default=0)
     bisector_sizes = ir.bisector_sizes(c.outputs, c.rules)
@@ -99,13 +98,11 @@ def _rules_view(c: ir.Controller) -> dict:
         sample_count=sample_counts, sample_offset=sample_offsets, sample_values=sample_values or [0],
         per_rule=any(o.sample_aggregation != "max" for o in sampled),
         summed_maxima=bool(summed),
-        bisectors=bool(bisectors), extrema=bool(extrema),
-        max_bisectors=any(o.sample_aggregation == "max" for o in bisectors),
-        sum_bisectors=any(o.sample_aggregation != "max" for o in bisectors),
+        **bisector_view(c),
         maxima_extrema=bool(extrema),  # read_maxima (referenced wherever some maxima output is no bisector)
         reads_levels=not c.outputs or not all(o.method == "maxima" and o.defuzzify == "bisector"
                                               and o.sample_aggregation != "max" for o in c.outputs),
-        summed_extrema=any(o.sample_aggregation != "max" for o in extrema) if bisectors else bool(summed),
+        summed_extrema=any(o.sample_aggregation != "max" for o in extrema),
         bisector_traps=bisector_sizes[0], bisector_kinks=bisector_sizes[1],
         summed_centroids=bool(summed_centroids),
         lifted_sums=lifted_sums(c),

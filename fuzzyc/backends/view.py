@@ -136,6 +136,14 @@ def lifted_sums(c: ir.Controller) -> bool:
     return any(o.method == "centroid" and o.sample_aggregation != "max" and o.levels == "wide" for o in c.outputs)
 
 
+def bisector_view(c: ir.Controller) -> dict:
+    """Whether some output takes the exact bisector (ir: maxima, bisector), under max or under
+    sum aggregation."""
+    bisectors = [o for o in c.outputs if o.method == "maxima" and o.defuzzify == "bisector"]
+    return dict(bisectors=bool(bisectors), max_bisectors=any(o.sample_aggregation == "max" for o in bisectors),
+                sum_bisectors=any(o.sample_aggregation != "max" for o in bisectors))
+
+
 def lifted_sets(c: ir.Controller) -> dict:
     """Whether some sampled output folds its rules' sets lifted (lifted_sets, ir: sampled,
     lifted) and whether some summed maxima output lifts its rules' strengths alike
