@@ -325,9 +325,7 @@ def cmd_compile(args) -> int:
             print(f"  error against the reference engine ({count} points: prototypes, breakpoints, "
                   f"bounds and {args.samples} random):")
             for e in errors:
-                unit = f" {e.unit}" if e.unit else ""
-                print(f"    {e.name:<10} max {e.max_error:.4g}{unit} ({e.max_percent:.3f}% of range), "
-                      f"mean {e.mean_error:.3g}{unit} ({e.mean_percent:.4f}%){verify.error_notes(e)}")
+                print(verify.error_line(e))
     return EXIT_OK
 
 

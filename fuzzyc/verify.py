@@ -215,34 +215,33 @@ def accuracy(rb: model.RuleBase, raw_in: np.ndarray, raw_out: np.ndarray) -> lis
         hanging[far] = rounded < error[far] - steps_out  # (counted where that changes it by more than a step)
         error[far] = np.minimum(error[far], rounded)
         for j, var in enumerate(rb.outputs):
-            # a bisector that splits the exact set's area in halves to within that
-            # resolution is one: where half the area lies in one of two far pieces to
-            # 1e-4, the exact bisector jumps between them for a change that small
-            if rb.inference_for(var).defuzzify == "bisector":
-                rows = far[error[far, j] > steps_out[j]]
-                if len(rows):
-                    share = engine.area_fraction(physical[rows], j, raw_out[rows, j] * steps_out[j])
-                    split = np.abs(share - 0.5) <= TABLE_TOLERANCE
-                    hanging[rows[split], j] = True
-                    error[rows[split], j] = 0.0
-            # maxima the same way: a compiled smallest or largest of maxima within half that
-            # resolution of the exact set's top is the exact one of a set changed by at most
-            # the resolution, and a compiled mean of maxima is measured also against the means
-            # of the set raised to its top where it is within 2^-15 .. 2^-11 of it
-            elif rb.inference_for(var).defuzzify in MAXIMA:
-                rows = far[error[far, j] > steps_out[j]]
-                if len(rows):
-                    at = raw_out[rows, j] * steps_out[j]
-                    gap, means = engine.maxima_band(physical[rows], j, at, _BANDS, steps_out[j] / 2)
-                    if rb.inference_for(var).defuzzify == "mean_of_maxima":
-                        banded = np.nanmin(np.abs(means - at[:, None]), axis=1, initial=np.inf)
-                        moved = banded < error[rows, j] - steps_out[j]
-                        hanging[rows[moved], j] = True
-                        error[rows[moved], j] = banded[moved]
-                    else:
-                        top = gap <= TABLE_TOLERANCE / 2
-                        hanging[rows[top], j] = True
-                        error[rows[top], j] = 0.0
+            method = rb.inference_for(var).defuzzify
+            rows = far[error[far, j] > steps_out[j]]
+            if not len(rows) or (method != "bisector" and method not in MAXIMA):
+                continue
+            at = raw_out[rows, j] * steps_out[j]
+            if method == "bisector":
+                # a bisector that splits the exact set's area in halves to within that
+                # resolution is one: where half the area lies in one of two far pieces to
+                # 1e-4, the exact bisector jumps between them for a change that small
+                found = np.abs(engine.area_fraction(physical[rows], j, at) - 0.5) <= TABLE_TOLERANCE
+                hanging[rows[found], j] = True
+                error[rows[found], j] = 0.0
+                continue
+            # the maxima the same way: a compiled smallest or largest of maxima within half
+            # that resolution of the exact set's top, where the set falls beyond it, is the
+            # exact one of a set changed by at most the resolution, and a compiled mean of
+            # maxima is measured also against the means of the set raised to its top where it
+            # is within 2^-15 .. 2^-11 of it (ReferenceEngine.maxima_band)
+            gap, means = engine.maxima_band(physical[rows], j, at, _BANDS, steps_out[j] / 2)
+            if method == "mean_of_maxima":
+                banded = np.nanmin(np.abs(means - at[:, None]), axis=1, initial=np.inf)
+                found = banded < error[rows, j] - steps_out[j]
+                error[rows[found], j] = banded[found]
+            else:
+                found = gap <= TABLE_TOLERANCE / 2
+                error[rows[found], j] = 0.0
+            hanging[rows[found], j] = True
     result = []
     for j, var in enumerate(rb.outputs):
         width = var.hi - var.lo
@@ -343,11 +342,15 @@ def verify(program: model.Program, rb: model.RuleBase | model.Controller, contro
     return report
 
 
-def error_notes(error: OutputError) -> str:
-    """The report's notes: the points measured at the degrees' resolution (see accuracy), and
-    where the error is largest."""
-    hang = f"; {error.hanging} points hang on sub-resolution differences" if error.hanging else ""
-    return hang + (f"; worst at {worst_point(error)}" if error.max_error > 0 else "")
+def error_line(e: OutputError) -> str:
+    """One output's line of the error reports (`verify`, `compile --report`): its largest and
+    mean error, the points measured at the degrees' resolution (see accuracy), and where the
+    error is largest."""
+    unit = f" {e.unit}" if e.unit else ""
+    hang = f"; {e.hanging} points hang on sub-resolution differences" if e.hanging else ""
+    return (f"    {e.name:<10} max {e.max_error:.4g}{unit} ({e.max_percent:.3f}% of range), "
+            f"mean {e.mean_error:.3g}{unit} ({e.mean_percent:.4f}%){hang}"
+            + (f"; worst at {worst_point(e)}" if e.max_error > 0 else ""))
 
 
 def worst_point(error: OutputError) -> str:
@@ -364,10 +367,7 @@ def render_report(report: Report) -> str:
     if report.m68k_points:
         lines.append(f"  CPU32 (qemu) against host C: {report.m68k_mismatches} mismatches in {report.m68k_points} points")
     lines.append("  error against the reference engine:")
-    for e in report.errors:
-        unit = f" {e.unit}" if e.unit else ""
-        lines.append(f"    {e.name:<10} max {e.max_error:.4g}{unit} ({e.max_percent:.3f}% of range), "
-                     f"mean {e.mean_error:.3g}{unit} ({e.mean_percent:.4f}%){error_notes(e)}")
+    lines.extend(error_line(e) for e in report.errors)
     if report.strategy == "composite":
         pass  # its rule bases' overlaps are reported when their own files are verified
     elif report.overlapped:

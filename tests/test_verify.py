@@ -243,7 +243,7 @@ def test_the_max_error_diagnostic_names_the_worst_point_and_thin_firing():
     assert [name for name, _ in error.worst] == ["x", "z"]
     assert [v for _, v in error.worst] == pytest.approx([0.001, 0.002], abs=1e-4)
     assert error.strongest == pytest.approx(0.002, abs=1e-4)
-    assert verify.error_notes(error) == "; worst at x = 0.001, z = 0.002"
+    assert verify.error_line(error).endswith("%); worst at x = 0.001, z = 0.002")  # (and no hanging note)
     assert abs(error.compiled - error.exact) >= error.max_error - 1e-9  # (the error may be the rounded reference's)
     assert error.max_percent > 0.5
     with pytest.raises(CompileError) as refused:
