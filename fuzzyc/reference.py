@@ -171,6 +171,13 @@ class ReferenceEngine:
                 out[start:start + chunk, j] = columns[var.name] = self._defuzzify(var, strengths, columns)
         return out
 
+    def _output_pieces(self, x, output: int):
+        """(x clamped, output `output`'s variable, its inference, its pieces at x): what
+        area_fraction and maxima_band read the aggregated set from."""
+        x = self.clamp(x)
+        var = self.rulebase.outputs[output]
+        return x, var, self.rulebase.inference_for(var), self._pieces(var, self.firing(x))
+
     def area_fraction(self, x, output: int, at: np.ndarray) -> np.ndarray:
         """Per input row, the share of output `output`'s aggregated set's area that
         lies left of `at` (on the discrete rule's points where the output takes it:
@@ -180,10 +187,7 @@ class ReferenceEngine:
         area to 1e-4 (two far pieces alike), the bisector jumps from one to the
         other for a change that small: `verify` asks whether a compiled bisector
         splits the exact set to within the degrees' resolution there."""
-        x = self.clamp(x)
-        var = self.rulebase.outputs[output]
-        inference = self.rulebase.inference_for(var)
-        pieces = self._pieces(var, self.firing(x))
+        x, var, inference, pieces = self._output_pieces(x, output)
         at = np.asarray(at, dtype=float)
         if not pieces:  # no rule concludes it
             return np.full(len(x), np.nan)
@@ -193,11 +197,8 @@ class ReferenceEngine:
                 points = sample_points(var.lo, var.hi, resolution, inference.sampling)
                 nearest = np.abs(points[None, :] - at[:, None]).argmin(axis=1)
                 share = np.empty(len(x))
-                memberships: dict[str, tuple[np.ndarray, np.ndarray]] = {}
-                step = max(1, _SAMPLES // resolution)  # (rows of the sets held at once, as _discrete)
-                for start in range(0, len(x), step):
-                    rows = slice(start, start + step)
-                    running = np.cumsum(_sampled_sets(pieces, points, inference, rows, memberships), axis=1)
+                for rows, sets in _sets_by_chunk(pieces, points, inference, len(x)):
+                    running = np.cumsum(sets, axis=1)
                     share[rows] = running[np.arange(len(running)), nearest[rows]] / running[:, -1]
                 return share
             a, b, ua, ub = _linear_pieces(pieces, var.lo, var.hi, inference)
@@ -225,11 +226,8 @@ class ReferenceEngine:
         maxima of a set changed by 2g (raised there, lowered beside it) that keeps its
         plateaus flat, so `verify` asks whether a compiled maximum is that of a set within
         the degrees' resolution of the exact one."""
-        x = self.clamp(x)
-        var = self.rulebase.outputs[output]
-        inference = self.rulebase.inference_for(var)
+        x, var, inference, pieces = self._output_pieces(x, output)
         side = {"smallest_of_maxima": -1, "largest_of_maxima": 1}.get(inference.defuzzify, 0)  # its outer side
-        pieces = self._pieces(var, self.firing(x))
         at = np.asarray(at, dtype=float)
         gap, means = np.full(len(x), np.nan), np.full((len(x), len(depths)), np.nan)
         if not pieces:  # no rule concludes it
@@ -243,11 +241,7 @@ class ReferenceEngine:
                 past = at + side * max(2 * within, points[1] - points[0])  # (a cell of the rule at least)
                 outer = np.abs(points[None, :] - past[:, None]).argmin(axis=1)
                 beyond = (past < var.lo) | (past > var.hi)
-                memberships: dict[str, tuple[np.ndarray, np.ndarray]] = {}
-                step = max(1, _SAMPLES // resolution)  # (rows of the sets held at once, as _discrete)
-                for start in range(0, len(x), step):
-                    rows = slice(start, start + step)
-                    y = _sampled_sets(pieces, points, inference, rows, memberships)
+                for rows, y in _sets_by_chunk(pieces, points, inference, len(x)):
                     top = y.max(axis=1)
                     here = np.where(near[rows], y, 0.0).max(axis=1)
                     falls = beyond[rows] | (y[np.arange(len(y)), outer[rows]] < here) | (side == 0)
@@ -422,15 +416,20 @@ def _discrete(pieces, var: model.Variable, inference, method: str, resolution: i
     (pyfuzzylite 8, fuzzylite/defuzzifier.py), the aggregated set sampled as its
     Aggregated term does: implication of each level and term, then aggregation."""
     x = sample_points(var.lo, var.hi, resolution, inference.sampling)
-    n = len(pieces[0][1])
-    out = np.empty(n)
-    step = max(1, _SAMPLES // resolution)
-    memberships: dict[str, tuple[np.ndarray, np.ndarray]] = {}
-    for start in range(0, n, step):
-        rows = slice(start, start + step)
-        total = _sampled_sets(pieces, x, inference, rows, memberships)
+    out = np.empty(len(pieces[0][1]))
+    for rows, total in _sets_by_chunk(pieces, x, inference, len(out)):
         out[rows] = (_matlab_rule if inference.sampling == "matlab" else _discrete_rule)(x[None, :], total, method)
     return out
+
+
+def _sets_by_chunk(pieces, x: np.ndarray, inference, n: int):
+    """(rows, their aggregated sets at the points x) for the n rows of `pieces`, as many rows
+    at a time as _SAMPLES values hold, each term's degrees at x computed once."""
+    memberships: dict[str, tuple[np.ndarray, np.ndarray]] = {}
+    step = max(1, _SAMPLES // len(x))
+    for start in range(0, n, step):
+        rows = slice(start, start + step)
+        yield rows, _sampled_sets(pieces, x, inference, rows, memberships)
 
 
 def _sampled_sets(pieces, x: np.ndarray, inference, rows: slice,
