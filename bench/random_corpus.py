@@ -57,21 +57,32 @@ def table_text(rules: int) -> str:
     return "\n".join(lines + ["    }", "}"]) + "\n"
 
 
+# `fuzzyc compile` that writes its own peak resident memory (VmHWM) last on stderr: the rusage of a
+# child counts the parent's resident size at the fork as the child's peak (Linux keeps the larger
+# across exec), and this process holds the corpus's controllers by then
+_MEASURED_COMPILE = """import atexit, sys
+atexit.register(lambda: sys.stderr.write(next(l for l in open('/proc/self/status') if l.startswith('VmHWM'))))
+from fuzzyc.cli import main
+sys.exit(main())
+"""
+
+
 def scale(work: Path) -> None:
     print("default compile (with its error check) of 4-input tables, one child process each:")
     for rules in (100, 1000, 6561):
         path = work / f"table{rules}.fuzzy"
         path.write_text(table_text(rules))
         started = time.perf_counter()
-        child = subprocess.Popen([sys.executable, "-m", "fuzzyc.cli", "compile", str(path), "-o", str(work / "out")],
+        child = subprocess.Popen([sys.executable, "-c", _MEASURED_COMPILE, "compile", str(path), "-o", str(work / "out")],
                                  stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
-        stderr = child.stderr.read()
-        _, code, usage = os.wait4(child.pid, 0)  # this child's own CPU time and peak memory
+        stderr = child.stderr.read().strip().splitlines()
+        _, code, usage = os.wait4(child.pid, 0)  # this child's own CPU time
         wall = time.perf_counter() - started
         code = os.waitstatus_to_exitcode(code)
-        status = "ok" if code == 0 else f"exit {code}: {stderr.strip()[:200]}"
+        peak = int(stderr.pop().split()[1]) / 1024 if stderr and stderr[-1].startswith("VmHWM") else float("nan")
+        status = "ok" if code == 0 else f"exit {code}: {' '.join(stderr)[:200]}"
         print(f"  {rules:>5} rules: {wall:6.1f} s wall, {usage.ru_utime + usage.ru_stime:6.1f} s CPU, "
-              f"peak {usage.ru_maxrss / 1024:6.0f} MB  {status}")
+              f"peak {peak:6.0f} MB  {status}")
 
 
 def main(argv=None) -> int:
