@@ -158,6 +158,39 @@ class Apply(Expression):
         return np.asarray(function(*(arg._evaluate(values) for arg in self.args)), np.float64)
 
 
+def affine(formula: Expression) -> tuple[float, dict[str, float]] | None:
+    """(constant, {name: coefficient}) when the formula is a constant plus a sum of
+    coefficients times variables (`(WTV * 0.6) + 1.2 + OW * 0.6`, `-x / 4`), else
+    None: a Takagi-Sugeno formula of that form is a linear term, which the rules
+    strategy compiles, where any other formula takes a control surface."""
+    if not formula.variables:
+        value = float(formula.evaluate({}))
+        return (value, {}) if np.isfinite(value) else None
+    if isinstance(formula, Var):
+        return 0.0, {formula.name: 1.0}
+    if not isinstance(formula, Apply) or formula.op not in ("+", "-", "~", "*", "/"):
+        return None
+    parts = [affine(arg) for arg in formula.args]
+    if any(part is None for part in parts):
+        return None
+    if formula.op == "~":
+        return _scaled(parts[0], -1.0)
+    left, right = parts
+    if formula.op in ("+", "-"):
+        sign = 1.0 if formula.op == "+" else -1.0
+        names = left[1].keys() | right[1].keys()
+        return left[0] + sign * right[0], {n: left[1].get(n, 0.0) + sign * right[1].get(n, 0.0) for n in names}
+    if formula.op == "*" and not (left[1] and right[1]):  # one side a constant
+        return _scaled(right, left[0]) if not left[1] else _scaled(left, right[0])
+    if formula.op == "/" and not right[1] and right[0] != 0.0:
+        return _scaled(left, 1.0 / right[0])
+    return None
+
+
+def _scaled(part: tuple[float, dict[str, float]], factor: float) -> tuple[float, dict[str, float]]:
+    return part[0] * factor, {n: c * factor for n, c in part[1].items()}
+
+
 def _wrap(node: Expression, level: int) -> str:
     return node.text if node.level >= level else f"({node.text})"
 

@@ -33,7 +33,7 @@ from itertools import product
 
 import numpy as np
 
-from . import ir, model, norms, terms
+from . import expression, ir, model, norms, terms
 from .diagnostics import CompileError, Diagnostic, ERROR, Span
 from .lower_centroid import PolynomialUnsupported, area_scale, centroid_output, term_polynomial
 from .lower_bisector import applies as bisector_applies
@@ -792,6 +792,7 @@ def _output(rb: model.RuleBase, var: model.Variable, index: int) -> ir.Output:
     if var.terms[0].is_point and inf.defuzzify in MAXIMA + ("bisector",):
         raise Unsupported(f"point output '{var.name}' is defuzzified by {inf.defuzzify}, which only a control "
                           "surface tabulates")
+    var = _formulas_as_linear(rb, var)
     formulas = [t.name for t in var.terms if t.shape == "formula"]
     if formulas:
         raise Unsupported(f"output '{var.name}' has formula terms ({', '.join(formulas)}), which only a control "
@@ -885,6 +886,33 @@ def _polynomial_output(var: model.Variable, common: dict, inf: model.Inference) 
 def _shapes(var: model.Variable) -> list[tuple[float, float, float, float]]:
     """Each trapezoid-family term's corners a, b, c, d as coordinates (0 .. 1 over the universe)."""
     return [tuple(_coordinate(var, p) for p in _trapezoid_corners(t)) for t in var.terms]
+
+
+def _formulas_as_linear(rb: model.RuleBase, var: model.Variable) -> model.Variable:
+    """The output with its formula terms as linear terms where every one is affine in
+    the inputs (jFuzzyLogic's `FUNCTION (AC * 0.1)`, fuzzylite's Function `2*x + 1`)
+    and stays in the output's universe over the inputs' (as the checker demands of a
+    linear term); else unchanged, and the formulas take a control surface.  The
+    reference engine still evaluates the formulas, so verify measures the two alike."""
+    if not any(t.shape == "formula" for t in var.terms):
+        return var
+    names = {inp.name for inp in rb.inputs}
+    universes = {inp.name: (inp.lo, inp.hi) for inp in rb.inputs}
+    slack = 1e-9 * (var.hi - var.lo)
+    linear = []
+    for t in var.terms:
+        if t.shape == "formula":
+            form = expression.affine(expression.parse(t.formula))
+            if form is None or not form[1].keys() <= names:
+                return var
+            constant, slopes = form
+            t = replace(t, shape="linear", params=(constant,), formula=None,
+                        coefficients=tuple((n, c) for n, c in sorted(slopes.items()) if c != 0.0))
+            low, high = t.extent(universes)
+            if low < var.lo - slack or high > var.hi + slack:
+                return var
+        linear.append(t)
+    return replace(var, terms=tuple(linear))
 
 
 def _linear(rb: model.RuleBase, var: model.Variable, unit: str) -> tuple[tuple[int, ...], ...]:

@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 import fuzzyc
+from fuzzyc import expression
 from fuzzyc.interop import export_fll, import_fll
 from fuzzyc.reference import ReferenceEngine
 
@@ -117,6 +118,60 @@ def test_formulas_compile_to_a_verified_surface():
     controller, report = compiled_and_verified(APPROX)
     assert controller.strategy == "surface"
     assert report.mismatch_count == 0 and max(e.max_percent for e in report.errors) < 0.1
+
+
+def test_affine_formulas_are_read_as_constants_and_coefficients():
+    def form(text):
+        return expression.affine(expression.parse(text))
+
+    assert form("(WTV * 0.6) + 1.2 + (OW * 0.6)") == (1.2, {"WTV": 0.6, "OW": 0.6})
+    assert form("-x / 4 + 2 * (y - 1)") == (-2.0, {"x": -0.25, "y": 2.0})
+    assert form("3 * pi") == (3 * np.pi, {})
+    assert form("x - x") == (0.0, {"x": 0.0})
+    for curved in ("x * y", "sin(x)", "x / y", "x ^ 2", "1 / x", "max(x, 1)", "x % 2", "x / 0"):
+        assert form(curved) is None, curved
+
+
+TAKAGI_SUGENO = """rulebase trust {
+    input ac 0 .. 5 {
+        term low = triangle(0, 0, 3)
+        term high = triangle(2, 5, 5)
+    }
+    input ow 0 .. 5 {
+        term low = triangle(0, 0, 5)
+        term high = triangle(0, 5, 5)
+    }
+    output t 0 .. 10 {
+        term slow = formula("ac * 0.1 + 0.5")
+        term fast = formula("(ac + ow) / 2 + 4.5")
+        term steady = formula("3")
+        defuzzify = weighted_average
+        default 0
+    }
+    if ac is low and ow is low then t is slow
+    if ac is high or ow is high then t is fast
+    if ac is low and ow is high then t is steady
+}
+"""
+
+
+def test_affine_formulas_compile_as_linear_terms_on_the_rules_strategy():
+    """A Takagi-Sugeno output whose formulas are affine in the inputs is a linear
+    output: the rules strategy, not a control surface, and as exact."""
+    controller, report = compiled_and_verified(TAKAGI_SUGENO)
+    assert controller.strategy == "rules"
+    [output] = controller.outputs
+    assert output.method == "singletons" and len(output.linear) == 3
+    assert report.mismatch_count == 0 and max(e.max_percent for e in report.errors) < 0.1
+    written = (TAKAGI_SUGENO.replace('formula("ac * 0.1 + 0.5")', "linear(ac = 0.1, 0.5)")
+               .replace('formula("(ac + ow) / 2 + 4.5")', "linear(ac = 0.5, ow = 0.5, 4.5)")
+               .replace('formula("3")', "linear(ac = 0, 3)"))
+    [linear] = compiled_and_verified(written)[0].outputs
+    assert output.linear == linear.linear and output.positions == linear.positions
+    curved = TAKAGI_SUGENO.replace('"(ac + ow) / 2 + 4.5"', '"ac * ow / 5 + 4.5"')
+    assert compiled_and_verified(curved)[0].strategy == "surface"
+    beyond = TAKAGI_SUGENO.replace('"(ac + ow) / 2 + 4.5"', '"(ac + ow) + 4.5"')  # up to 14.5 on 0 .. 10
+    assert compiled_and_verified(beyond)[0].strategy == "surface"
 
 
 FLL = """Engine: approx
