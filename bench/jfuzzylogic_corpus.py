@@ -3,6 +3,7 @@
     python bench/jfuzzylogic_corpus.py DIR       # every *.fcl under DIR (a checkout of jFuzzyLogic)
     python bench/jfuzzylogic_corpus.py --fetch   # clone pcingola/jFuzzyLogic into build/ first
     python bench/jfuzzylogic_corpus.py DIR --recorded   # and its recorded tables (junit_*.txt)
+    python bench/jfuzzylogic_corpus.py DIR --compile    # and compile's own check of each rule base
 
 Method: every `.fcl` file under DIR, recursively (jFuzzyLogic's repository holds 62:
 examples, demos and test inputs), is imported as `fuzzyc import FILE` does
@@ -18,6 +19,10 @@ terms of the first input (degrees) and outputs (values), all x100 and rounded
 outputs (exact, as imported) are rounded so and compared.  (jFuzzyLogic's
 COG sums 1000 points min + i (max - min) / 1000; that grid is within 5.3e-5 of
 the exact centroid on the tipper, far below the table's 0.005.)
+`--compile` compiles every imported rule base with outputs as `fuzzyc compile` does
+(`build.controllers`) and measures it with compile's own check (`verify.measure`, what
+`--max-error` guards): one line each with its strategy, the output's methods and its
+largest error in % of the output's range, and a count within 0.5% and refused.
 The corpus is not part of fuzzyc's tests
 (tests/test_jfuzzylogic.py uses our own files); this script needs it on disk.
 """
@@ -59,6 +64,35 @@ def measure(folder: Path) -> tuple[int, int]:
         except CompileError as e:
             print(f"does not import: {path.relative_to(folder)}:{first_error(e)}")
     return ok, len(files)
+
+
+def compiled(folder: Path) -> None:
+    from fuzzyc import build, verify
+
+    within = refused = 0
+    for path in sorted(folder.rglob("*.fcl")):
+        try:
+            text, _ = import_file(path)
+            program = fuzzyc.loads(text, path.stem + ".fuzzy")
+        except CompileError:
+            continue
+        for rb in program.rulebases:
+            if not rb.outputs:
+                continue
+            try:
+                [(rb, controller)] = build.controllers(program, [rb.name])
+            except CompileError as e:
+                print(f"compile {path.relative_to(folder)} {rb.name}: does not compile:{first_error(e)}")
+                refused += 1
+                continue
+            _, errors = verify.measure(rb, controller)
+            worst = max(e.max_percent for e in errors)
+            methods = ",".join(o.method for o in controller.outputs)
+            ok = worst <= 0.5  # compile's default --max-error, % of the range
+            within, refused = within + ok, refused + (not ok)
+            print(f"compile {path.relative_to(folder)} {rb.name}: {controller.strategy} ({methods}) "
+                  f"{worst:.3f}%{'' if ok else '  REFUSED by --max-error'}")
+    print(f"{within} of {within + refused} rule bases with outputs compile within 0.5%; {refused} refused")
 
 
 def compare_table(fcl: Path, table: Path) -> str:
@@ -115,6 +149,7 @@ def main() -> int:
     parser.add_argument("folder", nargs="?", type=Path, help="a folder holding jFuzzyLogic's .fcl files")
     parser.add_argument("--fetch", action="store_true", help=f"git clone {REPOSITORY} into build/jFuzzyLogic")
     parser.add_argument("--recorded", action="store_true", help="compare jFuzzyLogic's recorded junit_*.txt tables")
+    parser.add_argument("--compile", action="store_true", help="compile's own check of each rule base")
     args = parser.parse_args()
     folder = args.folder
     if args.fetch:
@@ -129,6 +164,8 @@ def main() -> int:
     print(f"{ok} of {total} .fcl files import ({share:.1f}%) in {time.time() - start:.1f} s")
     if args.recorded:
         recorded(folder)
+    if args.compile:
+        compiled(folder)
     return 0
 
 
