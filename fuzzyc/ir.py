@@ -165,10 +165,19 @@ floors for negative numbers too, written portably in C):
               min(levels, cap << lift) - (start << lift) (a row with start << lift > ONE
               is skipped), so that area and moment are 2^lift times the true ones and
               their ratio does not change.  Under sum aggregation (sample_aggregation =
-              "sum", min implication: the centre of sums) there are no overlap rows and
-              no levels: each firing rule adds ASR(its term's area at h, rule_shift) and
-              ASR(moment, rule_shift), h its Q15 strength, rule_shift the bit length of
-              the number of rules concluding the output (the sums stay within 2^30).
+              "sum", min or bounded_difference implication: the centre of sums) there are
+              no overlap rows and no levels: each firing rule adds ASR(its term's area at h,
+              rule_shift) and ASR(moment, rule_shift), h its Q15 strength, rule_shift the
+              bit length of the number of rules concluding the output (the sums stay within
+              2^30).  A bounded difference max(0, h + T - 1) is the trapezoid on [b, c] of
+              height h whose feet are h (b - a) and h (d - c) wide: its polynomial is that
+              piece's (area (c - b) h + ((b - a) + (d - c)) h^2 / 2); it always keeps its
+              levels wide (lifted, below, under any AND), and with it in the controller
+              every lifted centre of sums takes each further power after its multiply:
+              area = G0 h - ASR(F(G1 h, h), lift), moment = P0 h + ASR(F(I h, h), lift),
+              I = P1 + ASR(ASR(P2 h, 15), lift), F(t, h) = floor(t h / 2^15) as
+              ASR(t, 15) h + ASR((t - ASR(t, 15) 2^15) h, 15) (so that a triangle's area,
+              h^2 alone, keeps its bits at a thin h).
               Under a wide AND (levels = "wide") h is the rule's wide strength w lifted
               instead: the output keeps a lift L (30 before its first rule); a rule
               with w > 0 first lowers L to the largest L' <= L with w <= 2^30 >> L'
@@ -480,7 +489,7 @@ class Output:
     sample_limit: int = 0  # b[k] = a[k] >> s, s the smallest with (max a) >> s <= sample_limit
     sample_starts: tuple[int, ...] = ()
     sample_values: tuple[tuple[int, ...], ...] = ()
-    implication: str = "min"  # "min" or "product"
+    implication: str = "min"  # "min", "product"; "bounded_difference" (centre of sums); any t-norm (sampled, maxima)
     sample_aggregation: str = "max"  # "max" (per term), "sum", "bounded_sum", "probabilistic_sum" (per rule)
     defuzzify: str = "centroid"  # or bisector, mean_of_maxima, smallest_of_maxima, largest_of_maxima
     corners: tuple[tuple[int, int, int, int], ...] = ()  # maxima: each term's a, b, c, d in Q14 coordinates

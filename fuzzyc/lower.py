@@ -35,7 +35,7 @@ import numpy as np
 
 from . import ir, model, norms, terms
 from .diagnostics import CompileError, Diagnostic, ERROR, Span
-from .lower_centroid import PolynomialUnsupported, area_scale, centroid_output, term_polynomial
+from .lower_centroid import PolynomialUnsupported, area_scale, centroid_output, fits_int32, term_polynomial
 from .lower_bisector import applies as bisector_applies
 from .lower_bisector import bisector_output
 from .lower_bisector import why_not as bisector_why_not
@@ -289,7 +289,8 @@ def _with_level_format(inf: model.Inference, output: ir.Output, wide: bool) -> i
         return replace(output, levels="normalised")  # clipped: lifted (ir: centroid, maxima)
     if output.method == "sampled" and inf.implication == "min" and inf.aggregation == "max":
         return replace(output, levels="wide")
-    if output.method == "centroid" and output.sample_aggregation == "sum" and wide:
+    if output.method == "centroid" and output.sample_aggregation == "sum" \
+            and (wide or output.implication == "bounded_difference"):
         return replace(output, levels="wide")  # the centre of sums lifts its rules' wide strengths (ir: centroid)
     if (output.method == "sampled" and output.sample_aggregation in LIFTED_AGGREGATIONS
             and (inf.implication == "product" or (inf.implication == "min" and wide))):
@@ -812,13 +813,19 @@ def _output(rb: model.RuleBase, var: model.Variable, index: int) -> ir.Output:
         return ir.Output(**common, method="singletons", positions=positions, weight_shift=k,
                          ratio_shift=2 + k, linear=_linear(rb, var, "coordinate"),
                          why="weighted average of the terms' points")
-    if (inf.aggregation, inf.implication, inf.defuzzify) == ("sum", "min", "centroid") \
+    if (inf.aggregation, inf.defuzzify) == ("sum", "centroid") and inf.implication in ("min", "bounded_difference") \
             and all(t.shape in TRAPEZOID_SHAPES for t in var.terms):
         shapes = _shapes(var)
         scale = area_scale(shapes)
-        return ir.Output(**common, method="centroid", polys=tuple(term_polynomial(s, "min", scale) for s in shapes),
-                         sample_aggregation="sum",
-                         why="exact centre of sums: the clipped terms' area and moment polynomials, rule by rule")
+        polys = tuple(term_polynomial(s, inf.implication, scale) for s in shapes)
+        if inf.implication == "min":
+            return ir.Output(**common, method="centroid", polys=polys, sample_aggregation="sum",
+                             why="exact centre of sums: the clipped terms' area and moment polynomials, rule by rule")
+        if fits_int32(polys, ()):
+            return ir.Output(**common, method="centroid", polys=polys, sample_aggregation="sum",
+                             implication="bounded_difference",
+                             why="exact centre of sums: the bounded differences' area and moment polynomials, "
+                                 "rule by rule")
     if (inf.aggregation, inf.implication, inf.defuzzify) == ("sum", "product", "centroid") \
             and all(t.shape in TRAPEZOID_SHAPES for t in var.terms):
         return _centre_of_sums(var, common)

@@ -122,7 +122,14 @@ def polynomial(coefficients: tuple[float, float, float, float, float], scale: in
 
 
 def term_polynomial(shape: tuple[float, float, float, float], implication: str, scale: int = 0) -> ir.Polynomial:
-    """A term's own polynomial: its clipped set (min), or the whole term times its level (product)."""
+    """A term's own polynomial: its clipped set (min), the whole term times its level
+    (product), or its bounded difference max(0, h + T - 1) (bounded_difference)."""
+    if implication == "bounded_difference":
+        # the set's cut at height y < h is T's cut at y + 1 - h: [b - (b - a) u, c + (d - c) u] at
+        # u = h - y, so its area and moment are those of that piece from u = 0 to h
+        # (area (c - b) h + ((b - a) + (d - c)) h^2 / 2): a trapezoid on [b, c] of height h
+        a, b, c, d = shape
+        return polynomial(_coefficients(_Piece(0.0, b, -(b - a), c, d - c), None), scale)
     [piece], _ = _pieces([shape])
     w, c, q, e1, e2 = _coefficients(piece, None)
     if implication == "product":  # h T: the area and moment of T, times h

@@ -93,6 +93,47 @@ def test_a_thin_centre_of_sums_under_a_product_and_keeps_its_ratio():
     assert [python.eval_raw(row).tolist() for row in raw] == python.eval_raw(raw).tolist()
 
 
+SLIVERS = """rulebase slivers {
+    inference { and = min  implication = bounded_difference  aggregation = sum  defuzzify = centroid }
+    input x 0 .. 100 { term A = triangle(0, 60, 100)  term B = triangle(50, 100, 100) }
+    input z 0 .. 100 { term C = triangle(0, 0, 80)  term D = triangle(30, 100, 100) }
+    output y 0 .. 100 {
+        term L = triangle(0, 3, 10)
+        term M = triangle(40, 47, 52)
+        term H = trapezoid(91, 94, 98, 100)
+        default 50
+    }
+    if x is A then y is L
+    if z is D then y is H
+    if x is B and z is C then y is M
+}
+"""
+
+
+def test_a_centre_of_sums_of_bounded_differences_keeps_its_thin_slivers():
+    """Bounded difference implication: a rule at h implies max(0, h + T - 1), the trapezoid
+    on [b, c] of height h with feet h (b - a) and h (d - c) wide, area (c - b) h + ((b - a) +
+    (d - c)) h^2 / 2.  Sampled (512 midpoints, 0.195 apart), a rule at 0.002 on L implies a
+    sliver 0.014 wide that no sample sees: 47% of the range off.  Summed exactly
+    (ir: centroid, summed), lifted, each power of h after its multiply (a triangle's area is
+    h^2 alone: rounded first, 0.002 kept 3 bits)."""
+    controller, report = compiled_and_verified(SLIVERS, samples=2000)
+    [output] = controller.outputs
+    assert (output.method, output.implication, output.levels) == ("centroid", "bounded_difference", "wide")
+    assert report.mismatch_count == 0, verify.render_report(report)
+    assert report.errors[0].max_percent < 0.5, report.errors
+    python = verify.load_python_module(build.render(controller, "python")["slivers.py"], "slivers")
+    assert abs(python.evaluate(x=0.12, z=0)["y"] - 3.0) <= 0.1  # L alone at 0.002: its apex
+    # x = 80, z = 30.7: L at 0.5, M at 0.6, H at 0.01 (a sliver 0.07 wide), against the set on a fine grid
+    ys = np.linspace(0, 100, 1_000_001)
+    summed = sum(np.maximum(0.0, h + np.interp(ys, xs, ms) - 1.0) for h, xs, ms in (
+        (0.5, [0, 3, 10], [0, 1, 0]), (0.6, [0, 40, 47, 52, 100], [0, 0, 1, 0, 0]),
+        (0.01, [0, 91, 94, 98, 100], [0, 0, 1, 1, 0])))
+    assert abs(python.evaluate(x=80, z=30.7)["y"] - (summed * ys).sum() / summed.sum()) <= 0.1
+    raw = np.array([[1, 0], [800, 307], [999, 1000], [500, 300], [0, 0], [555, 444]])
+    assert [python.eval_raw(row).tolist() for row in raw] == python.eval_raw(raw).tolist()
+
+
 @pytest.mark.parametrize("seed", [115, 134])
 def test_random_bases_that_fire_thinly_compile_within_half_a_percent(seed):
     """Seeds 115 and 134 (out of test_random_bases' sample): a product AND over 4 and 5

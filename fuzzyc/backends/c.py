@@ -6,7 +6,7 @@ from dataclasses import dataclass
 
 from .. import ir
 from .view import (bisector_view, combined_view, condition_view, environment, hedge_view, level_folds, lifted_sets,
-                   lifted_sums, norm_view, offsets, sampled_norms, strides)
+                   lifted_sums, norm_view, precise_sums, offsets, sampled_norms, strides)
 
 
 @dataclass(frozen=True)
@@ -105,7 +105,7 @@ def _rules_view(c: ir.Controller) -> dict:
         summed_extrema=any(o.sample_aggregation != "max" for o in extrema),
         bisector_traps=bisector_sizes[0], bisector_kinks=bisector_sizes[1],
         summed_centroids=bool(summed_centroids),
-        lifted_sums=lifted_sums(c),
+        lifted_sums=lifted_sums(c), precise_sums=precise_sums(c),
         rule_shifts=[o.rule_shift if o in summed_centroids else 0xFF for o in c.outputs],
         summed_first=offsets(concluding[o.index] if o in summed else 0 for o in c.outputs),
         summed_rules=max(1, sum(concluding[o.index] for o in summed)),

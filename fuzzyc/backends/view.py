@@ -136,6 +136,14 @@ def lifted_sums(c: ir.Controller) -> bool:
     return any(o.method == "centroid" and o.sample_aggregation != "max" and o.levels == "wide" for o in c.outputs)
 
 
+def precise_sums(c: ir.Controller) -> bool:
+    """Whether the lifted centres of sums take each power of the strength beyond the first
+    after the multiply (ir: centroid, summed, bounded difference): some is of bounded
+    differences, whose area of a triangle is quadratic in the strength alone."""
+    return any(o.method == "centroid" and o.sample_aggregation != "max" and o.implication == "bounded_difference"
+               for o in c.outputs)
+
+
 def bisector_view(c: ir.Controller) -> dict:
     """Whether some output takes the exact bisector (ir: maxima, bisector), under max or under
     sum aggregation."""
