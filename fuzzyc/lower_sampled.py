@@ -24,6 +24,13 @@ from .reference import ReferenceEngine, discrete_resolution, midpoints
 SAMPLE_COUNTS = (32, 64, 128, 256, 512)
 SAMPLING_TOLERANCE = 0.002  # of the output range: the sampling's share of the 0.5% budget
 _PATTERNS = 300  # random firing patterns that the sampling error is measured on
+# sets with jumps: the drastic product and nilpotent minimum imply a term's top at a step of
+# height h, the drastic sum and nilpotent maximum jump to 1 where sets meet; a midpoint sees a
+# jump inside its cell or not, so the midpoint rule's error of an area is first order in the
+# cell, and the random patterns, which rarely meet a jump's worst, took counts half as fine as
+# the worst points need (random full base 58, a bisector: 256 samples, 28.8% off)
+JUMPING = ("drastic_product", "nilpotent_minimum", "drastic_sum", "nilpotent_maximum")
+JUMPING_COUNTS = SAMPLE_COUNTS + (1024,)
 
 
 class SamplingUnsupported(Exception):
@@ -91,14 +98,19 @@ def _sample_count(rb: model.RuleBase, var: model.Variable) -> int:
     else:  # the reference's own midpoint rule (at 4096 points: within 1e-5 of its 10^4, far faster)
         exact = _emulate(rb, var, inf, strengths, min(4096, discrete_resolution(var, inf)))
     defined = ~np.isnan(exact) & (strengths[:, rules].max(axis=1) > 0)
-    for count in SAMPLE_COUNTS:
+    # an area (centroid, bisector) of a set with jumps: one doubling more than the patterns
+    # ask, up to 512, and 1024 where 512 is not enough (4 KB of stack for the set, and each
+    # sample shifted to 9 bits for the sums, where 512 keep 11: ir, sampled, sample_limit)
+    jumping = inf.defuzzify in ("centroid", "bisector") and (inf.implication in JUMPING or inf.aggregation in JUMPING)
+    counts = JUMPING_COUNTS if jumping else SAMPLE_COUNTS
+    for k, count in enumerate(counts):
         if inf.defuzzify != "centroid" and count < _resolving(var):
             continue
         approx = _emulate(rb, var, inf, strengths, count)
         error = np.abs(approx - exact)[defined & ~np.isnan(approx)]
         if not len(error) or error.max() <= SAMPLING_TOLERANCE * (var.hi - var.lo):
-            return count
-    return SAMPLE_COUNTS[-1]
+            return counts[k + 1] if jumping and count < SAMPLE_COUNTS[-1] else count
+    return counts[-1]
 
 
 def _resolving(var: model.Variable) -> int:
