@@ -22,6 +22,7 @@ from fuzzyc import build, deploy
 
 from conftest import ROOT, RULES
 from random_bases import random_base
+from test_centre_of_sums import SLIVERS
 from test_compound_conditions import compound
 from test_exact_bisector import bisector_text, mixed_text
 from test_exact_maxima import bounded_text, maxima_text
@@ -61,6 +62,8 @@ EXTRA_BASES = {
     # the exact bisectors of max and of summed sets (ir: maxima, bisector), alone and beside the maxima
     "bisector_min": bisector_text("min"),
     "bisector_mixed": mixed_text("product"),
+    # the centre of sums of bounded differences: lifted under a Q15 AND, each power after its multiply
+    "centre_bounded": SLIVERS,
     # conditions' hedged and combined terms, after the fuzzified ones (ir: fuzzify)
     "hedged_combined": TWICE,
     # conditions evaluated as expressions (ir: strength, condition): a min, a Q15 and a wide AND
