@@ -821,7 +821,9 @@ def _output(rb: model.RuleBase, var: model.Variable, index: int) -> ir.Output:
         if inf.implication == "min":
             return ir.Output(**common, method="centroid", polys=polys, sample_aggregation="sum",
                              why="exact centre of sums: the clipped terms' area and moment polynomials, rule by rule")
-        if fits_int32(polys, ()):
+        # (not at `resolution = N`: there the N midpoints define the set, and a sliver thinner
+        # than their spacing is nothing to them; the sampled method takes exactly those points)
+        if inf.resolution is None and fits_int32(polys, ()):
             return ir.Output(**common, method="centroid", polys=polys, sample_aggregation="sum",
                              implication="bounded_difference",
                              why="exact centre of sums: the bounded differences' area and moment polynomials, "
