@@ -192,7 +192,9 @@ floors for negative numbers too, written portably in C):
               no level > 0: out = default_raw;  else acc = sum of (level >> p) * R[term], R the
               term's raw value (its Y), p = weight_shift;  out = clamp(ASR(acc + 2^(14 - p), 15 - p))
   sampled     (any area output) a[k], k < N: the aggregated set at the midpoint k + 1/2 of N
-              equal cells of the universe, from each term's degrees mu[t][k] (Q15, tabulated):
+              equal cells of the universe (the maxima: at the k-th of N points p[k], Q14,
+              ascending, sample_positions: the midpoints and the reference's grid points at
+              the terms' corners, `lower_sampled.points`), from each term's degrees mu[t][k] (Q15, tabulated):
               implied v = min(h, mu) (wide levels: min(h, mu << 15)) or (mu * h + 2^14) >> 15;  max aggregation: per term,
               h its level, a[k] = max(a[k], v); otherwise per firing rule, h its strength,
               a[k] += v (sum), min(ONE, a[k] + v) (bounded_sum, normalized_sum), a[k] + v - ((a[k] v
@@ -229,9 +231,13 @@ floors for negative numbers too, written portably in C):
                 centroid   moment = sum (2k + 1) b[k], area = 2N sum b[k]
                 bisector   k the first with 2 (b[0] + .. + b[k]) >= T, T = sum b[k], c = b[0] + .. + b[k-1]:
                            moment = 2k b[k] + T - 2c, area = 2N b[k]
-                maxima     H = max a[k] (0: no area), K the k with a[k] = H: mean: moment = sum over K
-                           of (2k + 1), area = 2N |K|; smallest / largest: moment = 2 min K + 1
-                           (max K), area = 2N;  then divide with ratio_shift 16
+                maxima     H = max a[k] (0: no area), K the k with a[k] = H, w[k] = p[k + 1] - p[k - 1]
+                           twice the cell of point k (p[-1] = -p[0], p[N] = 2^15 - p[N - 1]: the first
+                           and last cells end at the universe's ends; w[k] > 0, the sum of all w[k] is
+                           2^15): mean: moment = sum over K of w[k] p[k] (<= 2^29), area = 2^14 sum
+                           over K of w[k] (<= 2^29); smallest / largest: moment = p[min K] (p[max K]),
+                           area = 2^14;  then divide with ratio_shift 16 (on N midpoints alone, p[k] =
+                           (2k + 1) 2^13 / N and w[k] = 2^15 / N: the mean of (k + 1/2) / N over K)
   maxima      (max aggregation, any t-norm implication, trapezoids; mean, smallest or
               largest of maxima, exact) each term's height is its level h (min, product), or
               for the other t-norms E = T(peak, h) in Q15 as under sampled, peak the term's
@@ -475,11 +481,13 @@ class Output:
     weight_shift: int = 0  # singletons
     ratio_shift: int = 16
     linear: tuple[tuple[int, ...], ...] = ()  # linear terms: per term (A, B_1 .. B_n), see points
-    # sampled (see the module doc): N midpoints, each term's non-zero degrees from its start
+    # sampled (see the module doc): N points (midpoints, and the maxima's corners), each term's
+    # non-zero degrees from its start
     samples: int = 0
     sample_limit: int = 0  # b[k] = a[k] >> s, s the smallest with (max a) >> s <= sample_limit
     sample_starts: tuple[int, ...] = ()
     sample_values: tuple[tuple[int, ...], ...] = ()
+    sample_positions: tuple[int, ...] = ()  # sampled maxima: each sample's point p[k], Q14, ascending
     implication: str = "min"  # "min" or "product"
     sample_aggregation: str = "max"  # "max" (per term), "sum", "bounded_sum", "probabilistic_sum" (per rule)
     defuzzify: str = "centroid"  # or bisector, mean_of_maxima, smallest_of_maxima, largest_of_maxima

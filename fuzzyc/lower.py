@@ -1055,6 +1055,7 @@ def _with_sizes(c: ir.Controller) -> ir.Controller:
                            10 * len(out.polys) + _overlap_bytes(out) + 2 * len(out.positions)
                            + 4 * sum(len(row) for row in out.linear)
                            + 6 * len(out.sample_starts) + 2 * sum(len(v) for v in out.sample_values)
+                           + 2 * len(out.sample_positions)
                            + 8 * len(out.corners)))
         if any(out.peaks for out in c.outputs):  # C: one per term of every output (ir: maxima)
             tables.append(("maxima grid peaks", 2 * sum(len(out.terms) for out in c.outputs)))

@@ -12,6 +12,17 @@ smallest power of two whose error, measured here against the exact reference on
 random firing patterns of the rule base's own rules and on its firing at random
 inputs, stays within
 SAMPLING_TOLERANCE of the output range.
+
+The maxima (mean, smallest, largest) sample more points (`points`): beside the N
+midpoints, the reference's own grid points at every term's corners.  Between two
+neighbouring corners every term is monotone, so every implied set is (each t-norm
+is monotone) and, where they all move the same way, so is the aggregated set (each
+s-norm is): its highest value on the reference's grid there is at a grid point
+next to a corner.  A triangle's apex between two midpoints, which N midpoints see
+lower than it is (so that the maximum jumps to a far peak), is seen as high as the
+reference sees it; a drastic product's single point that no grid point hits stays
+unseen, as in the reference.  Each sample then carries its position (Q14), and the
+mean of maxima weights each point at the top by its cell (ir: sampled).
 """
 
 from __future__ import annotations
@@ -19,9 +30,15 @@ from __future__ import annotations
 import numpy as np
 
 from . import ir, model, norms, terms
-from .reference import ReferenceEngine, discrete_resolution, midpoints
+from .reference import ReferenceEngine, discrete_resolution, midpoints, sample_points
 
 SAMPLE_COUNTS = (32, 64, 128, 256, 512)
+MAXIMA = ("mean_of_maxima", "smallest_of_maxima", "largest_of_maxima")
+# the fewest midpoints of the maxima: a top's end at a point that moves with the levels (a clip
+# point, where a bounded sum crosses 1) is found to half a cell, 0.2% of the range at 256
+# (random full seed 10, a bounded sum's plateau: 0.905% at 32 midpoints and its corners)
+MAXIMA_SAMPLES = 256
+_CURVE_CORNERS = 16  # a curved term's corners on the reference's grid kept at most (its highest)
 SAMPLING_TOLERANCE = 0.002  # of the output range: the sampling's share of the 0.5% budget
 _PATTERNS = 300  # random firing patterns that the sampling error is measured on
 
@@ -51,22 +68,65 @@ def sampled_output(rb: model.RuleBase, var: model.Variable, common: dict) -> ir.
     bound = ir.ONE * max(1, concluding) if inf.aggregation == "sum" else ir.ONE
     if bound >= 1 << 31:
         raise SamplingUnsupported(f"output '{var.name}': the sum of {concluding} rules' sets overflows int32")
+    x = points(var, inf, count)
+    positions = ()
+    if inf.defuzzify in MAXIMA:
+        positions = tuple(int(p) for p in np.round((x - var.lo) / (var.hi - var.lo) * (1 << ir.COORD_BITS)))
+        ends = np.concatenate([[-positions[0]], positions, [2 * (1 << ir.COORD_BITS) - positions[-1]]])
+        if (ends[2:] - ends[:-2]).min() <= 0:  # (the points are 1e-4 of the universe apart at least: never)
+            raise SamplingUnsupported(f"output '{var.name}': three sample points share a Q14 position")
     starts, values = [], []
-    for mu in _degrees(var, count):
+    for mu in _degrees(var, x):
         nonzero = np.nonzero(mu)[0]
         start, stop = (int(nonzero[0]), int(nonzero[-1]) + 1) if len(nonzero) else (0, 0)
         starts.append(start)
         values.append(tuple(int(v) for v in mu[start:stop]))
     if sum(len(v) for v in values) > 65535:
         raise SamplingUnsupported(f"output '{var.name}': more than 65535 tabulated degrees")
-    return ir.Output(**common, method="sampled", samples=count,
+    return ir.Output(**common, method="sampled", samples=len(x),
                      sample_limit=(1 << 30) // (2 * count * count),
-                     sample_starts=tuple(starts), sample_values=tuple(values),
+                     sample_starts=tuple(starts), sample_values=tuple(values), sample_positions=positions,
                      implication=inf.implication, sample_aggregation=inf.aggregation, defuzzify=inf.defuzzify)
 
 
-def _degrees(var: model.Variable, count: int) -> list[np.ndarray]:
+def points(var: model.Variable, inf: model.Inference, count: int) -> np.ndarray:
+    """The points the output's set is sampled at, ascending: the `count` midpoints, and
+    for the maxima also the reference's grid points next to each term's corners (the
+    two grid points either side of a polyline corner; for a curved term, the grid
+    points where its slope on the grid changes sign, and their neighbours) and its
+    first and last points, or, where the reference integrates exactly, the corners
+    themselves.  The grid point nearest a corner has its grid neighbours as neighbours
+    too, so that a top there alone weighs one grid cell in a mean of maxima, as in the
+    reference, not half the way to the next midpoint."""
     x = midpoints(var.lo, var.hi, count)
+    if inf.defuzzify not in MAXIMA:
+        return x
+    resolution = discrete_resolution(var, inf)
+    if resolution is None:  # exact: the corners, and the universe's ends
+        corners = [var.lo, var.hi] + [c for t in var.terms if terms.is_piecewise_linear(t.shape)
+                                      for c in terms.polyline(t.shape, t.params)[0]]
+        return np.union1d(x, [c for c in corners if var.lo <= c <= var.hi])
+    grid = sample_points(var.lo, var.hi, resolution, inf.sampling)
+    chosen = [0, len(grid) - 1]
+    for t in var.terms:
+        if terms.is_piecewise_linear(t.shape):
+            corners = terms.polyline(t.shape, t.params)[0]
+            corners = corners[(corners >= grid[0]) & (corners <= grid[-1])]
+            right = np.searchsorted(grid, corners)  # grid[right - 1] < corner <= grid[right]
+            on = grid[np.minimum(right, len(grid) - 1)] == corners
+            chosen += (right - 2).tolist() + (right - 1).tolist() + right.tolist() + (right + 1).tolist()
+            chosen += (right + 2)[on].tolist()
+        else:
+            mu = t.membership(grid)
+            slope = np.sign(np.diff(mu))
+            turns = np.nonzero(slope[1:] != slope[:-1])[0] + 1  # grid points where the slope changes
+            turns = turns[np.argsort(-mu[turns], kind="stable")][:_CURVE_CORNERS]
+            chosen += (turns - 1).tolist() + turns.tolist() + (turns + 1).tolist()
+    chosen = np.clip(chosen, 0, len(grid) - 1)
+    return np.union1d(x, grid[chosen])
+
+
+def _degrees(var: model.Variable, x: np.ndarray) -> list[np.ndarray]:
     return [np.clip(np.round(t.membership(x) * ir.ONE), 0, ir.ONE).astype(np.int64) for t in var.terms]
 
 
@@ -93,6 +153,8 @@ def _sample_count(rb: model.RuleBase, var: model.Variable) -> int:
     defined = ~np.isnan(exact) & (strengths[:, rules].max(axis=1) > 0)
     for count in SAMPLE_COUNTS:
         if inf.defuzzify != "centroid" and count < _resolving(var):
+            continue
+        if inf.defuzzify in MAXIMA and count < MAXIMA_SAMPLES:
             continue
         approx = _emulate(rb, var, inf, strengths, count)
         error = np.abs(approx - exact)[defined & ~np.isnan(approx)]
@@ -125,11 +187,15 @@ def _firing_at_random_points(engine: ReferenceEngine, rng: np.random.Generator) 
 def _emulate(rb: model.RuleBase, var: model.Variable, inf: model.Inference, strengths: np.ndarray,
              count: int) -> np.ndarray:
     """The sampled method in floating point (its sampling error, not its rounding)."""
-    x = midpoints(0.0, 1.0, count)
-    mu = [t.membership(midpoints(var.lo, var.hi, count)) for t in var.terms]
+    if inf.defuzzify in MAXIMA:  # the midpoints and the grid points at the corners (`points`)
+        at = points(var, inf, count)
+        x = (at - var.lo) / (var.hi - var.lo)
+    else:
+        at, x = midpoints(var.lo, var.hi, count), midpoints(0.0, 1.0, count)
+    mu = [t.membership(at) for t in var.terms]
     implied = norms.T_NORMS[inf.implication]
     n = len(strengths)
-    agg = np.zeros((n, count))
+    agg = np.zeros((n, len(x)))
     if inf.aggregation == "max":
         for t, term in enumerate(var.terms):
             rows = [i for i, r in enumerate(rb.rules) if r.consequents.get(var.name) == term.name]
@@ -152,10 +218,12 @@ def _emulate(rb: model.RuleBase, var: model.Variable, inf: model.Inference, stre
             ratio = (k + (total / 2 - before) / agg[rows, k]) / count
         else:
             top = (agg == agg.max(axis=1, keepdims=True)) & (agg > 0)
-            index = np.arange(count)
-            first = np.where(top, index, count).min(axis=1)
-            last = np.where(top, index, -1).max(axis=1)
-            ratio = {"mean_of_maxima": (top * x).sum(axis=1) / top.sum(axis=1),
-                     "smallest_of_maxima": (first + 0.5) / count,
-                     "largest_of_maxima": (last + 0.5) / count}[inf.defuzzify]
+            index = np.arange(len(x))
+            first = np.where(top, index, len(x) - 1).min(axis=1)
+            last = np.where(top, index, 0).max(axis=1)
+            cell = np.concatenate([[-x[0]], x, [2 - x[-1]]])
+            cell = cell[2:] - cell[:-2]  # twice each point's cell, the ends clipped to the universe
+            ratio = {"mean_of_maxima": (top * cell * x).sum(axis=1) / (top * cell).sum(axis=1),
+                     "smallest_of_maxima": x[first],
+                     "largest_of_maxima": x[last]}[inf.defuzzify]
     return np.where(total > 0, var.lo + ratio * (var.hi - var.lo), np.nan)

@@ -96,6 +96,8 @@ def _rules_view(c: ir.Controller) -> dict:
         sampled=bool(sampled), total_samples=sum(o.samples for o in c.outputs),
         sample_first=offsets(o.samples for o in c.outputs), sample_start=sample_starts,
         sample_count=sample_counts, sample_offset=sample_offsets, sample_values=sample_values or [0],
+        sample_positions=[p for o in c.outputs for p in o.sample_positions],
+        position_first=offsets(len(o.sample_positions) for o in c.outputs),
         per_rule=any(o.sample_aggregation != "max" for o in sampled),
         summed_maxima=bool(summed),
         **bisector_view(c),

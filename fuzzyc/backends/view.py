@@ -94,12 +94,14 @@ def sampled_norms(c: ir.Controller) -> dict:
     (sampled_t_norms) or aggregates by an s-norm other than max and the sums
     (sampled_s_norms): their Q15 folds are emitted only then (ir: sampled); whether
     some maxima output tops its terms by such a t-norm (maxima_t_norms, ir: maxima),
-    and then every output term's grid peak (0 for the other outputs' terms)."""
+    and then every output term's grid peak (0 for the other outputs' terms); whether
+    some sampled output reads its maxima at its samples' points (sampled_maxima)."""
     sampled = [o for o in c.outputs if o.method == "sampled"]
     peaked = any(o.peaks for o in c.outputs if o.method == "maxima")
     return dict(sampled_t_norms=any(ir.SAMPLED_IMPLICATIONS[o.implication] >= 3 for o in sampled),
                 sampled_s_norms=any(ir.SAMPLED_AGGREGATIONS[o.sample_aggregation] >= 4 for o in sampled),
                 maxima_t_norms=peaked,
+                sampled_maxima=any(o.sample_positions for o in sampled),  # their points (ir: sampled, maxima)
                 saturated_maxima=any(o.method == "maxima" and ir.SAMPLED_AGGREGATIONS[o.sample_aggregation] == 2
                                      for o in c.outputs),
                 maxima_peaks=[p for o in c.outputs for p in (o.peaks or (0,) * len(o.terms))] if peaked else [])
