@@ -24,6 +24,10 @@ from random_bases import random_base
 
 SEEDS = range(100)
 ILL_POSED = {("probabilistic_sum", "mean_of_maxima"), ("bounded_sum", "mean_of_maxima")}
+# of that class, within 0.5% all the same: 36, a probabilistic sum whose top is a triangle's
+# apex between two midpoints, which the sampled maxima see at the reference's grid points
+# beside the corners (60.8% of the range when they sampled the midpoints alone)
+WELL_POSED_ALL_THE_SAME = {36}
 
 
 @functools.lru_cache(maxsize=None)
@@ -62,7 +66,7 @@ def test_every_well_posed_random_base_is_within_half_a_percent(part):
     for seed in SEEDS[part::4]:
         _, rb, controller = _compiled(seed)
         inf = rb.inference
-        if (inf.aggregation, inf.defuzzify) in ILL_POSED:
+        if (inf.aggregation, inf.defuzzify) in ILL_POSED and seed not in WELL_POSED_ALL_THE_SAME:
             refused.append(seed)
         else:
             errors[seed] = _error(rb, controller)
