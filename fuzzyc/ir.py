@@ -374,6 +374,11 @@ class Chain:
     bases: tuple[int, ...]  # uint16: position at the start of each segment
     slopes: tuple[int, ...]  # uint32: position per raw unit, Q16
     frac_bits: int
+    # wide degrees (see fuzzify, wide): per segment the degree of its upper term at its start
+    # (Q30, < 2^30) and that degree's slope per raw unit (Q46, < 2^46: a uint32 high part
+    # slope >> 16 and a uint16 low part); () where the degrees are Q15
+    wide_bases: tuple[int, ...] = ()
+    wide_slopes: tuple[int, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -612,6 +617,7 @@ class Controller:
     sizes: Sizes = Sizes(0, 0, ())
     why: str = ""  # surface strategy: why the rules strategy was not taken
     or_op: str = "max"  # the s-norm of the rows that have or_next (see strength)
+    wide_degrees: bool = False  # the fuzzifiers give Q30 degrees (see fuzzify, wide; and = min only)
 
 
 @dataclass(frozen=True)

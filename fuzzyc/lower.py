@@ -150,8 +150,14 @@ def _lower_rules(rb: model.RuleBase, path: str, sha: str) -> ir.Controller:
     if not rules:
         raise Unsupported("it has no rules")
     _check_conditions(rb, rules)
-    # hedged conclusions make Q30 strengths of a Q15 AND's (ir: hedges), which the outputs keep as a wide AND's
-    wide = rb.inference.and_ in ir.WIDE_ANDS or ir.hedged(rules)
+    wide_degrees = _needs_wide_degrees(rb, inputs, rules)
+    if wide_degrees:
+        widened = tuple(_widened(v, inp) for v, inp in zip(rb.inputs, inputs))
+        wide_degrees = all(w is not None for w in widened)
+        inputs = widened if wide_degrees else inputs
+    # hedged conclusions make Q30 strengths of a Q15 AND's (ir: hedges), and so do wide degrees (ir:
+    # fuzzify, wide), which the outputs keep as a wide AND's
+    wide = rb.inference.and_ in ir.WIDE_ANDS or ir.hedged(rules) or wide_degrees
     outputs = tuple(_with_level_format(rb.inference_for(v), _output(rb, v, j), wide) for j, v in enumerate(rb.outputs))
     outputs = _with_level_folds(rb, outputs, rules)
     rules = _with_firing_floor(rules, outputs)
@@ -181,8 +187,93 @@ def _lower_rules(rb: model.RuleBase, path: str, sha: str) -> ir.Controller:
         or_op=rb.inference.or_,
         inputs=inputs, outputs=outputs, rules=rules, masks=masks, mask_words=words,
         idle=tuple(_mask(rules, i, -1, words, inp) for i, inp in enumerate(inputs)),
+        wide_degrees=wide_degrees,
     )
     return _with_sizes(controller)
+
+
+COVER_NODES = 1 << 17  # the most partial term combinations _uncovered visits (beyond: taken as covered)
+
+
+def _needs_wide_degrees(rb: model.RuleBase, inputs: tuple[ir.Input, ...], rules) -> bool:
+    """Whether the fuzzifiers give wide (Q30) degrees (ir: fuzzify, wide): under 'and = min',
+    where the rules do not cover every combination of one term per input.  With a complete
+    cover, wherever each input's strongest term is (at least 1/2 on a strong partition), some
+    rule tests exactly those terms and fires at least that (times its weight, which normalised
+    and lifted levels scale away), so the Q15 degrees keep the strengths' ratios; where a
+    combination is uncovered, near its terms' peaks only rules through the other terms' edges
+    fire, as thinly as the input is close to the peak (jFuzzyLogic's robot.fcl, 40 rules over 80
+    combinations: every rule below 1e-3 at its worst points, where a Q15 degree is 33 steps and
+    its rounding 3% of it, which the centroid's ratio of such strengths carries).  Conditions
+    evaluated as expressions, and hedged and combined terms, keep Q15 degrees (their arithmetic is
+    Q15's), and so do the other ANDs (a product of wide degrees leaves int32)."""
+    if rb.inference.and_ != "min" or any(r.condition for r in rules):
+        return False
+    if any(i.hedged or i.combined for i in inputs) or not any(i.terms for i in inputs):
+        return False
+    return _uncovered(inputs, rules)
+
+
+def _uncovered(inputs: tuple[ir.Input, ...], rules) -> bool:
+    """Whether some combination of one term per input (of those with terms) has no rule that
+    tests only those terms (or none, or 'is not' another); a depth-first walk over the inputs
+    keeping the rules that still fit, at most COVER_NODES partial combinations."""
+    tested = [i for i, inp in enumerate(inputs) if inp.terms]
+    firing = np.array([r.weight > 0 for r in rules])
+    fits = []
+    for i in tested:
+        lits = np.array([r.literals[i] for r in rules])
+        rows = []
+        for t in range(inputs[i].base_terms):
+            rows.append((lits == ir.DONT_CARE) | (lits == t) | (((lits & ir.NEGATED) != 0) & (lits != ir.DONT_CARE)
+                                                                 & ((lits & 0x7F) != t)))
+        fits.append(rows)
+    visited = 0
+
+    def walk(depth: int, alive: np.ndarray) -> bool:
+        nonlocal visited
+        visited += 1
+        if not alive.any():
+            return True
+        if depth == len(fits) or visited > COVER_NODES:
+            return False
+        return any(walk(depth + 1, alive & row) for row in fits[depth])
+
+    return walk(0, firing)
+
+
+def _widened(var: model.Variable, inp: ir.Input) -> ir.Input | None:
+    """The input with its fuzzifier's wide (Q30) degrees (ir: fuzzify, wide): a strong
+    partition's segments get each one's wide base and Q46 slope, whose arithmetic `lower`
+    checks here at every raw offset against the exact degree (None where it does not hold,
+    or where a segment's lower term is not its base's); triangles and trapezoids take their
+    corners as they are, and a degree table its Q15 degrees shifted."""
+    chain = inp.chain
+    if chain is None:
+        return inp
+    lo, hi = _raw_bounds(var)
+    x = _physical(var, np.arange(lo, hi + 1))
+    mu = np.stack([t.membership(x) for t in var.terms])
+    position = (np.arange(len(var.terms))[:, None] * mu).sum(axis=0)
+    ends = list(chain.starts[1:]) + [hi - lo + 1]
+    bases, slopes = [], []
+    wide_one = 1 << 30
+    for s, e, base in zip(chain.starts, ends, chain.bases):
+        k = base >> chain.frac_bits
+        exact = position[s:e] - k
+        if exact.min() < -1e-12 or exact.max() > 1 + 1e-12:
+            return None
+        slope = (exact[-1] - exact[0]) / (e - 1 - s) if e - 1 > s else 0.0
+        b30, s46 = int(round(exact[0] * wide_one)), int(round(slope * 2.0 ** 46))
+        if s46 < 0 or (s46 >> 16) >= wide_one:
+            return None
+        fs = np.arange(e - s, dtype=np.int64)
+        d = b30 + fs * (s46 >> 16) + ((fs * (s46 & 0xFFFF) + 32768) >> 16)
+        if d.min() < 0 or d.max() > wide_one or np.abs(d - exact * wide_one).max() > 4:
+            return None
+        bases.append(b30)
+        slopes.append(s46)
+    return replace(inp, chain=replace(chain, wide_bases=tuple(bases), wide_slopes=tuple(slopes)))
 
 
 def _check_conditions(rb: model.RuleBase, rules) -> None:
@@ -1032,7 +1123,8 @@ def _with_sizes(c: ir.Controller) -> ir.Controller:
             if isinstance(fuzzifier, ir.Trapezoids):
                 tables.append((f"term corners of {' '.join(names)}", 16 * len(fuzzifier.corners) + 8))
             elif isinstance(fuzzifier, ir.Chain):
-                tables.append((f"segments of {' '.join(names)}", len(fuzzifier.cells) + 8 * len(fuzzifier.starts)))
+                tables.append((f"segments of {' '.join(names)}", len(fuzzifier.cells) + 8 * len(fuzzifier.starts)
+                               + 10 * len(fuzzifier.wide_bases)))  # (wide: a uint32 base and slope, a uint16)
             else:
                 tables.append((f"degree table of {' '.join(names)}",
                                len(fuzzifier.first) + 2 * len(fuzzifier.degrees)))

@@ -56,17 +56,18 @@ def idle_integers(c: ir.Controller) -> list[int]:
 
 def norm_view(c: ir.Controller) -> dict:
     """How the rules' AND and OR fold (ir: strength): wide_and, its strengths folded in
-    Q30; ordered, the literals folded in the order each condition names them;
+    Q30 (a wide AND, or min on wide degrees: wide_degrees, ir: fuzzify, wide); ordered, the literals folded in the order each condition names them;
     or_groups, some rule's alternatives OR-ed by or_op into one strength; conditions,
     some rule's condition evaluated as an expression (condition_view); or_wide, whether
     the OR of wide strengths is used (by either); wide_products, whether the
     wide_product helper is used (by the AND or the OR)."""
     or_groups = any(r.or_next for r in c.rules)
     conditions = any(r.condition for r in c.rules)
-    return dict(wide_and=c.and_op in ir.WIDE_ANDS, ordered=ir.folds_in_rule_order(c.and_op, c.rules),
+    return dict(wide_and=c.and_op in ir.WIDE_ANDS or c.wide_degrees, wide_degrees=c.wide_degrees,
+                ordered=ir.folds_in_rule_order(c.and_op, c.rules),
                 or_groups=or_groups, or_op=c.or_op, conditions=conditions, or_wide=or_groups or conditions,
-                wide_products=c.and_op in ir.WIDE_ANDS or (
-                    (or_groups or conditions) and c.or_op in ("probabilistic_sum", "einstein_sum", "hamacher_sum")))
+                wide_products=c.and_op in ir.WIDE_ANDS or (c.wide_degrees and any(r.weight != ir.ONE for r in c.rules))
+                or ((or_groups or conditions) and c.or_op in ("probabilistic_sum", "einstein_sum", "hamacher_sum")))
 
 
 def condition_view(c: ir.Controller) -> dict:
