@@ -29,6 +29,19 @@ floors for negative numbers too, written portably in C):
               x = g << shift;  per term with corners a <= b <= c <= d (scaled the same):
               degree = ONE if b <= x <= c;  0 if x <= a or x >= d;  ((x - a) << 15) / (b - a)
               if x < b;  else ((d - x) << 15) / (d - c)  (x < 2^16: no overflow)
+              (wide, Controller.wide_degrees: under AND = min where the rules leave some
+              combination of one term per input uncovered, see lower._needs_wide_degrees;
+              no hedged or combined terms, no condition programs) every degree is Q30
+              (0 .. 2^30) instead, ONE << 15 its 1 and 'is not' (ONE << 15) - degree:
+              chain: k = bases[seg] >> frac_bits, f = g - starts[seg], d = wide_bases[seg]
+              + f (S >> 16) + ((f (S & 0xFFFF) + 2^15) >> 16) (uint32 product), S =
+              wide_slopes[seg] (Q46 per raw unit); term k has degree 2^30 - d (0 at the top
+              of the universe) and term k + 1 degree d if d > 0 (lower checks 0 <= d <= 2^30,
+              within 4 of the exact degree times 2^30, at every raw offset);  direct: 2^30 on
+              [b, c], else with n = (x - a) << 15, e = b - a (rising) or n = (d - x) << 15,
+              e = d - c (falling), q = n / e: degree = (q << 15) + (((n - q e) << 15) / e)
+              (the remainder < 2^16: no overflow; the exact floor of 2^30 (x - a) / (b - a));
+              table: the Q15 degree << 15
               (hedged: a condition `x is very far` tests a term of its own, after the
               fuzzified ones) degree = (hedged(d << 15) + 2^14) >> 15, d the base term's
               degree and hedged the hedges' arithmetic of a conclusion (see hedges; never
@@ -45,7 +58,10 @@ floors for negative numbers too, written portably in C):
               universe is active) and masks[input][term] over the input's non-zero terms
   strength    per candidate, wide (Q30) and Q15.  AND = min: strength = the min of its literal
               degrees (negated: ONE - degree), then (strength * weight + 2^14) >> 15, and
-              wide = strength << 15.  AND = product: wide = 2^30, then for each literal degree d
+              wide = strength << 15.  AND = min on wide degrees (fuzzify, wide): wide = the
+              min of the literals' wide degrees (2^30 for none), OR-ed as under WIDE_ANDS
+              below, then wide = wide_product(wide, weight) and strength = (wide + 2^14) >> 15,
+              as under a product: the outputs take the wide level formats (see levels).  AND = product: wide = 2^30, then for each literal degree d
               and the weight, left to right, wide = (wide * d + 2^14) >> 15 (in int32 as
               (wide >> 15) * d + (((wide & 0x7FFF) * d + 2^14) >> 15)), and
               strength = (wide + 2^14) >> 15.  The wide strength keeps a product of small

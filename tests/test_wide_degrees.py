@@ -1,0 +1,95 @@
+"""Wide (Q30) degrees from the fuzzifiers where the rules leave term combinations uncovered
+(ir: fuzzify, wide; lower._needs_wide_degrees).
+
+Under `and = min` a rule base whose rules do not cover every combination of one term per
+input fires, near an uncovered combination's peaks, only rules through the other terms'
+edges: all of them as thinly as the inputs are close to the peaks (jFuzzyLogic's robot.fcl:
+every rule below 1e-3 at its worst points).  The centroid is then a ratio of such strengths,
+which Q15 degrees (a degree of 2e-4 is 6.6 steps) carry a rounding of several percent into.
+The fuzzifiers give Q30 degrees there, folded by min in Q30 into the wide level formats.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import fuzzyc
+from fuzzyc import build, verify
+
+from conftest import compiled_and_verified
+
+OUTPUT = ("    output y 0 .. 10 { term lo = triangle(0, 1, 2)  term mid = triangle(3, 5, 7)  "
+          "term hi = triangle(8, 9, 10)  default 5 }\n")
+# (a L, b L) is covered by no rule: near a = b = 0 only the first two fire, each through an edge
+RULES = ("    if a is L and b is H then y is lo weight 0.7\n"
+         "    if a is H and b is L then y is hi weight 0.3\n"
+         "    if a is H and b is H then y is mid\n")
+STRONG = ("    input a 0 .. 1 { step 0.0002  term L = triangle(0, 0, 1)  term H = triangle(0, 1, 1) }\n"
+          "    input b 0 .. 1 { step 0.0002  term L = triangle(0, 0, 1)  term H = triangle(0, 1, 1) }\n")
+FUZZIFIERS = {
+    "segment tables": ("or = max", STRONG, RULES),
+    "corners": ("or = max",  # not strong partitions: each term from its corners
+                "    input a 0 .. 1 { step 0.0002  term L = triangle(0, 0, 0.6)  term H = triangle(0, 1, 1) }\n"
+                "    input b 0 .. 1 { step 0.0002  term L = trapezoid(0, 0, 0.1, 1)  term H = triangle(0, 0.7, 1) }\n",
+                RULES),
+    "degree table, 'is not', alternatives": (  # a gaussian input, and an OR folded into one strength
+        "or = probabilistic_sum",
+        STRONG + "    input c 0 .. 1 { step 0.0002  term L = gaussian(0, 0.3)  term H = gaussian(1, 0.3) }\n",
+        "    if a is L and b is not L then y is lo weight 0.7\n"
+        "    if a is H and b is L or c is H and a is H then y is hi weight 0.3\n"
+        "    if a is H and b is H then y is mid\n"),
+}
+
+
+def _text(or_op: str, inputs: str, rules: str) -> str:
+    return ("rulebase sparse {\n    inference { and = min " + or_op + " implication = min aggregation = max "
+            "defuzzify = centroid }\n" + inputs + OUTPUT + rules + "}\n")
+
+
+def _thin_raw(rb, count: int = 300) -> np.ndarray:
+    """Points 1 .. 8 raw steps from the uncovered corner a = b = 0 (every rule below 2e-3)."""
+    rng = np.random.default_rng(5)
+    raw = np.zeros((count, len(rb.inputs)), dtype=np.int64)
+    for k, var in enumerate(rb.inputs):
+        raw[:, k] = rng.integers(1, 9, size=count) if var.name in ("a", "b") else rng.integers(0, 5001, size=count)
+    return raw
+
+
+def test_a_sparse_cover_passes_compiles_check_with_wide_degrees():
+    """Compile's own check (verify.measure): 0.959% of the range with Q15 degrees, at the
+    points one raw step beside the uncovered corner; within 0.5% (0.100%) with wide ones."""
+    text = _text(*FUZZIFIERS["segment tables"])
+    [(rb, controller)] = build.controllers(fuzzyc.loads(text, "sparse.fuzzy"), None)
+    assert controller.wide_degrees
+    assert all(i.chain is not None and i.chain.wide_bases for i in controller.inputs)
+    _, [error] = verify.measure(rb, controller)
+    assert error.max_percent < 0.5, error
+
+
+@pytest.mark.parametrize("case", FUZZIFIERS)
+def test_wide_degrees_agree_in_c_and_python_and_keep_thin_ratios(case):
+    text = _text(*FUZZIFIERS[case])
+    controller, report = compiled_and_verified(text, samples=200)
+    assert controller.wide_degrees
+    assert report.mismatch_count == 0, verify.render_report(report)  # C == Python (both paths)
+    rb = fuzzyc.loads(text, "t.fuzzy").rulebases[0]
+    raw = _thin_raw(rb)
+    python = verify.load_python_module(build.render(controller, "python")["sparse.py"], "sparse")
+    batch = python.eval_raw(raw)
+    assert batch[:, 0].std() > 0  # the thin rules decide, not the default
+    [error] = verify.accuracy(rb, raw, batch)
+    assert error.max_percent < 0.2, error
+    assert [python.eval_raw(row).tolist() for row in raw[:60]] == batch[:60].tolist()
+
+
+def test_a_complete_cover_or_another_and_keeps_q15_degrees():
+    """Every combination covered (the strongest rule fires at least 1/2 times its weight
+    wherever the inputs are), or an AND other than min: the fuzzifiers stay Q15."""
+    complete = _text("or = max", STRONG, RULES + "    if a is L and b is L then y is mid\n")
+    [(_, controller)] = build.controllers(fuzzyc.loads(complete, "complete.fuzzy"), None)
+    assert not controller.wide_degrees
+    assert not any(i.chain.wide_bases for i in controller.inputs)
+    product = _text("or = max", STRONG, RULES).replace("and = min", "and = product")
+    [(_, controller)] = build.controllers(fuzzyc.loads(product, "product.fuzzy"), None)
+    assert not controller.wide_degrees
