@@ -29,7 +29,7 @@ floors for negative numbers too, written portably in C):
               x = g << shift;  per term with corners a <= b <= c <= d (scaled the same):
               degree = ONE if b <= x <= c;  0 if x <= a or x >= d;  ((x - a) << 15) / (b - a)
               if x < b;  else ((d - x) << 15) / (d - c)  (x < 2^16: no overflow)
-              (wide, Controller.wide_degrees: under AND = min where the rules leave some
+              (wide, Controller.wide_degrees: under AND = min or product where the rules leave some
               combination of one term per input uncovered, see lower._needs_wide_degrees;
               no hedged or combined terms, no condition programs) every degree is Q30
               (0 .. 2^30) instead, ONE << 15 its 1 and 'is not' (ONE << 15) - degree:
@@ -61,7 +61,12 @@ floors for negative numbers too, written portably in C):
               wide = strength << 15.  AND = min on wide degrees (fuzzify, wide): wide = the
               min of the literals' wide degrees (2^30 for none), OR-ed as under WIDE_ANDS
               below, then wide = wide_product(wide, weight) and strength = (wide + 2^14) >> 15,
-              as under a product: the outputs take the wide level formats (see levels).  AND = product: wide = 2^30, then for each literal degree d
+              as under a product: the outputs take the wide level formats (see levels).
+              AND = product on wide degrees: wide = 2^30, then per literal wide degree d
+              wide = wide_product30(wide, d) = wh dh + ((wh dl + wl dh + ((wl dl) >> 15)
+              + 2^14) >> 15), wh = wide >> 15, wl = wide & 0x7FFF, dh = d >> 15, dl = d & 0x7FFF
+              (each partial product < 2^30, the sum < 2^31; within a unit of wide d / 2^30,
+              exact when either is 2^30), then the weight and strength as above.  AND = product: wide = 2^30, then for each literal degree d
               and the weight, left to right, wide = (wide * d + 2^14) >> 15 (in int32 as
               (wide >> 15) * d + (((wide & 0x7FFF) * d + 2^14) >> 15)), and
               strength = (wide + 2^14) >> 15.  The wide strength keeps a product of small

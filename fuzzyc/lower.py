@@ -196,18 +196,19 @@ COVER_NODES = 1 << 17  # the most partial term combinations _uncovered visits (b
 
 
 def _needs_wide_degrees(rb: model.RuleBase, inputs: tuple[ir.Input, ...], rules) -> bool:
-    """Whether the fuzzifiers give wide (Q30) degrees (ir: fuzzify, wide): under 'and = min',
-    where the rules do not cover every combination of one term per input.  With a complete
-    cover, wherever each input's strongest term is (at least 1/2 on a strong partition), some
-    rule tests exactly those terms and fires at least that (times its weight, which normalised
-    and lifted levels scale away), so the Q15 degrees keep the strengths' ratios; where a
+    """Whether the fuzzifiers give wide (Q30) degrees (ir: fuzzify, wide): under 'and = min' or
+    'product', where the rules do not cover every combination of one term per input.  With a
+    complete cover, wherever each input's strongest term is (at least 1/2 on a strong
+    partition), some rule tests exactly those terms and fires at least that (min; 2^-n for n
+    inputs under a product, whose wide strengths are lifted), times its weight, which
+    normalised and lifted levels scale away, so the Q15 degrees keep the strengths' ratios; where a
     combination is uncovered, near its terms' peaks only rules through the other terms' edges
     fire, as thinly as the input is close to the peak (jFuzzyLogic's robot.fcl, 40 rules over 80
     combinations: every rule below 1e-3 at its worst points, where a Q15 degree is 33 steps and
     its rounding 3% of it, which the centroid's ratio of such strengths carries).  Conditions
     evaluated as expressions, and hedged and combined terms, keep Q15 degrees (their arithmetic is
-    Q15's), and so do the other ANDs (a product of wide degrees leaves int32)."""
-    if rb.inference.and_ != "min" or any(r.condition for r in rules):
+    Q15's), and so do the other ANDs (their Q15 and Einstein folds)."""
+    if rb.inference.and_ not in ("min", "product") or any(r.condition for r in rules):
         return False
     if any(i.hedged or i.combined for i in inputs) or not any(i.terms for i in inputs):
         return False

@@ -1,7 +1,7 @@
 """Wide (Q30) degrees from the fuzzifiers where the rules leave term combinations uncovered
 (ir: fuzzify, wide; lower._needs_wide_degrees).
 
-Under `and = min` a rule base whose rules do not cover every combination of one term per
+Under `and = min` (or a product) a rule base whose rules do not cover every combination of one term per
 input fires, near an uncovered combination's peaks, only rules through the other terms'
 edges: all of them as thinly as the inputs are close to the peaks (jFuzzyLogic's robot.fcl:
 every rule below 1e-3 at its worst points).  The centroid is then a ratio of such strengths,
@@ -56,10 +56,12 @@ def _thin_raw(rb, count: int = 300) -> np.ndarray:
     return raw
 
 
-def test_a_sparse_cover_passes_compiles_check_with_wide_degrees():
-    """Compile's own check (verify.measure): 0.959% of the range with Q15 degrees, at the
-    points one raw step beside the uncovered corner; within 0.5% (0.100%) with wide ones."""
-    text = _text(*FUZZIFIERS["segment tables"])
+@pytest.mark.parametrize("and_op", ["min", "product"])
+def test_a_sparse_cover_passes_compiles_check_with_wide_degrees(and_op):
+    """Compile's own check (verify.measure): 0.959% (min) and 0.503% (product) of the range
+    with Q15 degrees, at points a raw step or two beside the uncovered corner; within 0.5%
+    (0.100%, 0.107%) with wide ones."""
+    text = _text(*FUZZIFIERS["segment tables"]).replace("and = min", "and = " + and_op)
     [(rb, controller)] = build.controllers(fuzzyc.loads(text, "sparse.fuzzy"), None)
     assert controller.wide_degrees
     assert all(i.chain is not None and i.chain.wide_bases for i in controller.inputs)
@@ -70,6 +72,8 @@ def test_a_sparse_cover_passes_compiles_check_with_wide_degrees():
 @pytest.mark.parametrize("case", FUZZIFIERS)
 def test_wide_degrees_agree_in_c_and_python_and_keep_thin_ratios(case):
     text = _text(*FUZZIFIERS[case])
+    if case == "corners":  # and the product of wide degrees (ir: strength)
+        text = text.replace("and = min", "and = product")
     controller, report = compiled_and_verified(text, samples=200)
     assert controller.wide_degrees
     assert report.mismatch_count == 0, verify.render_report(report)  # C == Python (both paths)
@@ -84,12 +88,13 @@ def test_wide_degrees_agree_in_c_and_python_and_keep_thin_ratios(case):
 
 
 def test_a_complete_cover_or_another_and_keeps_q15_degrees():
-    """Every combination covered (the strongest rule fires at least 1/2 times its weight
-    wherever the inputs are), or an AND other than min: the fuzzifiers stay Q15."""
+    """Every combination covered (the strongest rule fires at least 1/2 (min) or 2^-n
+    (product) times its weight wherever the inputs are), or an AND other than min and
+    product: the fuzzifiers stay Q15."""
     complete = _text("or = max", STRONG, RULES + "    if a is L and b is L then y is mid\n")
     [(_, controller)] = build.controllers(fuzzyc.loads(complete, "complete.fuzzy"), None)
     assert not controller.wide_degrees
     assert not any(i.chain.wide_bases for i in controller.inputs)
-    product = _text("or = max", STRONG, RULES).replace("and = min", "and = product")
-    [(_, controller)] = build.controllers(fuzzyc.loads(product, "product.fuzzy"), None)
+    einstein = _text("or = max", STRONG, RULES).replace("and = min", "and = einstein_product")
+    [(_, controller)] = build.controllers(fuzzyc.loads(einstein, "einstein.fuzzy"), None)
     assert not controller.wide_degrees
