@@ -282,8 +282,9 @@ floors for negative numbers too, written portably in C):
               instead: L the largest <= 30 with max w <= 2^30 >> L, s = w << (L - 15) (L >= 15)
               or (w + 2^(14-L)) >> (15 - L), and the rule's value at x is s mu_t(x) rounded
               once: s on [b, c], ((x - a) s + ((b - a) >> 1)) / (b - a) rising, ((d - x) s
-              + ((d - c) >> 1)) / (d - c) falling ((x - a) s < 2^29), so that a falling
-              and a rising edge over the same span that sum to a plateau keep it; its kinks
+              + ((d - c - 1) >> 1)) / (d - c) falling ((x - a) s < 2^29), so that a falling
+              and a rising edge over the same span that sum to a plateau keep it (the two
+              offsets sum to the width less one: the quotients sum to s exactly); its kinks
               are the terms' corners and (min) each rule's a + ((s (b - a) + 2^15 - 1) >> 15),
               d - ((s (d - c) + 2^15 - 1) >> 15) (rounded into its plateau), sorted without repeats; V = the highest value
               at a kink (0 or no rule: the default); smallest / largest: the first / last
@@ -395,11 +396,12 @@ class Chain:
     bases: tuple[int, ...]  # uint16: position at the start of each segment
     slopes: tuple[int, ...]  # uint32: position per raw unit, Q16
     frac_bits: int
-    # wide degrees (see fuzzify, wide): per segment the degree of its upper term at its start
-    # (Q30, < 2^30) and that degree's slope per raw unit (Q46, < 2^46: a uint32 high part
-    # slope >> 16 and a uint16 low part); () where the degrees are Q15
-    wide_bases: tuple[int, ...] = ()
-    wide_slopes: tuple[int, ...] = ()
+    # wide degrees (see fuzzify, wide): per segment the rising edge of its upper term, its
+    # start (int32) and width (uint16, 0: the upper term is 0 there) in raw offsets times
+    # 2^edge_shift; () where the degrees are Q15
+    edge_shift: int = 0
+    edge_starts: tuple[int, ...] = ()
+    edge_widths: tuple[int, ...] = ()
 
 
 @dataclass(frozen=True)

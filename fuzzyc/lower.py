@@ -245,36 +245,47 @@ def _uncovered(inputs: tuple[ir.Input, ...], rules) -> bool:
 
 def _widened(var: model.Variable, inp: ir.Input) -> ir.Input | None:
     """The input with its fuzzifier's wide (Q30) degrees (ir: fuzzify, wide): a strong
-    partition's segments get each one's wide base and Q46 slope, whose arithmetic `lower`
-    checks here at every raw offset against the exact degree (None where it does not hold,
-    or where a segment's lower term is not its base's); triangles and trapezoids take their
-    corners as they are, and a degree table its Q15 degrees shifted."""
+    partition of triangles and trapezoids gets, per segment, the rising edge of its upper
+    term (its start and width in raw offsets times 2^shift, the corners' scaling), whose
+    degree is a rounded quotient; `lower` checks at every raw offset that the offset lies on
+    that edge and the degree is within a Q15 step of the exact one (within half a unit of
+    2^-30 where the corners lie on the scaled grid); None where it does not hold.  Triangles
+    and trapezoids from their corners and degree tables need nothing more."""
     chain = inp.chain
     if chain is None:
         return inp
+    if not all(t.shape in TRAPEZOID_SHAPES for t in var.terms):
+        return None
+    scaled = _trapezoids(var)
     lo, hi = _raw_bounds(var)
     x = _physical(var, np.arange(lo, hi + 1))
     mu = np.stack([t.membership(x) for t in var.terms])
     position = (np.arange(len(var.terms))[:, None] * mu).sum(axis=0)
     ends = list(chain.starts[1:]) + [hi - lo + 1]
-    bases, slopes = [], []
+    starts, widths = [], []
     wide_one = 1 << 30
     for s, e, base in zip(chain.starts, ends, chain.bases):
         k = base >> chain.frac_bits
-        exact = position[s:e] - k
-        if exact.min() < -1e-12 or exact.max() > 1 + 1e-12:
+        exact = (position[s:e] - k) * wide_one
+        a, b = scaled.corners[k + 1][:2] if k + 1 < len(var.terms) else (0, 0)
+        if b - a <= 0 or exact.max() <= 0:  # no rising edge here: the upper term is 0
+            if np.abs(exact).max() > 0:
+                return None
+            starts.append(0)
+            widths.append(0)
+            continue
+        offset = (np.arange(s, e, dtype=np.int64) << scaled.shift) - a
+        if offset.min() < 0 or offset.max() > b - a or b - a >= 1 << 16 or abs(a) >= 1 << 30:
             return None
-        slope = (exact[-1] - exact[0]) / (e - 1 - s) if e - 1 > s else 0.0
-        b30, s46 = int(round(exact[0] * wide_one)), int(round(slope * 2.0 ** 46))
-        if s46 < 0 or (s46 >> 16) >= wide_one:
+        n = offset << 15
+        q = n // (b - a)
+        d = (q << 15) + ((((n - q * (b - a)) << 15) + ((b - a) >> 1)) // (b - a))
+        if np.abs(d - exact).max() > 1 << 15:
             return None
-        fs = np.arange(e - s, dtype=np.int64)
-        d = b30 + fs * (s46 >> 16) + ((fs * (s46 & 0xFFFF) + 32768) >> 16)
-        if d.min() < 0 or d.max() > wide_one or np.abs(d - exact * wide_one).max() > 4:
-            return None
-        bases.append(b30)
-        slopes.append(s46)
-    return replace(inp, chain=replace(chain, wide_bases=tuple(bases), wide_slopes=tuple(slopes)))
+        starts.append(int(a))
+        widths.append(int(b - a))
+    return replace(inp, chain=replace(chain, edge_shift=scaled.shift, edge_starts=tuple(starts),
+                                      edge_widths=tuple(widths)))
 
 
 def _check_conditions(rb: model.RuleBase, rules) -> None:
@@ -1125,7 +1136,7 @@ def _with_sizes(c: ir.Controller) -> ir.Controller:
                 tables.append((f"term corners of {' '.join(names)}", 16 * len(fuzzifier.corners) + 8))
             elif isinstance(fuzzifier, ir.Chain):
                 tables.append((f"segments of {' '.join(names)}", len(fuzzifier.cells) + 8 * len(fuzzifier.starts)
-                               + 10 * len(fuzzifier.wide_bases)))  # (wide: a uint32 base and slope, a uint16)
+                               + 6 * len(fuzzifier.edge_widths)))  # (wide: an int32 edge start, a uint16 width)
             else:
                 tables.append((f"degree table of {' '.join(names)}",
                                len(fuzzifier.first) + 2 * len(fuzzifier.degrees)))

@@ -64,7 +64,7 @@ def test_a_sparse_cover_passes_compiles_check_with_wide_degrees(and_op):
     text = _text(*FUZZIFIERS["segment tables"]).replace("and = min", "and = " + and_op)
     [(rb, controller)] = build.controllers(fuzzyc.loads(text, "sparse.fuzzy"), None)
     assert controller.wide_degrees
-    assert all(i.chain is not None and i.chain.wide_bases for i in controller.inputs)
+    assert all(i.chain is not None and i.chain.edge_widths for i in controller.inputs)
     _, [error] = verify.measure(rb, controller)
     assert error.max_percent < 0.5, error
 
@@ -94,7 +94,7 @@ def test_a_complete_cover_or_another_and_keeps_q15_degrees():
     complete = _text("or = max", STRONG, RULES + "    if a is L and b is L then y is mid\n")
     [(_, controller)] = build.controllers(fuzzyc.loads(complete, "complete.fuzzy"), None)
     assert not controller.wide_degrees
-    assert not any(i.chain.wide_bases for i in controller.inputs)
+    assert not any(i.chain.edge_widths for i in controller.inputs)
     einstein = _text("or = max", STRONG, RULES).replace("and = min", "and = einstein_product")
     [(_, controller)] = build.controllers(fuzzyc.loads(einstein, "einstein.fuzzy"), None)
     assert not controller.wide_degrees

@@ -66,7 +66,9 @@ def norm_view(c: ir.Controller) -> dict:
     return dict(wide_and=c.and_op in ir.WIDE_ANDS or c.wide_degrees, wide_degrees=c.wide_degrees,
                 ordered=ir.folds_in_rule_order(c.and_op, c.rules),
                 or_groups=or_groups, or_op=c.or_op, conditions=conditions, or_wide=or_groups or conditions,
-                wide_products=c.and_op in ir.WIDE_ANDS or (c.wide_degrees and any(r.weight != ir.ONE for r in c.rules))
+                # (a product on wide degrees folds by wide_product30: wide_product only for the weights)
+                wide_products=(c.and_op in ir.WIDE_ANDS and not (c.wide_degrees and c.and_op == "product"))
+                or (c.wide_degrees and any(r.weight != ir.ONE for r in c.rules))
                 or ((or_groups or conditions) and c.or_op in ("probabilistic_sum", "einstein_sum", "hamacher_sum")))
 
 
