@@ -33,14 +33,16 @@ floors for negative numbers too, written portably in C):
               combination of one term per input uncovered, see lower._needs_wide_degrees;
               no hedged or combined terms, no condition programs) every degree is Q30
               (0 .. 2^30) instead, ONE << 15 its 1 and 'is not' (ONE << 15) - degree:
-              chain: k = bases[seg] >> frac_bits, f = g - starts[seg], d = wide_bases[seg]
-              + f (S >> 16) + ((f (S & 0xFFFF) + 2^15) >> 16) (uint32 product), S =
-              wide_slopes[seg] (Q46 per raw unit); term k has degree 2^30 - d (0 at the top
-              of the universe) and term k + 1 degree d if d > 0 (lower checks 0 <= d <= 2^30,
-              within 4 of the exact degree times 2^30, at every raw offset);  direct: 2^30 on
-              [b, c], else with n = (x - a) << 15, e = b - a (rising) or n = (d - x) << 15,
-              e = d - c (falling), q = n / e: degree = (q << 15) + (((n - q e) << 15) / e)
-              (the remainder < 2^16: no overflow; the exact floor of 2^30 (x - a) / (b - a));
+              chain: k = bases[seg] >> frac_bits, e = edge_widths[seg]; d = 0 if e = 0, else
+              n = ((g << edge_shift) - edge_starts[seg]) << 15, q = n / e, d = (q << 15) +
+              ((((n - q e) << 15) + (e >> 1)) / e): the rounded 2^30 (x - a) / e on the upper
+              term's rising edge (its corners scaled as the direct input's; lower checks 0 <=
+              x - a <= e < 2^16, so n < 2^31, and d within a Q15 step of the exact degree at
+              every raw offset); term k has degree 2^30 - d (0 at the top of the universe) and
+              term k + 1 degree d if d > 0;  direct: 2^30 on [b, c], else with n = (x - a) << 15,
+              e = b - a (rising) or n = (d - x) << 15, e = d - c (falling), q = n / e: degree =
+              (q << 15) + ((((n - q e) << 15) + (e >> 1)) / e) (the remainder < 2^16: no
+              overflow; 2^30 (x - a) / (b - a) rounded, never a tie: e < 2^16);
               table: the Q15 degree << 15
               (hedged: a condition `x is very far` tests a term of its own, after the
               fuzzified ones) degree = (hedged(d << 15) + 2^14) >> 15, d the base term's

@@ -197,50 +197,98 @@ COVER_NODES = 1 << 17  # the most partial term combinations _uncovered visits (b
 
 def _needs_wide_degrees(rb: model.RuleBase, inputs: tuple[ir.Input, ...], rules) -> bool:
     """Whether the fuzzifiers give wide (Q30) degrees (ir: fuzzify, wide): under 'and = min' or
-    'product', where the rules do not cover every combination of one term per input.  With a
-    complete cover, wherever each input's strongest term is (at least 1/2 on a strong
-    partition), some rule tests exactly those terms and fires at least that (min; 2^-n for n
-    inputs under a product, whose wide strengths are lifted), times its weight, which
-    normalised and lifted levels scale away, so the Q15 degrees keep the strengths' ratios; where a
-    combination is uncovered, near its terms' peaks only rules through the other terms' edges
-    fire, as thinly as the input is close to the peak (jFuzzyLogic's robot.fcl, 40 rules over 80
-    combinations: every rule below 1e-3 at its worst points, where a Q15 degree is 33 steps and
-    its rounding 3% of it, which the centroid's ratio of such strengths carries).  Conditions
-    evaluated as expressions, and hedged and combined terms, keep Q15 degrees (their arithmetic is
-    Q15's), and so do the other ANDs (their Q15 and Einstein folds)."""
+    'product', where some combination of one term per input is covered by no rule and the
+    rules that fire beside it conclude different terms of an output.  With a complete cover,
+    wherever each input's strongest term is (at least 1/2 on a strong partition), some rule
+    tests exactly those terms and fires at least that (min; 2^-n for n inputs under a product,
+    whose wide strengths are lifted), times its weight, which normalised and lifted levels
+    scale away, so the Q15 degrees keep the strengths' ratios.  Near the peaks of an uncovered
+    combination only rules through the other terms' edges fire, as thinly as the inputs are
+    close to the peaks (jFuzzyLogic's robot.fcl, 40 rules over 80 combinations: every rule
+    below 1e-3 at its worst points, where a Q15 degree is 33 steps and its rounding 3% of it);
+    the output is then a ratio of such strengths where they conclude different terms, and
+    their degrees' rounding moves it, as much as the thinnest are thin: where no rule fires
+    below THIN_STEPS Q15 steps (_thinnest) Q15 keeps them within 3% of themselves (the paper's
+    contour tracking and collision avoidance, whose sparse tables are within 0.2% so, and the
+    issue's cost case: wide degrees there cost 16% more instructions for no change of its
+    error), and where they conclude one term (or none) the ratio does not matter.  Conditions evaluated as
+    expressions, and hedged and combined terms, keep Q15 degrees (their arithmetic is Q15's),
+    and so do the other ANDs (their Q15 and Einstein folds)."""
     if rb.inference.and_ not in ("min", "product") or any(r.condition for r in rules):
         return False
     if any(i.hedged or i.combined for i in inputs) or not any(i.terms for i in inputs):
         return False
-    return _uncovered(inputs, rules)
+    return _thinnest(rb, inputs, rules) < THIN_STEPS and _thin_ratios(rb, inputs, rules)
 
 
-def _uncovered(inputs: tuple[ir.Input, ...], rules) -> bool:
+THIN_STEPS = 16  # (Q15 steps) a thinner rule's Q15 strength is over 3% off: see _needs_wide_degrees
+
+
+def _thinnest(rb: model.RuleBase, inputs: tuple[ir.Input, ...], rules) -> float:
+    """The thinnest strength (in Q15 steps) a rule fires with near the peaks of its other
+    terms: its weight times the smallest non-zero degree its tested terms take on the raw
+    grid (one raw step inside an edge).  The random bases' and the paper's are 30 steps or more
+    (the issue's cost case 30, contour tracking and collision avoidance 67: their Q15 strengths
+    within 1.7% of themselves, compile's check within 0.2% of the range); jFuzzyLogic's robot
+    files 1.4 (an edge 2,000 raw steps wide, weights down to 0.094)."""
+    finest = {}
+    for i, inp in enumerate(inputs):
+        if inp.terms:
+            var = rb.inputs[i]
+            mu = np.stack([t.membership(_physical(var, _clamped_raw(var))) for t in var.terms])
+            finest[i] = [float(m[m > 2.0 ** -16].min()) if (m > 2.0 ** -16).any() else 1.0 for m in mu]  # (a Q15 step)
+    thinnest = 1.0
+    for rule in rules:
+        degrees = [finest[i][lit] for i, lit in enumerate(rule.literals)
+                   if i in finest and lit != ir.DONT_CARE and lit < len(finest[i])]  # ('is not' never thinner)
+        if rule.weight > 0:
+            thinnest = min(thinnest, rule.weight / ir.ONE * min(degrees, default=1.0))
+    return thinnest * ir.ONE
+
+
+COVER_NODES = 1 << 17  # the most partial term combinations _thin_ratios visits (beyond: taken as covered)
+
+
+def _thin_ratios(rb: model.RuleBase, inputs: tuple[ir.Input, ...], rules) -> bool:
     """Whether some combination of one term per input (of those with terms) has no rule that
-    tests only those terms (or none, or 'is not' another); a depth-first walk over the inputs
-    keeping the rules that still fit, at most COVER_NODES partial combinations."""
+    tests only those terms (or none, or 'is not' another), while the rules that test only them
+    or terms overlapping them (those firing beside it) conclude two or more terms of some
+    output; a depth-first walk over the inputs keeping the rules that still fit and those
+    that fit beside, at most COVER_NODES partial combinations."""
     tested = [i for i, inp in enumerate(inputs) if inp.terms]
     firing = np.array([r.weight > 0 for r in rules])
-    fits = []
+    fits, beside = [], []
     for i in tested:
+        var = rb.inputs[i]
+        mu = np.stack([t.membership(_physical(var, _clamped_raw(var))) for t in var.terms]) > 0
+        overlap = (mu[:, None, :] & mu[None, :, :]).any(axis=2)
         lits = np.array([r.literals[i] for r in rules])
-        rows = []
+        negated = ((lits & ir.NEGATED) != 0) & (lits != ir.DONT_CARE)
+        free = (lits == ir.DONT_CARE) | negated
+        term = np.where(free, 0, lits & 0x7F)
+        base = term < inputs[i].base_terms
+        exact, near = [], []
         for t in range(inputs[i].base_terms):
-            rows.append((lits == ir.DONT_CARE) | (lits == t) | (((lits & ir.NEGATED) != 0) & (lits != ir.DONT_CARE)
-                                                                 & ((lits & 0x7F) != t)))
-        fits.append(rows)
+            exact.append((lits == ir.DONT_CARE) | (~free & (term == t)) | (negated & ((lits & 0x7F) != t)))
+            near.append(free | (~free & base & overlap[t, np.minimum(term, len(var.terms) - 1)]))
+        fits.append(exact)
+        beside.append(near)
+    conclusions = np.array([r.consequents for r in rules]).reshape(len(rules), -1)
     visited = 0
 
-    def walk(depth: int, alive: np.ndarray) -> bool:
+    def walk(depth: int, alive: np.ndarray, close: np.ndarray) -> bool:
         nonlocal visited
         visited += 1
-        if not alive.any():
-            return True
+        if not alive.any():  # uncovered (and so is every completion of it)
+            concluded = conclusions[close]
+            return any(len(set(column[column != ir.NO_TERM].tolist())) > 1 for column in concluded.T) \
+                if depth == len(fits) else any(walk(depth + 1, alive, close & row) for row in beside[depth]) \
+                if visited <= COVER_NODES else False
         if depth == len(fits) or visited > COVER_NODES:
             return False
-        return any(walk(depth + 1, alive & row) for row in fits[depth])
+        return any(walk(depth + 1, alive & row, close & near) for row, near in zip(fits[depth], beside[depth]))
 
-    return walk(0, firing)
+    return walk(0, firing, firing)
 
 
 def _widened(var: model.Variable, inp: ir.Input) -> ir.Input | None:
@@ -1136,7 +1184,7 @@ def _with_sizes(c: ir.Controller) -> ir.Controller:
                 tables.append((f"term corners of {' '.join(names)}", 16 * len(fuzzifier.corners) + 8))
             elif isinstance(fuzzifier, ir.Chain):
                 tables.append((f"segments of {' '.join(names)}", len(fuzzifier.cells) + 8 * len(fuzzifier.starts)
-                               + 6 * len(fuzzifier.edge_widths)))  # (wide: an int32 edge start, a uint16 width)
+                               + 2 * len(fuzzifier.edge_widths)))  # (wide: an int32 edge start, a uint16 width, no slope)
             else:
                 tables.append((f"degree table of {' '.join(names)}",
                                len(fuzzifier.first) + 2 * len(fuzzifier.degrees)))
