@@ -230,10 +230,12 @@ def _thinnest(rb: model.RuleBase, inputs: tuple[ir.Input, ...], rules) -> float:
     grid (one raw step inside an edge).  The random bases' and the paper's are 30 steps or more
     (the issue's cost case 30, contour tracking and collision avoidance 67: their Q15 strengths
     within 1.7% of themselves, compile's check within 0.2% of the range); jFuzzyLogic's robot
-    files 1.4 (an edge 2,000 raw steps wide, weights down to 0.094)."""
+    files 1.4 (an edge 2,000 raw steps wide, weights down to 0.094).  Degree tables (curved
+    terms) do not count: shifted to Q30 they are no finer (jFuzzyLogic's gaussian QoS bases,
+    thin in the tails, stay Q15)."""
     finest = {}
     for i, inp in enumerate(inputs):
-        if inp.terms:
+        if inp.terms and inp.table is None:  # (a degree table is Q15 to 2^-11: widened, no finer)
             var = rb.inputs[i]
             mu = np.stack([t.membership(_physical(var, _clamped_raw(var))) for t in var.terms])
             finest[i] = [float(m[m > 2.0 ** -16].min()) if (m > 2.0 ** -16).any() else 1.0 for m in mu]  # (a Q15 step)
