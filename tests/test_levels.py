@@ -20,7 +20,7 @@ import pytest
 import fuzzyc
 from fuzzyc import build, verify
 
-from conftest import ROOT, compiled_and_verified
+from conftest import compiled_and_verified
 
 INPUTS = "".join(f"    input x{i} 0 .. 1 {{ partition lo@0 hi@1 }}\n" for i in range(4))
 RULES = """    if x0 is lo and x1 is lo and x2 is lo and x3 is lo then y is a
@@ -83,16 +83,11 @@ def test_thin_firing_keeps_its_ratios(case):
     assert python.eval_raw(raw)[:, 0].std() > 0  # the answers are not the default everywhere
 
 
-def test_clipped_centroids_are_lifted_only_where_strengths_are_wide():
+def test_clipped_centroids_are_lifted_only_under_a_product_and():
     """min implication clips by the level itself, so a normalised clipped centroid shifts
-    each power of its lifted levels back; under a min AND the strengths are degrees, wide
-    where the rules leave term combinations uncovered (this base: 4 rules over 16; ir:
-    fuzzify, wide), else Q15, never thinner than a step: the paper's complete tables keep Q15
-    levels."""
-    for and_, levels in (("product", "normalised"), ("min", "normalised")):
+    each power of its lifted levels back; under a min AND the strengths are degrees,
+    never thinner than one Q15 step, and the levels stay Q15 (the paper's tables)."""
+    for and_, levels in (("product", "normalised"), ("min", "q15")):
         text = _text(f"and = {and_} implication = min defuzzify = centroid", POINTS)
         [(_, controller)] = build.controllers(fuzzyc.loads(text, "t.fuzzy"), None)
         assert controller.outputs[0].method == "centroid" and controller.outputs[0].levels == levels
-    for (_, controller) in build.controllers(fuzzyc.load(ROOT / "rules" / "path_tracking.fuzzy"), None):
-        assert not controller.wide_degrees
-        assert {o.levels for o in controller.outputs} == {"q15"}
