@@ -1186,7 +1186,7 @@ def _with_sizes(c: ir.Controller) -> ir.Controller:
                 tables.append((f"term corners of {' '.join(names)}", 16 * len(fuzzifier.corners) + 8))
             elif isinstance(fuzzifier, ir.Chain):
                 tables.append((f"segments of {' '.join(names)}", len(fuzzifier.cells) + 8 * len(fuzzifier.starts)
-                               + 2 * len(fuzzifier.edge_widths)))  # (wide: an int32 edge start, a uint16 width, no slope)
+                               + 2 * len(fuzzifier.edge_widths)))  # (wide: edge start, width; no slope)
             else:
                 tables.append((f"degree table of {' '.join(names)}",
                                len(fuzzifier.first) + 2 * len(fuzzifier.degrees)))
