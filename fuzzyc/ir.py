@@ -29,6 +29,23 @@ floors for negative numbers too, written portably in C):
               x = g << shift;  per term with corners a <= b <= c <= d (scaled the same):
               degree = ONE if b <= x <= c;  0 if x <= a or x >= d;  ((x - a) << 15) / (b - a)
               if x < b;  else ((d - x) << 15) / (d - c)  (x < 2^16: no overflow)
+              (wide, Controller.wide_degrees: under AND = min or product where the rules leave some
+              combination of one term per input uncovered, the rules beside it conclude
+              different terms and some rule fires as thin as 16 Q15 steps, see
+              lower._needs_wide_degrees; no hedged or combined terms, no condition programs)
+              every degree is Q30
+              (0 .. 2^30) instead, ONE << 15 its 1 and 'is not' (ONE << 15) - degree:
+              chain: k = bases[seg] >> frac_bits, e = edge_widths[seg]; d = 0 if e = 0, else
+              n = ((g << edge_shift) - edge_starts[seg]) << 15, q = n / e, d = (q << 15) +
+              ((((n - q e) << 15) + (e >> 1)) / e): the rounded 2^30 (x - a) / e on the upper
+              term's rising edge (its corners scaled as the direct input's; lower checks 0 <=
+              x - a <= e < 2^16, so n < 2^31, and d within a Q15 step of the exact degree at
+              every raw offset); term k has degree 2^30 - d (0 at the top of the universe) and
+              term k + 1 degree d if d > 0;  direct: 2^30 on [b, c], else with n = (x - a) << 15,
+              e = b - a (rising) or n = (d - x) << 15, e = d - c (falling), q = n / e: degree =
+              (q << 15) + ((((n - q e) << 15) + (e >> 1)) / e) (the remainder < 2^16: no
+              overflow; 2^30 (x - a) / (b - a) rounded, never a tie: e < 2^16);
+              table: the Q15 degree << 15
               (hedged: a condition `x is very far` tests a term of its own, after the
               fuzzified ones) degree = (hedged(d << 15) + 2^14) >> 15, d the base term's
               degree and hedged the hedges' arithmetic of a conclusion (see hedges; never
@@ -45,7 +62,15 @@ floors for negative numbers too, written portably in C):
               universe is active) and masks[input][term] over the input's non-zero terms
   strength    per candidate, wide (Q30) and Q15.  AND = min: strength = the min of its literal
               degrees (negated: ONE - degree), then (strength * weight + 2^14) >> 15, and
-              wide = strength << 15.  AND = product: wide = 2^30, then for each literal degree d
+              wide = strength << 15.  AND = min on wide degrees (fuzzify, wide): wide = the
+              min of the literals' wide degrees (2^30 for none), OR-ed as under WIDE_ANDS
+              below, then wide = wide_product(wide, weight) and strength = (wide + 2^14) >> 15,
+              as under a product: the outputs take the wide level formats (see levels).
+              AND = product on wide degrees: wide = 2^30, then per literal wide degree d
+              wide = wide_product30(wide, d) = wh dh + ((wh dl + wl dh + ((wl dl) >> 15)
+              + 2^14) >> 15), wh = wide >> 15, wl = wide & 0x7FFF, dh = d >> 15, dl = d & 0x7FFF
+              (each partial product < 2^30, the sum < 2^31; within a unit of wide d / 2^30,
+              exact when either is 2^30), then the weight and strength as above.  AND = product: wide = 2^30, then for each literal degree d
               and the weight, left to right, wide = (wide * d + 2^14) >> 15 (in int32 as
               (wide >> 15) * d + (((wide & 0x7FFF) * d + 2^14) >> 15)), and
               strength = (wide + 2^14) >> 15.  The wide strength keeps a product of small
@@ -276,8 +301,9 @@ floors for negative numbers too, written portably in C):
               instead: L the largest <= 30 with max w <= 2^30 >> L, s = w << (L - 15) (L >= 15)
               or (w + 2^(14-L)) >> (15 - L), and the rule's value at x is s mu_t(x) rounded
               once: s on [b, c], ((x - a) s + ((b - a) >> 1)) / (b - a) rising, ((d - x) s
-              + ((d - c) >> 1)) / (d - c) falling ((x - a) s < 2^29), so that a falling
-              and a rising edge over the same span that sum to a plateau keep it; its kinks
+              + ((d - c - 1) >> 1)) / (d - c) falling ((x - a) s < 2^29), so that a falling
+              and a rising edge over the same span that sum to a plateau keep it (the two
+              offsets sum to the width less one: the quotients sum to s exactly); its kinks
               are the terms' corners and (min) each rule's a + ((s (b - a) + 2^15 - 1) >> 15),
               d - ((s (d - c) + 2^15 - 1) >> 15) (rounded into its plateau), sorted without repeats; V = the highest value
               at a kink (0 or no rule: the default); smallest / largest: the first / last
@@ -389,6 +415,12 @@ class Chain:
     bases: tuple[int, ...]  # uint16: position at the start of each segment
     slopes: tuple[int, ...]  # uint32: position per raw unit, Q16
     frac_bits: int
+    # wide degrees (see fuzzify, wide): per segment the rising edge of its upper term, its
+    # start (int32) and width (uint16, 0: the upper term is 0 there) in raw offsets times
+    # 2^edge_shift; () where the degrees are Q15
+    edge_shift: int = 0
+    edge_starts: tuple[int, ...] = ()
+    edge_widths: tuple[int, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -629,6 +661,7 @@ class Controller:
     sizes: Sizes = Sizes(0, 0, ())
     why: str = ""  # surface strategy: why the rules strategy was not taken
     or_op: str = "max"  # the s-norm of the rows that have or_next (see strength)
+    wide_degrees: bool = False  # the fuzzifiers give Q30 degrees (see fuzzify, wide; and = min only)
 
 
 @dataclass(frozen=True)

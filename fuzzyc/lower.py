@@ -150,8 +150,14 @@ def _lower_rules(rb: model.RuleBase, path: str, sha: str) -> ir.Controller:
     if not rules:
         raise Unsupported("it has no rules")
     _check_conditions(rb, rules)
-    # hedged conclusions make Q30 strengths of a Q15 AND's (ir: hedges), which the outputs keep as a wide AND's
-    wide = rb.inference.and_ in ir.WIDE_ANDS or ir.hedged(rules)
+    wide_degrees = _needs_wide_degrees(rb, inputs, rules)
+    if wide_degrees:
+        widened = tuple(_widened(v, inp) for v, inp in zip(rb.inputs, inputs))
+        wide_degrees = all(w is not None for w in widened)
+        inputs = widened if wide_degrees else inputs
+    # hedged conclusions make Q30 strengths of a Q15 AND's (ir: hedges), and so do wide degrees (ir:
+    # fuzzify, wide), which the outputs keep as a wide AND's
+    wide = rb.inference.and_ in ir.WIDE_ANDS or ir.hedged(rules) or wide_degrees
     outputs = tuple(_with_level_format(rb.inference_for(v), _output(rb, v, j), wide) for j, v in enumerate(rb.outputs))
     outputs = _with_level_folds(rb, outputs, rules)
     rules = _with_firing_floor(rules, outputs)
@@ -181,8 +187,155 @@ def _lower_rules(rb: model.RuleBase, path: str, sha: str) -> ir.Controller:
         or_op=rb.inference.or_,
         inputs=inputs, outputs=outputs, rules=rules, masks=masks, mask_words=words,
         idle=tuple(_mask(rules, i, -1, words, inp) for i, inp in enumerate(inputs)),
+        wide_degrees=wide_degrees,
     )
     return _with_sizes(controller)
+
+
+COVER_NODES = 1 << 17  # the most partial term combinations _uncovered visits (beyond: taken as covered)
+
+
+def _needs_wide_degrees(rb: model.RuleBase, inputs: tuple[ir.Input, ...], rules) -> bool:
+    """Whether the fuzzifiers give wide (Q30) degrees (ir: fuzzify, wide): under 'and = min' or
+    'product', where some combination of one term per input is covered by no rule and the
+    rules that fire beside it conclude different terms of an output.  With a complete cover,
+    wherever each input's strongest term is (at least 1/2 on a strong partition), some rule
+    tests exactly those terms and fires at least that (min; 2^-n for n inputs under a product,
+    whose wide strengths are lifted), times its weight, which normalised and lifted levels
+    scale away, so the Q15 degrees keep the strengths' ratios.  Near the peaks of an uncovered
+    combination only rules through the other terms' edges fire, as thinly as the inputs are
+    close to the peaks (jFuzzyLogic's robot.fcl, 40 rules over 80 combinations: every rule
+    below 1e-3 at its worst points, where a Q15 degree is 33 steps and its rounding 3% of it);
+    the output is then a ratio of such strengths where they conclude different terms, and
+    their degrees' rounding moves it, as much as the thinnest are thin: where no rule fires
+    below THIN_STEPS Q15 steps (_thinnest) Q15 keeps them within 3% of themselves (the paper's
+    contour tracking and collision avoidance, whose sparse tables are within 0.2% so, and the
+    issue's cost case: wide degrees there cost 16% more instructions for no change of its
+    error), and where they conclude one term (or none) the ratio does not matter.  Conditions evaluated as
+    expressions, and hedged and combined terms, keep Q15 degrees (their arithmetic is Q15's),
+    and so do the other ANDs (their Q15 and Einstein folds)."""
+    if rb.inference.and_ not in ("min", "product") or any(r.condition for r in rules):
+        return False
+    if any(i.hedged or i.combined for i in inputs) or not any(i.terms for i in inputs):
+        return False
+    return _thinnest(rb, inputs, rules) < THIN_STEPS and _thin_ratios(rb, inputs, rules)
+
+
+THIN_STEPS = 16  # (Q15 steps) a thinner rule's Q15 strength is over 3% off: see _needs_wide_degrees
+
+
+def _thinnest(rb: model.RuleBase, inputs: tuple[ir.Input, ...], rules) -> float:
+    """The thinnest strength (in Q15 steps) a rule fires with near the peaks of its other
+    terms: its weight times the smallest non-zero degree its tested terms take on the raw
+    grid (one raw step inside an edge).  The random bases' and the paper's are 30 steps or more
+    (the issue's cost case 30, contour tracking and collision avoidance 67: their Q15 strengths
+    within 1.7% of themselves, compile's check within 0.2% of the range); jFuzzyLogic's robot
+    files 1.4 (an edge 2,000 raw steps wide, weights down to 0.094).  Degree tables (curved
+    terms) do not count: shifted to Q30 they are no finer (jFuzzyLogic's gaussian QoS bases,
+    thin in the tails, stay Q15)."""
+    finest = {}
+    for i, inp in enumerate(inputs):
+        if inp.terms and inp.table is None:  # (a degree table is Q15 to 2^-11: widened, no finer)
+            var = rb.inputs[i]
+            mu = np.stack([t.membership(_physical(var, _clamped_raw(var))) for t in var.terms])
+            finest[i] = [float(m[m > 2.0 ** -16].min()) if (m > 2.0 ** -16).any() else 1.0 for m in mu]  # (a Q15 step)
+    thinnest = 1.0
+    for rule in rules:
+        degrees = [finest[i][lit] for i, lit in enumerate(rule.literals)
+                   if i in finest and lit != ir.DONT_CARE and lit < len(finest[i])]  # ('is not' never thinner)
+        if rule.weight > 0:
+            thinnest = min(thinnest, rule.weight / ir.ONE * min(degrees, default=1.0))
+    return thinnest * ir.ONE
+
+
+COVER_NODES = 1 << 17  # the most partial term combinations _thin_ratios visits (beyond: taken as covered)
+
+
+def _thin_ratios(rb: model.RuleBase, inputs: tuple[ir.Input, ...], rules) -> bool:
+    """Whether some combination of one term per input (of those with terms) has no rule that
+    tests only those terms (or none, or 'is not' another), while the rules that test only them
+    or terms overlapping them (those firing beside it) conclude two or more terms of some
+    output; a depth-first walk over the inputs keeping the rules that still fit and those
+    that fit beside, at most COVER_NODES partial combinations."""
+    tested = [i for i, inp in enumerate(inputs) if inp.terms]
+    firing = np.array([r.weight > 0 for r in rules])
+    fits, beside = [], []
+    for i in tested:
+        var = rb.inputs[i]
+        mu = np.stack([t.membership(_physical(var, _clamped_raw(var))) for t in var.terms]) > 0
+        overlap = (mu[:, None, :] & mu[None, :, :]).any(axis=2)
+        lits = np.array([r.literals[i] for r in rules])
+        negated = ((lits & ir.NEGATED) != 0) & (lits != ir.DONT_CARE)
+        free = (lits == ir.DONT_CARE) | negated
+        term = np.where(free, 0, lits & 0x7F)
+        base = term < inputs[i].base_terms
+        exact, near = [], []
+        for t in range(inputs[i].base_terms):
+            exact.append((lits == ir.DONT_CARE) | (~free & (term == t)) | (negated & ((lits & 0x7F) != t)))
+            near.append(free | (~free & base & overlap[t, np.minimum(term, len(var.terms) - 1)]))
+        fits.append(exact)
+        beside.append(near)
+    conclusions = np.array([r.consequents for r in rules]).reshape(len(rules), -1)
+    visited = 0
+
+    def walk(depth: int, alive: np.ndarray, close: np.ndarray) -> bool:
+        nonlocal visited
+        visited += 1
+        if not alive.any():  # uncovered (and so is every completion of it)
+            concluded = conclusions[close]
+            return any(len(set(column[column != ir.NO_TERM].tolist())) > 1 for column in concluded.T) \
+                if depth == len(fits) else any(walk(depth + 1, alive, close & row) for row in beside[depth]) \
+                if visited <= COVER_NODES else False
+        if depth == len(fits) or visited > COVER_NODES:
+            return False
+        return any(walk(depth + 1, alive & row, close & near) for row, near in zip(fits[depth], beside[depth]))
+
+    return walk(0, firing, firing)
+
+
+def _widened(var: model.Variable, inp: ir.Input) -> ir.Input | None:
+    """The input with its fuzzifier's wide (Q30) degrees (ir: fuzzify, wide): a strong
+    partition of triangles and trapezoids gets, per segment, the rising edge of its upper
+    term (its start and width in raw offsets times 2^shift, the corners' scaling), whose
+    degree is a rounded quotient; `lower` checks at every raw offset that the offset lies on
+    that edge and the degree is within a Q15 step of the exact one (within half a unit of
+    2^-30 where the corners lie on the scaled grid); None where it does not hold.  Triangles
+    and trapezoids from their corners and degree tables need nothing more."""
+    chain = inp.chain
+    if chain is None:
+        return inp
+    if not all(t.shape in TRAPEZOID_SHAPES for t in var.terms):
+        return None
+    scaled = _trapezoids(var)
+    lo, hi = _raw_bounds(var)
+    x = _physical(var, np.arange(lo, hi + 1))
+    mu = np.stack([t.membership(x) for t in var.terms])
+    position = (np.arange(len(var.terms))[:, None] * mu).sum(axis=0)
+    ends = list(chain.starts[1:]) + [hi - lo + 1]
+    starts, widths = [], []
+    wide_one = 1 << 30
+    for s, e, base in zip(chain.starts, ends, chain.bases):
+        k = base >> chain.frac_bits
+        exact = (position[s:e] - k) * wide_one
+        a, b = scaled.corners[k + 1][:2] if k + 1 < len(var.terms) else (0, 0)
+        if b - a <= 0 or exact.max() <= 0:  # no rising edge here: the upper term is 0
+            if np.abs(exact).max() > 0:
+                return None
+            starts.append(0)
+            widths.append(0)
+            continue
+        offset = (np.arange(s, e, dtype=np.int64) << scaled.shift) - a
+        if offset.min() < 0 or offset.max() > b - a or b - a >= 1 << 16 or abs(a) >= 1 << 30:
+            return None
+        n = offset << 15
+        q = n // (b - a)
+        d = (q << 15) + ((((n - q * (b - a)) << 15) + ((b - a) >> 1)) // (b - a))
+        if np.abs(d - exact).max() > 1 << 15:
+            return None
+        starts.append(int(a))
+        widths.append(int(b - a))
+    return replace(inp, chain=replace(chain, edge_shift=scaled.shift, edge_starts=tuple(starts),
+                                      edge_widths=tuple(widths)))
 
 
 def _check_conditions(rb: model.RuleBase, rules) -> None:
@@ -1069,7 +1222,8 @@ def _with_sizes(c: ir.Controller) -> ir.Controller:
             if isinstance(fuzzifier, ir.Trapezoids):
                 tables.append((f"term corners of {' '.join(names)}", 16 * len(fuzzifier.corners) + 8))
             elif isinstance(fuzzifier, ir.Chain):
-                tables.append((f"segments of {' '.join(names)}", len(fuzzifier.cells) + 8 * len(fuzzifier.starts)))
+                tables.append((f"segments of {' '.join(names)}", len(fuzzifier.cells) + 8 * len(fuzzifier.starts)
+                               + 2 * len(fuzzifier.edge_widths)))  # (wide: edge start, width; no slope)
             else:
                 tables.append((f"degree table of {' '.join(names)}",
                                len(fuzzifier.first) + 2 * len(fuzzifier.degrees)))
