@@ -241,6 +241,16 @@ floors for negative numbers too, written portably in C):
                 maxima     H = max a[k] (0: no area), K the k with a[k] = H: mean: moment = sum over K
                            of (2k + 1), area = 2N |K|; smallest / largest: moment = 2 min K + 1
                            (max K), area = 2N;  then divide with ratio_shift 16
+              (below one) a centroid of bounded differences under bounded_sum or
+              normalized_sum (below_one, trapezoid terms) also sums its rules as the
+              centre of sums of bounded differences does (centroid: polys, rule_shift,
+              lifted), and the wide strengths w of its firing rules, saturating: t = ONE
+              2^15 + 1 if w > ONE 2^15 - t, else t + w;  where t <= ONE 2^15 (the rules'
+              strengths sum to at most 1, so min(1, sum of the sets) is their sum, each
+              at most its strength) area and moment are those sums' (moment clamped to
+              0 .. area), else the samples'.  Thin rules imply slivers b - h (b - a) ..
+              c + h (d - c) narrower than a cell, which the midpoints miss; the sum is
+              exact there
   maxima      (max aggregation, any t-norm implication, trapezoids; mean, smallest or
               largest of maxima, exact) each term's height is its level h (min, product), or
               for the other t-norms E = T(peak, h) in Q15 as under sampled, peak the term's
@@ -497,6 +507,7 @@ class Output:
     levels: str = "q15"  # its levels in Q15, "normalised" to a top near ONE, or kept "wide" (see levels;
     # on an output folded rule by rule: its rules' wide strengths lifted, see sampled and maxima)
     rule_shift: int = 0  # centroid of summed sets: each rule's area and moment >> rule_shift (see centroid)
+    below_one: bool = False  # sampled: its polys' centre of sums where the strengths sum to <= 1 (see sampled)
     level_fold: str = "max"  # or "sum": how its terms' levels fold the rules' wide strengths (see levels)
     sum_shift: int = 0  # level_fold = sum: each wide strength is added shifted right by it
     why: str = ""  # why the lowering chose this method, for `compile --report`

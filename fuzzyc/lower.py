@@ -247,7 +247,7 @@ def _conclusion_hedges(rb: model.RuleBase, rule: model.Rule) -> tuple[tuple[int,
 def _with_rule_shift(output: ir.Output, rules) -> ir.Output:
     """A centroid of summed sets: the shift of each rule's area and moment that keeps the
     sum over every rule concluding the output (each at most ONE << COORD_BITS) within 2^30."""
-    if output.method != "centroid" or output.sample_aggregation == "max":
+    if (output.method != "centroid" or output.sample_aggregation == "max") and not output.below_one:
         return output
     return replace(output, rule_shift=max(0, math.ceil(math.log2(max(1, ir.concluding(rules, output.index))))))
 
@@ -843,9 +843,32 @@ def _output(rb: model.RuleBase, var: model.Variable, index: int) -> ir.Output:
             else bisector_why_not(rb, var) if inf.defuzzify == "bisector" \
             else f"the exact polynomial centroid does not apply: {reason}"
         try:
-            return replace(sampled_output(rb, var, common), why=because)
+            return _below_one(rb, var, replace(sampled_output(rb, var, common), why=because))
         except SamplingUnsupported as why:
             raise Unsupported(str(why)) from None
+
+
+def _below_one(rb: model.RuleBase, var: model.Variable, output: ir.Output) -> ir.Output:
+    """A sampled centroid of bounded differences under a bounded or normalized sum, with
+    the bounded differences' centre of sums beside its samples (ir: sampled, below one):
+    where the rules' strengths sum to at most 1, min(1, sum of the sets) is their sum
+    (each set is at most its strength), whose centroid the polynomials give exactly; there
+    thin rules imply slivers narrower than a cell, which the midpoints miss (random full
+    seed 38: two rules at 0.00243 on triangle(0, 2.57, 25.03), a sliver on 2.564 .. 2.625
+    between the midpoints 2.441 and 2.637).  Where they sum to more, some rule fires at
+    more than 1 / (the rules concluding the output), and the samples take it."""
+    inf = rb.inference_for(var)
+    if (inf.implication, inf.defuzzify) != ("bounded_difference", "centroid") \
+            or inf.aggregation not in ("bounded_sum", "normalized_sum") or inf.resolution is not None \
+            or not all(t.shape in TRAPEZOID_SHAPES for t in var.terms):
+        return output
+    shapes = _shapes(var)
+    polys = tuple(term_polynomial(s, "bounded_difference", area_scale(shapes)) for s in shapes)
+    if not fits_int32(polys, ()):
+        return output
+    return replace(output, polys=polys, below_one=True,
+                   why=output.why + "; where the strengths sum to at most 1, the exact centre of sums of the "
+                                    "bounded differences")
 
 
 def _centre_of_sums(var: model.Variable, common: dict) -> ir.Output:

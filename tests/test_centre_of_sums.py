@@ -153,3 +153,30 @@ def test_the_lifted_centre_of_sums_agrees_on_the_cpu32():
     [(rb, controller)] = build.controllers(program, None)
     report = verify.verify(program, rb, controller, samples=200, m68k=True, grid_limit=0)
     assert report.ok and report.m68k_points > 0
+
+
+@pytest.mark.parametrize("aggregation", ["normalized_sum", "bounded_sum"])
+def test_capped_sums_of_bounded_differences_keep_their_thin_slivers(aggregation):
+    """Under a bounded or normalized sum the set is min(1, sum of the bounded differences),
+    sampled; where the rules' strengths sum to at most 1 it is their sum (each set is at
+    most its strength), and the output takes the exact centre of sums there (ir: sampled,
+    below one): L alone at 0.002, a sliver 0.014 wide, was the default 50 (47% off); where
+    they sum to more (L twice, capped near its apex), the samples."""
+    text = SLIVERS.replace("aggregation = sum", f"aggregation = {aggregation}").replace(
+        "    if x is A then y is L\n", "    if x is A then y is L\n    if x is B then y is L\n")
+    controller, report = compiled_and_verified(text, samples=2000)
+    assert report.mismatch_count == 0, verify.render_report(report)
+    python = verify.load_python_module(build.render(controller, "python")["slivers.py"], "slivers")
+    assert abs(python.evaluate(x=0.12, z=0)["y"] - 3.0) <= 0.1  # L alone at 0.002: its apex
+    assert report.errors[0].max_percent < 0.5, report.errors
+    [output] = controller.outputs
+    assert (output.method, output.below_one, output.implication) == ("sampled", True, "bounded_difference")
+    L, M, H = ([0, 3, 10], [0, 1, 0]), ([0, 40, 47, 52, 100], [0, 0, 1, 0, 0]), ([0, 91, 94, 98, 100], [0, 0, 1, 1, 0])
+    ys = np.linspace(0, 100, 1_000_001)
+    for x, z, fired in ((45, 30.7, ((0.75, L), (0.01, H))),  # strengths summing to 0.76: the centre of sums
+                        (75, 0, ((0.625, L), (0.5, L), (0.5, M))),  # to 1.625, L capped near its apex: samples
+                        (80, 30.7, ((0.5, L), (0.6, L), (0.6, M), (0.01, H)))):
+        summed = np.minimum(1.0, sum(np.maximum(0.0, h + np.interp(ys, *shape) - 1.0) for h, shape in fired))
+        assert abs(python.evaluate(x=x, z=z)["y"] - (summed * ys).sum() / summed.sum()) <= 0.2, (x, z)
+    raw = np.array([[1, 0], [450, 307], [750, 0], [800, 307], [999, 1000], [500, 300], [0, 0], [555, 444]])
+    assert [python.eval_raw(row).tolist() for row in raw] == python.eval_raw(raw).tolist()

@@ -5,8 +5,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from .. import ir
-from .view import (bisector_view, combined_view, condition_view, environment, hedge_view, level_folds, lifted_sets,
-                   lifted_sums, norm_view, precise_sums, offsets, sampled_norms, strides)
+from .view import (below_one, bisector_view, combined_view, condition_view, environment, hedge_view, level_folds,
+                   lifted_sets, lifted_sums, norm_view, precise_sums, offsets, sampled_norms, strides)
 
 
 @dataclass(frozen=True)
@@ -83,7 +83,8 @@ def _rules_view(c: ir.Controller) -> dict:
     maxima = [o for o in c.outputs if o.method == "maxima"]
     # outputs folded rule by rule outside the sampled method: maxima and centroids of summed sets
     summed = [o for o in maxima if o.sample_aggregation != "max"]
-    summed_centroids = [o for o in c.outputs if o.method == "centroid" and o.sample_aggregation != "max"]
+    summed_centroids = [o for o in c.outputs
+                        if (o.method == "centroid" and o.sample_aggregation != "max") or o.below_one]
     concluding = [ir.concluding(c.rules, o.index) for o in c.outputs]
     # the maxima proper, beside the exact bisectors (ir: maxima, bisector): each reader emitted where used
     extrema = [o for o in maxima if o.defuzzify != "bisector"]
@@ -105,7 +106,7 @@ def _rules_view(c: ir.Controller) -> dict:
         summed_extrema=any(o.sample_aggregation != "max" for o in extrema),
         bisector_traps=bisector_sizes[0], bisector_kinks=bisector_sizes[1],
         summed_centroids=bool(summed_centroids),
-        lifted_sums=lifted_sums(c), precise_sums=precise_sums(c),
+        lifted_sums=lifted_sums(c), precise_sums=precise_sums(c), below_one=below_one(c),
         rule_shifts=[o.rule_shift if o in summed_centroids else 0xFF for o in c.outputs],
         summed_first=offsets(concluding[o.index] if o in summed else 0 for o in c.outputs),
         summed_rules=max(1, sum(concluding[o.index] for o in summed)),
@@ -122,7 +123,7 @@ def _rules_view(c: ir.Controller) -> dict:
         out_first=offsets(len(o.terms) for o in c.outputs),
         total_out_terms=sum(len(o.terms) for o in c.outputs),
         overlap_first=offsets(len(o.overlaps) for o in c.outputs),
-        polys=polys if any(o.method == "centroid" for o in c.outputs) else [],
+        polys=polys if any(o.method == "centroid" or o.below_one for o in c.outputs) else [],
         positions=positions if any(o.method in ("singletons", "weighted_sum") for o in c.outputs) else [],
         singleton_outputs=any(o.method == "singletons" for o in c.outputs),
         level_forms={o.levels for o in c.outputs},

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from .. import ir
-from .view import (bisector_view, combined_view, condition_view, environment, hedge_view, idle_integers,
+from .view import (below_one, bisector_view, combined_view, condition_view, environment, hedge_view, idle_integers,
                    level_folds, lifted_sets, lifted_sums, mask_integers, norm_view, precise_sums, sampled_norms,
                    strides)
 
@@ -14,7 +14,7 @@ def render(c: ir.Controller) -> dict[str, str]:
         idle=idle_integers(c) if c.strategy == "rules" else [], strides=strides(c), bias=ir.TABLE_BIAS,
         implication_code=ir.SAMPLED_IMPLICATIONS, aggregation_code=ir.SAMPLED_AGGREGATIONS,
         defuzzify_code=ir.SAMPLED_DEFUZZIFIERS, lifted_sums=c.strategy == "rules" and lifted_sums(c),
-        precise_sums=c.strategy == "rules" and precise_sums(c),
+        precise_sums=c.strategy == "rules" and precise_sums(c), below_one=c.strategy == "rules" and below_one(c),
         **bisector_view(c), **norm_view(c),
         **condition_view(c), **sampled_norms(c), **hedge_view(c), **combined_view(c), **level_folds(c),
         **lifted_sets(c),

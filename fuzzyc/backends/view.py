@@ -133,15 +133,22 @@ def combined_view(c: ir.Controller) -> dict:
 def lifted_sums(c: ir.Controller) -> bool:
     """Whether the centres of sums lift their rules' wide strengths (ir: centroid): under a
     wide AND (levels "wide"), all of them, as the AND is the controller's."""
-    return any(o.method == "centroid" and o.sample_aggregation != "max" and o.levels == "wide" for o in c.outputs)
+    return any((o.method == "centroid" and o.sample_aggregation != "max" and o.levels == "wide") or o.below_one
+               for o in c.outputs)
 
 
 def precise_sums(c: ir.Controller) -> bool:
     """Whether the lifted centres of sums take each power of the strength beyond the first
     after the multiply (ir: centroid, summed, bounded difference): some is of bounded
     differences, whose area of a triangle is quadratic in the strength alone."""
-    return any(o.method == "centroid" and o.sample_aggregation != "max" and o.implication == "bounded_difference"
-               for o in c.outputs)
+    return any((o.method == "centroid" and o.sample_aggregation != "max" and o.implication == "bounded_difference")
+               or o.below_one for o in c.outputs)
+
+
+def below_one(c: ir.Controller) -> bool:
+    """Whether some sampled output takes its centre of sums where its rules' strengths
+    sum to at most 1 (ir: sampled, below one)."""
+    return any(o.below_one for o in c.outputs)
 
 
 def bisector_view(c: ir.Controller) -> dict:
