@@ -155,6 +155,12 @@ def test_the_lifted_centre_of_sums_agrees_on_the_cpu32():
     assert report.ok and report.m68k_points > 0
 
 
+def capped_slivers(aggregation: str) -> str:
+    """SLIVERS under a bounded or normalized sum, with a second rule on L that caps it."""
+    return SLIVERS.replace("aggregation = sum", f"aggregation = {aggregation}").replace(
+        "    if x is A then y is L\n", "    if x is A then y is L\n    if x is B then y is L\n")
+
+
 @pytest.mark.parametrize("aggregation", ["normalized_sum", "bounded_sum"])
 def test_capped_sums_of_bounded_differences_keep_their_thin_slivers(aggregation):
     """Under a bounded or normalized sum the set is min(1, sum of the bounded differences),
@@ -162,9 +168,7 @@ def test_capped_sums_of_bounded_differences_keep_their_thin_slivers(aggregation)
     most its strength), and the output takes the exact centre of sums there (ir: sampled,
     below one): L alone at 0.002, a sliver 0.014 wide, was the default 50 (47% off); where
     they sum to more (L twice, capped near its apex), the samples."""
-    text = SLIVERS.replace("aggregation = sum", f"aggregation = {aggregation}").replace(
-        "    if x is A then y is L\n", "    if x is A then y is L\n    if x is B then y is L\n")
-    controller, report = compiled_and_verified(text, samples=2000)
+    controller, report = compiled_and_verified(capped_slivers(aggregation), samples=2000)
     assert report.mismatch_count == 0, verify.render_report(report)
     python = verify.load_python_module(build.render(controller, "python")["slivers.py"], "slivers")
     assert abs(python.evaluate(x=0.12, z=0)["y"] - 3.0) <= 0.1  # L alone at 0.002: its apex

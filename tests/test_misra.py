@@ -22,7 +22,7 @@ from fuzzyc import build, deploy
 
 from conftest import ROOT, RULES
 from random_bases import random_base
-from test_centre_of_sums import SLIVERS
+from test_centre_of_sums import SLIVERS, capped_slivers
 from test_compound_conditions import compound
 from test_exact_bisector import bisector_text, mixed_text
 from test_exact_maxima import bounded_text, maxima_text
@@ -64,6 +64,8 @@ EXTRA_BASES = {
     "bisector_mixed": mixed_text("product"),
     # the centre of sums of bounded differences: lifted under a Q15 AND, each power after its multiply
     "centre_bounded": SLIVERS,
+    # sampled beside that centre of sums, taken where the strengths sum to at most 1 (ir: sampled, below one)
+    "capped_bounded": capped_slivers("normalized_sum"),
     # conditions' hedged and combined terms, after the fuzzified ones (ir: fuzzify)
     "hedged_combined": TWICE,
     # conditions evaluated as expressions (ir: strength, condition): a min, a Q15 and a wide AND
