@@ -45,7 +45,17 @@ floors for negative numbers too, written portably in C):
               e = b - a (rising) or n = (d - x) << 15, e = d - c (falling), q = n / e: degree =
               (q << 15) + ((((n - q e) << 15) + (e >> 1)) / e) (the remainder < 2^16: no
               overflow; 2^30 (x - a) / (b - a) rounded, never a tie: e < 2^16);
-              table: the Q15 degree << 15
+              table: the Q15 degree << 15, or from a log table (Table.log: where wide degrees
+              are chosen and every degree table of the base has one, see lower._log_table) the
+              values l = -log2(degree) in Q11 (uint16, LOG_ZERO for 0, no bias), interpolated as
+              the Q15 ones with LOG_ZERO outside the next row: l = v0 + ASR((v1 - v0) * f,
+              shift) (lower checks |v1 - v0| 2^shift < 2^31; l lies between v0 and v1, so
+              0 <= l <= LOG_ZERO), then raised: n = l >> 11, degree = 0 if n > 30, else
+              e = (l >> 5) & 63, v = EXP2_Q30[e] - (((EXP2_Q30[e] - EXP2_Q30[e + 1]) * (l & 31)
+              + 16) >> 5) (2^30 2^(-(l & 2047) / 2^11) to 2^-16 of itself; the difference
+              < 2^24, times 31 < 2^31), degree = (v + ((1 << n) >> 1)) >> n; lower checks at
+              every raw offset that it is within 2^-10 of the exact degree plus a unit (2^-30),
+              down to 2^-28 (below, within 1 + 2^-8 units)
               (hedged: a condition `x is very far` tests a term of its own, after the
               fuzzified ones) degree = (hedged(d << 15) + 2^14) >> 15, d the base term's
               degree and hedged the hedges' arithmetic of a conclusion (see hedges; never
@@ -363,6 +373,10 @@ from dataclasses import dataclass
 
 ONE = 1 << 15  # degree 1.0
 TABLE_BIAS = 1 << 14  # added to stored table degrees (uint16), so that they may dip below 0
+LOG_FRAC = 11  # a log table's values: -log2 of the degree in Q11 (ir: fuzzify, wide, table)
+LOG_ZERO = 0xFFFF  # a log table's value of degree 0 (any value >= 31 << LOG_FRAC gives 0)
+# 2^30 * 2^(-k/64), k = 0 .. 64, rounded: the exp2 of a log table's fraction (ir: fuzzify, wide, table)
+EXP2_Q30 = tuple(round(2.0 ** (30 - k / 64)) for k in range(65))
 COORD_BITS = 14
 LINEAR_SHIFT = 14  # fraction bits of the coefficients of linear terms
 RATIO_ONE = 1 << 16
@@ -431,7 +445,10 @@ class Table:
     shift: int
     width: int
     first: tuple[int, ...]  # uint8 per grid point
-    degrees: tuple[int, ...]  # uint16 Q15, `width` per grid point
+    degrees: tuple[int, ...]  # uint16 Q15 plus TABLE_BIAS, `width` per grid point (log: -log2, Q11)
+    # wide degrees (ir: fuzzify, wide, table): degrees holds -log2 of each degree in Q11
+    # (LOG_ZERO for 0, no bias), interpolated as the Q15 ones and raised by EXP2_Q30 to Q30
+    log: bool = False
 
 
 @dataclass(frozen=True)

@@ -150,9 +150,10 @@ def _lower_rules(rb: model.RuleBase, path: str, sha: str) -> ir.Controller:
     if not rules:
         raise Unsupported("it has no rules")
     _check_conditions(rb, rules)
-    wide_degrees = _needs_wide_degrees(rb, inputs, rules)
+    logs = _log_tables(rb, inputs, rules)
+    wide_degrees = _needs_wide_degrees(rb, inputs, rules, logs)
     if wide_degrees:
-        widened = tuple(_widened(v, inp) for v, inp in zip(rb.inputs, inputs))
+        widened = tuple(_widened(v, inp, logs.get(inp.index)) for v, inp in zip(rb.inputs, inputs))
         wide_degrees = all(w is not None for w in widened)
         inputs = widened if wide_degrees else inputs
     # hedged conclusions make Q30 strengths of a Q15 AND's (ir: hedges), and so do wide degrees (ir:
@@ -195,7 +196,30 @@ def _lower_rules(rb: model.RuleBase, path: str, sha: str) -> ir.Controller:
 COVER_NODES = 1 << 17  # the most partial term combinations _uncovered visits (beyond: taken as covered)
 
 
-def _needs_wide_degrees(rb: model.RuleBase, inputs: tuple[ir.Input, ...], rules) -> bool:
+def _log_tables(rb: model.RuleBase, inputs: tuple[ir.Input, ...], rules) -> dict[int, ir.Table]:
+    """The log tables (ir: fuzzify, wide, table) of the inputs with degree tables, by input
+    index, where wide degrees may be chosen (_wide_candidate) and every degree table has one
+    (else none: their degrees are then the Q15 ones shifted).  Not for a weighted sum, whose
+    bound takes the degrees of an input to sum to at most one (a log table's are relative)."""
+    tabled = [i for i, inp in enumerate(inputs) if inp.table is not None]
+    if not tabled or not _wide_candidate(rb, inputs, rules) or \
+            any(rb.inference_for(v).defuzzify == "weighted_sum" for v in rb.outputs):
+        return {}
+    if any(r.literals[i] != ir.DONT_CARE and r.literals[i] & ir.NEGATED for r in rules for i in tabled):
+        return {}  # 'is not': 2^30 - degree, exact to 2^-10 of the degree, is coarser than Q15 at a peak
+    logs = {i: _log_table(rb.inputs[i]) for i in tabled}
+    return logs if all(t is not None for t in logs.values()) else {}
+
+
+def _wide_candidate(rb: model.RuleBase, inputs: tuple[ir.Input, ...], rules) -> bool:
+    """Whether wide degrees may be chosen at all (see _needs_wide_degrees)."""
+    if rb.inference.and_ not in ("min", "product") or any(r.condition for r in rules):
+        return False
+    return not any(i.hedged or i.combined for i in inputs) and any(i.terms for i in inputs)
+
+
+def _needs_wide_degrees(rb: model.RuleBase, inputs: tuple[ir.Input, ...], rules,
+                        logs: dict[int, ir.Table]) -> bool:
     """Whether the fuzzifiers give wide (Q30) degrees (ir: fuzzify, wide): under 'and = min' or
     'product', where some combination of one term per input is covered by no rule and the
     rules that fire beside it conclude different terms of an output.  With a complete cover,
@@ -214,28 +238,28 @@ def _needs_wide_degrees(rb: model.RuleBase, inputs: tuple[ir.Input, ...], rules)
     error), and where they conclude one term (or none) the ratio does not matter.  Conditions evaluated as
     expressions, and hedged and combined terms, keep Q15 degrees (their arithmetic is Q15's),
     and so do the other ANDs (their Q15 and Einstein folds)."""
-    if rb.inference.and_ not in ("min", "product") or any(r.condition for r in rules):
+    if not _wide_candidate(rb, inputs, rules):
         return False
-    if any(i.hedged or i.combined for i in inputs) or not any(i.terms for i in inputs):
-        return False
-    return _thinnest(rb, inputs, rules) < THIN_STEPS and _thin_ratios(rb, inputs, rules)
+    return _thinnest(rb, inputs, rules, logs) < THIN_STEPS and _thin_ratios(rb, inputs, rules)
 
 
 THIN_STEPS = 16  # (Q15 steps) a thinner rule's Q15 strength is over 3% off: see _needs_wide_degrees
 
 
-def _thinnest(rb: model.RuleBase, inputs: tuple[ir.Input, ...], rules) -> float:
+def _thinnest(rb: model.RuleBase, inputs: tuple[ir.Input, ...], rules, logs: dict[int, ir.Table]) -> float:
     """The thinnest strength (in Q15 steps) a rule fires with near the peaks of its other
     terms: its weight times the smallest non-zero degree its tested terms take on the raw
     grid (one raw step inside an edge).  The random bases' and the paper's are 30 steps or more
     (the issue's cost case 30, contour tracking and collision avoidance 67: their Q15 strengths
     within 1.7% of themselves, compile's check within 0.2% of the range); jFuzzyLogic's robot
     files 1.4 (an edge 2,000 raw steps wide, weights down to 0.094).  Degree tables (curved
-    terms) do not count: shifted to Q30 they are no finer (jFuzzyLogic's gaussian QoS bases,
-    thin in the tails, stay Q15)."""
+    terms) count where they have log tables (logs): their wide degrees are then exact to 2^-10
+    of themselves far into the tails (a gaussian's finest degree above a Q15 step is half a
+    step: jFuzzyLogic's gaussian QoS and trust bases fire at 1e-5 there); without, they do not
+    count: shifted to Q30, a Q15 table is no finer."""
     finest = {}
     for i, inp in enumerate(inputs):
-        if inp.terms and inp.table is None:  # (a degree table is Q15 to 2^-11: widened, no finer)
+        if inp.terms and (inp.table is None or i in logs):
             var = rb.inputs[i]
             mu = np.stack([t.membership(_physical(var, _clamped_raw(var))) for t in var.terms])
             finest[i] = [float(m[m > 2.0 ** -16].min()) if (m > 2.0 ** -16).any() else 1.0 for m in mu]  # (a Q15 step)
@@ -293,17 +317,20 @@ def _thin_ratios(rb: model.RuleBase, inputs: tuple[ir.Input, ...], rules) -> boo
     return walk(0, firing, firing)
 
 
-def _widened(var: model.Variable, inp: ir.Input) -> ir.Input | None:
+def _widened(var: model.Variable, inp: ir.Input, log: ir.Table | None = None) -> ir.Input | None:
     """The input with its fuzzifier's wide (Q30) degrees (ir: fuzzify, wide): a strong
     partition of triangles and trapezoids gets, per segment, the rising edge of its upper
     term (its start and width in raw offsets times 2^shift, the corners' scaling), whose
     degree is a rounded quotient; `lower` checks at every raw offset that the offset lies on
     that edge and the degree is within a Q15 step of the exact one (within half a unit of
     2^-30 where the corners lie on the scaled grid); None where it does not hold.  Triangles
-    and trapezoids from their corners and degree tables need nothing more."""
+    and trapezoids from their corners need nothing more; a degree table takes its log table
+    (log) if it has one, else its Q15 degrees are shifted."""
+    from dataclasses import replace
+
     chain = inp.chain
     if chain is None:
-        return inp
+        return replace(inp, table=log) if log is not None else inp
     if not all(t.shape in TRAPEZOID_SHAPES for t in var.terms):
         return None
     scaled = _trapezoids(var)
@@ -671,6 +698,96 @@ def _table_degrees(table: ir.Table, g: np.ndarray, n_terms: int) -> np.ndarray:
         k = t - first[i + 1]
         v1 = np.where((k >= 0) & (k < table.width), values[i + 1, np.clip(k, 0, table.width - 1)], 0)
         out[t, np.arange(len(g))] = np.clip(v0 + (((v1 - v0) * f) >> table.shift), 0, ir.ONE)
+    return out
+
+
+LOG_TOLERANCE = 2.0 ** -10  # largest relative error of a log table's wide degree, down to LOG_FLOOR
+LOG_FLOOR = 2.0 ** -28  # below it, the error allowed is LOG_TOLERANCE * LOG_FLOOR (plus a unit of 2^-30)
+LOG_ENTRIES = 4096  # the most values a log table holds (8 KB)
+
+
+def _log_table(var: model.Variable) -> ir.Table | None:
+    """The wide degree table of curved terms (ir: fuzzify, wide, table): -log2 of each degree
+    in Q11 on the coarsest grid where the degrees it gives are within LOG_TOLERANCE of
+    themselves down to LOG_FLOOR (and within 1 + LOG_TOLERANCE * LOG_FLOOR units of 2^-30
+    below it), checked at every raw offset; None where no grid of at most LOG_ENTRIES values
+    is (a term whose log is not smooth: a triangle's or a B-spline's foot).  A gaussian's log2 is a
+    parabola, -log2(e) (x - c)^2 / (2 s^2), so its linear interpolation is off by a constant
+    log2(e) h^2 / (16 s^2) (h the grid step; 2^-11 at h = s / 14), a relative error of the degree
+    however far in the tail; a bell's and a sigmoid's tend to straight lines."""
+    lo, hi = _raw_bounds(var)
+    span = hi - lo
+    g = np.arange(span + 1)
+    exact = np.stack([t.membership(_physical(var, lo + g)) for t in var.terms])
+    wide = exact * 2.0 ** 30
+    allowed = LOG_TOLERANCE * np.maximum(wide, LOG_FLOOR * 2.0 ** 30) + 1
+    best = None
+    for shift in range(0, 16):
+        if shift > 0 and (span >> shift) < 1:
+            break
+        table = _grid_log_table(exact, span, shift)
+        if table is None:
+            break
+        if len(table.degrees) > LOG_ENTRIES:
+            continue
+        # (|v1 - v0| <= LOG_ZERO, so (v1 - v0) f < 2^16 2^15 for every shift <= 15)
+        if (np.abs(log_table_degrees(table, g, len(exact)) - wide) > allowed).any():
+            break
+        best = table
+    return best
+
+
+def _grid_log_table(exact: np.ndarray, span: int, shift: int) -> ir.Table | None:
+    n = len(exact)
+    count = (span >> shift) + 2
+    g = np.minimum(np.arange(count) << shift, span)
+    with np.errstate(divide="ignore"):
+        logs = -np.log2(exact[:, g])
+    last = (span >> shift) << shift
+    if last < span:  # the point past the top continues the last cell's line, so that g = span is exact
+        with np.errstate(divide="ignore"):
+            top = -np.log2(exact[:, span])
+        logs[:, -1] = logs[:, -2] + (top - logs[:, -2]) * (1 << shift) / (span - last)
+    with np.errstate(invalid="ignore"):
+        scaled = np.where(np.isfinite(logs), np.round(np.maximum(logs, 0) * (1 << ir.LOG_FRAC)), np.inf)
+    values = np.where(scaled < 31 << ir.LOG_FRAC, scaled, ir.LOG_ZERO).astype(np.int64)  # (terms, points)
+    nonzero = values < ir.LOG_ZERO
+    cover = nonzero.copy()  # a row holds every term active at either end of its cell
+    cover[:, :-1] |= nonzero[:, 1:]
+    active = cover.any(axis=0)
+    lowest = np.where(active, cover.argmax(axis=0), 0)
+    highest = np.where(active, n - 1 - cover[::-1].argmax(axis=0), 0)
+    width = int((highest - lowest).max()) + 1
+    first = np.minimum(lowest, n - width)
+    if first.max() > 255:
+        return None
+    rows = [values[first[i]:first[i] + width, i] for i in range(count)]
+    return ir.Table(shift=shift, width=width, first=tuple(int(f) for f in first),
+                    degrees=tuple(int(v) for row in rows for v in row), log=True)
+
+
+def wide_from_log(l: np.ndarray) -> np.ndarray:
+    """The Q30 degree of a log table's value l (0 <= l <= LOG_ZERO; ir: fuzzify, wide, table)."""
+    exp2 = np.array(ir.EXP2_Q30, dtype=np.int64)
+    n = l >> ir.LOG_FRAC
+    i, r = (l >> 5) & 63, l & 31
+    v = exp2[i] - (((exp2[i] - exp2[i + 1]) * r + 16) >> 5)
+    n = np.minimum(n, 31)
+    return np.where(n > 30, 0, (v + ((1 << n) >> 1)) >> n)
+
+
+def log_table_degrees(table: ir.Table, g: np.ndarray, n_terms: int) -> np.ndarray:
+    """Wide degrees (terms, len(g)) by a log table's arithmetic (ir: fuzzify, wide, table)."""
+    first = np.array(table.first)
+    values = np.array(table.degrees, dtype=np.int64).reshape(-1, table.width)
+    i, f = g >> table.shift, g & ((1 << table.shift) - 1)
+    out = np.zeros((n_terms, len(g)), dtype=np.int64)
+    for j in range(table.width):
+        t = first[i] + j
+        v0 = values[i, j]
+        k = t - first[i + 1]
+        v1 = np.where((k >= 0) & (k < table.width), values[i + 1, np.clip(k, 0, table.width - 1)], ir.LOG_ZERO)
+        out[t, np.arange(len(g))] = wide_from_log(v0 + (((v1 - v0) * f) >> table.shift))
     return out
 
 

@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 
 import fuzzyc
-from fuzzyc import build, verify
+from fuzzyc import build, lower, verify
 
 from conftest import compiled_and_verified
 
@@ -98,3 +98,45 @@ def test_a_complete_cover_or_another_and_keeps_q15_degrees():
     einstein = _text("or = max", STRONG, RULES).replace("and = min", "and = einstein_product")
     [(_, controller)] = build.controllers(fuzzyc.loads(einstein, "einstein.fuzzy"), None)
     assert not controller.wide_degrees
+
+
+# gaussian inputs whose rules leave (x high, y high) uncovered: at x = y = 10 every rule fires
+# at 2e-7 (the gaussians' tails), below a Q15 step, so Q15 degrees fire nothing there
+GAUSSIAN = """rulebase tails {
+    inference { and = AND  defuzzify = weighted_average }
+    input x 0 .. 10 { term low = gaussian(0, 1.8)  term high = gaussian(10, 1.8) }
+    input y 0 .. 10 { term low = gaussian(0, 1.8)  term high = gaussian(10, 1.8) }
+    output z 0 .. 10 { term a = singleton(0)  term b = singleton(5)  term c = singleton(10)  default 0 }
+
+    if x is low and y is low then z is a
+    if x is high and y is low then z is b
+    if x is low and y is NOT high then z is c
+}
+"""
+
+
+@pytest.mark.parametrize("and_op", ["min", "product"])
+def test_gaussian_tails_take_log_tables(and_op):
+    """Degree tables of -log2 of the degree (ir: fuzzify, wide, table): compile's check 39.4%
+    (min) and 17.9% (product) of the range with Q15 tables, shifted or not; 0.061% and 0.058%
+    with log tables, whose degrees lower checks within 2^-10 of themselves down to 2^-28."""
+    text = GAUSSIAN.replace("AND", and_op).replace("NOT ", "")
+    controller, report = compiled_and_verified(text, samples=200)
+    assert controller.wide_degrees and all(i.table is not None and i.table.log for i in controller.inputs)
+    assert report.mismatch_count == 0, verify.render_report(report)  # C == Python (both paths)
+    rb = fuzzyc.loads(text, "t.fuzzy").rulebases[0]
+    _, [error] = verify.measure(rb, controller)
+    assert error.max_percent < 0.5, error
+    var, table = rb.inputs[0], controller.inputs[0].table
+    g = np.arange(controller.inputs[0].raw_hi - controller.inputs[0].raw_lo + 1)
+    exact = np.stack([t.membership(g * 0.01) for t in var.terms]) * 2.0 ** 30
+    wide = lower.log_table_degrees(table, g, len(var.terms))
+    deep = exact >= 2.0 ** 10  # down to 2^-20: within 2^-10 of itself
+    assert (np.abs(wide - exact)[deep] <= exact[deep] * 2.0 ** -10).all()
+
+
+def test_is_not_on_a_gaussian_keeps_its_q15_table():
+    """'is not T' is 2^30 - degree: a log table's degree is exact to 2^-10 of itself, so its
+    complement at T's peak would be coarser than the Q15 table's; the table stays Q15."""
+    [(_, controller)] = build.controllers(fuzzyc.loads(GAUSSIAN.replace("AND", "min"), "t.fuzzy"), None)
+    assert not any(i.table is not None and i.table.log for i in controller.inputs)

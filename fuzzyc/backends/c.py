@@ -5,7 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from .. import ir
-from .view import (bisector_view, combined_view, condition_view, environment, hedge_view, level_folds, lifted_sets,
+from .view import (log_view, bisector_view, combined_view, condition_view, environment, hedge_view, level_folds, lifted_sets,
                    lifted_sums, norm_view, precise_sums, offsets, sampled_norms, strides)
 
 
@@ -115,6 +115,7 @@ def _rules_view(c: ir.Controller) -> dict:
         implication_code=ir.SAMPLED_IMPLICATIONS, aggregation_code=ir.SAMPLED_AGGREGATIONS,
         defuzzify_code=ir.SAMPLED_DEFUZZIFIERS,
         chain_tables=tables, table_of=table_of, degree_tables=degree_tables, bias=ir.TABLE_BIAS,
+        **log_view(c),
         chain_inputs=[i for i in c.inputs if i.chain is not None],
         table_inputs=[i for i in c.inputs if i.table is not None],
         first_term=offsets(len(i.terms) for i in c.inputs), total_terms=sum(len(i.terms) for i in c.inputs),

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from .. import ir
-from .view import (bisector_view, combined_view, condition_view, environment, hedge_view, idle_integers,
+from .view import (log_view, bisector_view, combined_view, condition_view, environment, hedge_view, idle_integers,
                    level_folds, lifted_sets, lifted_sums, mask_integers, norm_view, precise_sums, sampled_norms,
                    strides)
 
@@ -17,6 +17,6 @@ def render(c: ir.Controller) -> dict[str, str]:
         precise_sums=c.strategy == "rules" and precise_sums(c),
         **bisector_view(c), **norm_view(c),
         **condition_view(c), **sampled_norms(c), **hedge_view(c), **combined_view(c), **level_folds(c),
-        **lifted_sets(c),
+        **lifted_sets(c), **log_view(c),
     )
     return {f"{c.name}.py": text}

@@ -54,6 +54,12 @@ def idle_integers(c: ir.Controller) -> list[int]:
     return [_integer(words) for words in c.idle]
 
 
+def log_view(c: ir.Controller) -> dict:
+    """The log tables' constants (ir: fuzzify, wide, table), where some input has one."""
+    return dict(log_tables=any(i.table is not None and i.table.log for i in c.inputs), exp2=ir.EXP2_Q30,
+                log_frac=ir.LOG_FRAC, log_zero=ir.LOG_ZERO)
+
+
 def norm_view(c: ir.Controller) -> dict:
     """How the rules' AND and OR fold (ir: strength): wide_and, its strengths folded in
     Q30 (a wide AND, or min on wide degrees: wide_degrees, ir: fuzzify, wide); ordered, the literals folded in the order each condition names them;
