@@ -5,8 +5,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from .. import ir
-from .view import (log_view, bisector_view, combined_view, condition_view, environment, hedge_view, level_folds, lifted_sets,
-                   lifted_sums, norm_view, precise_sums, offsets, sampled_norms, strides)
+from .view import (bisector_view, combined_view, condition_view, environment, hedge_view, level_folds, lifted_sets,
+                   lifted_sums, log_view, norm_view, precise_sums, offsets, sampled_norms, strides)
 
 
 @dataclass(frozen=True)

@@ -3,9 +3,9 @@
 from __future__ import annotations
 
 from .. import ir
-from .view import (log_view, bisector_view, combined_view, condition_view, environment, hedge_view, idle_integers,
-                   level_folds, lifted_sets, lifted_sums, mask_integers, norm_view, precise_sums, sampled_norms,
-                   strides)
+from .view import (bisector_view, combined_view, condition_view, environment, hedge_view, idle_integers,
+                   level_folds, lifted_sets, lifted_sums, log_view, mask_integers, norm_view, precise_sums,
+                   sampled_norms, strides)
 
 
 def render(c: ir.Controller) -> dict[str, str]:
