@@ -47,15 +47,27 @@ floors for negative numbers too, written portably in C):
               overflow; 2^30 (x - a) / (b - a) rounded, never a tie: e < 2^16);
               table: the Q15 degree << 15, or from a log table (Table.log: where wide degrees
               are chosen and every degree table of the base has one, see lower._log_table) the
-              values l = -log2(degree) in Q11 (uint16, LOG_ZERO for 0, no bias), interpolated as
-              the Q15 ones with LOG_ZERO outside the next row: l = v0 + ASR((v1 - v0) * f,
-              shift) (lower checks |v1 - v0| 2^shift < 2^31; l lies between v0 and v1, so
-              0 <= l <= LOG_ZERO), then raised: n = l >> 11, degree = 0 if n > 30, else
-              e = (l >> 5) & 63, v = EXP2_Q30[e] - (((EXP2_Q30[e] - EXP2_Q30[e + 1]) * (l & 31)
-              + 16) >> 5) (2^30 2^(-(l & 2047) / 2^11) to 2^-16 of itself; the difference
-              < 2^24, times 31 < 2^31), degree = (v + ((1 << n) >> 1)) >> n; lower checks at
-              every raw offset that it is within 2^-10 of the exact degree plus a unit (2^-30),
-              down to 2^-28 (below, within 1 + 2^-8 units)
+              values l = -log2(degree) in Q10 (uint16, at most LOG_ZERO, 2^-64; no bias),
+              interpolated as the Q15 ones but rounded, LOG_ZERO outside the next row:
+              l = v0 + ASR((v1 - v0) * f + ((1 << shift) >> 1), shift) (|v1 - v0| <= LOG_ZERO
+              and shift <= 15: within int32; l lies between v0 and v1, so 0 <= l <= LOG_ZERO),
+              then raised, degree = wide_from_log(l): n = l >> 10, 0 if n > 30, else
+              e = (l >> 4) & 63, v = EXP2_Q30[e] - (((EXP2_Q30[e] - EXP2_Q30[e + 1]) * (l & 15)
+              + 8) >> 4) (2^30 2^(-(l & 1023) / 2^10) to 2^-16 of itself; the difference
+              < 2^24, times 15 < 2^31), (v + ((1 << n) >> 1)) >> n; lower checks at every raw
+              offset that l is within 1.5 units of the exact -log2 degree down to 2^-56 (and
+              above 55 << 10 beyond), and the degree within 2^-10 of the exact one plus a unit
+              (2^-30) down to 2^-28 (below, within 1 + 2^-8 units)
+              (scaled, Controller.log_scaled: AND = min, every input with terms on a log table,
+              every output normalised, no OR-ed rows or hedged conclusions; lower._log_scaled)
+              each term's interpolated l first (LOG_ZERO for the terms off its row); then
+              scale = the min over the rules of the max over their literals (not DONT_CARE) of
+              l, at most LOG_ZERO: the strongest rule's -log2 strength before its weight; then
+              each term's degree = 0 if l = LOG_ZERO, else wide_from_log(l - scale if l > scale,
+              else 0): the degrees times 2^(scale / 2^10), clamped at 1, whose min is every
+              rule's strength times the same power of two (the min of values scaled alike and
+              clamped is their min scaled and clamped, and no rule's exceeds 1); the outputs,
+              all normalised, do not change
               (hedged: a condition `x is very far` tests a term of its own, after the
               fuzzified ones) degree = (hedged(d << 15) + 2^14) >> 15, d the base term's
               degree and hedged the hedges' arithmetic of a conclusion (see hedges; never
@@ -373,8 +385,8 @@ from dataclasses import dataclass
 
 ONE = 1 << 15  # degree 1.0
 TABLE_BIAS = 1 << 14  # added to stored table degrees (uint16), so that they may dip below 0
-LOG_FRAC = 11  # a log table's values: -log2 of the degree in Q11 (ir: fuzzify, wide, table)
-LOG_ZERO = 0xFFFF  # a log table's value of degree 0 (any value >= 31 << LOG_FRAC gives 0)
+LOG_FRAC = 10  # a log table's values: -log2 of the degree in Q10 (ir: fuzzify, wide, table)
+LOG_ZERO = 0xFFFF  # a log table's largest value: a degree of 2^-64 or less, 0 unscaled (>= 31 << LOG_FRAC)
 # 2^30 * 2^(-k/64), k = 0 .. 64, rounded: the exp2 of a log table's fraction (ir: fuzzify, wide, table)
 EXP2_Q30 = tuple(round(2.0 ** (30 - k / 64)) for k in range(65))
 COORD_BITS = 14
@@ -679,6 +691,8 @@ class Controller:
     why: str = ""  # surface strategy: why the rules strategy was not taken
     or_op: str = "max"  # the s-norm of the rows that have or_next (see strength)
     wide_degrees: bool = False  # the fuzzifiers give Q30 degrees (see fuzzify, wide; and = min only)
+    # the log tables' degrees are scaled by a common power of two at run time (see fuzzify, scaled)
+    log_scaled: bool = False
 
 
 @dataclass(frozen=True)

@@ -188,7 +188,7 @@ def _lower_rules(rb: model.RuleBase, path: str, sha: str) -> ir.Controller:
         or_op=rb.inference.or_,
         inputs=inputs, outputs=outputs, rules=rules, masks=masks, mask_words=words,
         idle=tuple(_mask(rules, i, -1, words, inp) for i, inp in enumerate(inputs)),
-        wide_degrees=wide_degrees,
+        wide_degrees=wide_degrees, log_scaled=_log_scaled(rb, inputs, outputs, rules) if wide_degrees else False,
     )
     return _with_sizes(controller)
 
@@ -209,6 +209,19 @@ def _log_tables(rb: model.RuleBase, inputs: tuple[ir.Input, ...], rules) -> dict
         return {}  # 'is not': 2^30 - degree, exact to 2^-10 of the degree, is coarser than Q15 at a peak
     logs = {i: _log_table(rb.inputs[i]) for i in tabled}
     return logs if all(t is not None for t in logs.values()) else {}
+
+
+def _log_scaled(rb: model.RuleBase, inputs: tuple[ir.Input, ...], outputs, rules) -> bool:
+    """Whether the log tables' degrees are scaled by a common power of two (ir: fuzzify, scaled):
+    under 'and = min', where every input with terms has a log table and every output is
+    normalised (its value does not change when all its levels are scaled alike), with no
+    OR-ed rows and no hedged conclusions.  The min of degrees scaled alike, and clamped at 1,
+    is the min scaled, so every rule's strength is 2^(E) times the true one, E the -log2 of the
+    strongest rule's: where every rule fires below 2^-30 (jFuzzyLogic's QoS bases at their
+    worst points, 7e-10) the strengths keep their ratios, which Q30 degrees round to 0."""
+    return (rb.inference.and_ == "min" and all(i.table is not None and i.table.log for i in inputs if i.terms)
+            and all(o.levels == "normalised" for o in outputs) and not ir.hedged(rules)
+            and not any(r.or_next for r in rules))
 
 
 def _wide_candidate(rb: model.RuleBase, inputs: tuple[ir.Input, ...], rules) -> bool:
@@ -703,23 +716,30 @@ def _table_degrees(table: ir.Table, g: np.ndarray, n_terms: int) -> np.ndarray:
 
 LOG_TOLERANCE = 2.0 ** -10  # largest relative error of a log table's wide degree, down to LOG_FLOOR
 LOG_FLOOR = 2.0 ** -28  # below it, the error allowed is LOG_TOLERANCE * LOG_FLOOR (plus a unit of 2^-30)
+LOG_UNITS = 1.5  # (units of 2^-LOG_FRAC, 1e-3 of the degree) the largest error of an interpolated -log2 degree ...
+LOG_DEEP = 56  # ... down to 2^-LOG_DEEP (scaled degrees, ir: fuzzify, scaled, are as exact down there)
 LOG_ENTRIES = 4096  # the most values a log table holds (8 KB)
 
 
 def _log_table(var: model.Variable) -> ir.Table | None:
     """The wide degree table of curved terms (ir: fuzzify, wide, table): -log2 of each degree
-    in Q11 on the coarsest grid where the degrees it gives are within LOG_TOLERANCE of
-    themselves down to LOG_FLOOR (and within 1 + LOG_TOLERANCE * LOG_FLOOR units of 2^-30
-    below it), checked at every raw offset; None where no grid of at most LOG_ENTRIES values
-    is (a term whose log is not smooth: a triangle's or a B-spline's foot).  A gaussian's log2 is a
-    parabola, -log2(e) (x - c)^2 / (2 s^2), so its linear interpolation is off by a constant
-    log2(e) h^2 / (16 s^2) (h the grid step; 2^-11 at h = s / 14), a relative error of the degree
-    however far in the tail; a bell's and a sigmoid's tend to straight lines."""
+    in Q10 on the coarsest grid where, at every raw offset, the interpolated value is within
+    LOG_UNITS of the exact one down to 2^-LOG_DEEP (scaled degrees reach so deep) and the Q30
+    degree within LOG_TOLERANCE of itself down to LOG_FLOOR (within 1 + LOG_TOLERANCE *
+    LOG_FLOOR units of 2^-30 below it); None where no grid of at most LOG_ENTRIES values is (a
+    term whose log is not smooth: a triangle's or a B-spline's foot).  A gaussian's log2 is a
+    parabola, log2(e) (x - c)^2 / (2 s^2), so its linear interpolation is off by at most
+    log2(e) h^2 / (8 s^2) wherever the cell is (h the grid step): a relative error of the degree
+    of h^2 / (8 s^2) however far in the tail (2^-10 at h = s / 11); a bell's and a sigmoid's
+    tend to straight lines.  jFuzzyLogic's QoS inputs (s = 100 raw steps) take h = 4: 0.3
+    units of interpolation, 1.25 with the values' rounding, 8.3e-4 of the degree at most."""
     lo, hi = _raw_bounds(var)
     span = hi - lo
     g = np.arange(span + 1)
     exact = np.stack([t.membership(_physical(var, lo + g)) for t in var.terms])
     wide = exact * 2.0 ** 30
+    with np.errstate(divide="ignore"):
+        true_logs = -np.log2(exact) * (1 << ir.LOG_FRAC)
     allowed = LOG_TOLERANCE * np.maximum(wide, LOG_FLOOR * 2.0 ** 30) + 1
     best = None
     for shift in range(0, 16):
@@ -732,6 +752,10 @@ def _log_table(var: model.Variable) -> ir.Table | None:
             continue
         # (|v1 - v0| <= LOG_ZERO, so (v1 - v0) f < 2^16 2^15 for every shift <= 15)
         if (np.abs(log_table_degrees(table, g, len(exact)) - wide) > allowed).any():
+            break
+        logs = log_table_logs(table, g, len(exact))
+        deep = true_logs <= LOG_DEEP << ir.LOG_FRAC
+        if (np.abs(logs - true_logs)[deep] > LOG_UNITS).any() or (logs[~deep] < (LOG_DEEP - 1) << ir.LOG_FRAC).any():
             break
         best = table
     return best
@@ -750,7 +774,7 @@ def _grid_log_table(exact: np.ndarray, span: int, shift: int) -> ir.Table | None
         logs[:, -1] = logs[:, -2] + (top - logs[:, -2]) * (1 << shift) / (span - last)
     with np.errstate(invalid="ignore"):
         scaled = np.where(np.isfinite(logs), np.round(np.maximum(logs, 0) * (1 << ir.LOG_FRAC)), np.inf)
-    values = np.where(scaled < 31 << ir.LOG_FRAC, scaled, ir.LOG_ZERO).astype(np.int64)  # (terms, points)
+    values = np.minimum(scaled, ir.LOG_ZERO).astype(np.int64)  # (terms, points)
     nonzero = values < ir.LOG_ZERO
     cover = nonzero.copy()  # a row holds every term active at either end of its cell
     cover[:, :-1] |= nonzero[:, 1:]
@@ -770,24 +794,29 @@ def wide_from_log(l: np.ndarray) -> np.ndarray:
     """The Q30 degree of a log table's value l (0 <= l <= LOG_ZERO; ir: fuzzify, wide, table)."""
     exp2 = np.array(ir.EXP2_Q30, dtype=np.int64)
     n = l >> ir.LOG_FRAC
-    i, r = (l >> 5) & 63, l & 31
-    v = exp2[i] - (((exp2[i] - exp2[i + 1]) * r + 16) >> 5)
+    i, r = (l >> (ir.LOG_FRAC - 6)) & 63, l & ((1 << (ir.LOG_FRAC - 6)) - 1)
+    v = exp2[i] - (((exp2[i] - exp2[i + 1]) * r + (1 << (ir.LOG_FRAC - 7))) >> (ir.LOG_FRAC - 6))
     n = np.minimum(n, 31)
     return np.where(n > 30, 0, (v + ((1 << n) >> 1)) >> n)
 
 
 def log_table_degrees(table: ir.Table, g: np.ndarray, n_terms: int) -> np.ndarray:
     """Wide degrees (terms, len(g)) by a log table's arithmetic (ir: fuzzify, wide, table)."""
+    return wide_from_log(log_table_logs(table, g, n_terms))
+
+
+def log_table_logs(table: ir.Table, g: np.ndarray, n_terms: int) -> np.ndarray:
+    """The interpolated -log2 degrees (terms, len(g)) of a log table, LOG_ZERO off its rows."""
     first = np.array(table.first)
     values = np.array(table.degrees, dtype=np.int64).reshape(-1, table.width)
     i, f = g >> table.shift, g & ((1 << table.shift) - 1)
-    out = np.zeros((n_terms, len(g)), dtype=np.int64)
+    out = np.full((n_terms, len(g)), ir.LOG_ZERO, dtype=np.int64)
     for j in range(table.width):
         t = first[i] + j
         v0 = values[i, j]
         k = t - first[i + 1]
         v1 = np.where((k >= 0) & (k < table.width), values[i + 1, np.clip(k, 0, table.width - 1)], ir.LOG_ZERO)
-        out[t, np.arange(len(g))] = wide_from_log(v0 + (((v1 - v0) * f) >> table.shift))
+        out[t, np.arange(len(g))] = v0 + (((v1 - v0) * f + ((1 << table.shift) >> 1)) >> table.shift)
     return out
 
 
@@ -1304,6 +1333,9 @@ def _eval_ram(c: ir.Controller) -> int:
     lifted = [o for o in outs if o.method == "sampled" and o.sample_aggregation != "max" and o.levels == "wide"]
     words = (
         sum(len(i.terms) for i in c.inputs) + any(not i.terms for i in c.inputs)  # degree (and a spare slot)
+        # scaled log tables: lg (as degree), each table's cell, the scale (ir: fuzzify, scaled)
+        + (sum(len(i.terms) for i in c.inputs) + any(not i.terms for i in c.inputs) + len(c.inputs) + 1
+           if c.log_scaled else 0)
         + sum(len(o.terms) for o in outs)  # level
         + len(outs) * any(o.method in ("centroid", "maxima") and o.levels == "normalised"
                           and o.implication == "min" for o in outs)  # lift
@@ -1344,6 +1376,8 @@ def _with_sizes(c: ir.Controller) -> ir.Controller:
             else:
                 tables.append((f"degree table of {' '.join(names)}",
                                len(fuzzifier.first) + 2 * len(fuzzifier.degrees)))
+        if any(i.table is not None and i.table.log for i in c.inputs):
+            tables.append(("exp2 of the log tables", 4 * len(ir.EXP2_Q30)))
         idle = len(c.inputs) if any(i.table or i.trapezoids for i in c.inputs) else 0  # C: with those fuzzifiers
         tables.append(("rule masks", 4 * c.mask_words * (sum(len(i.terms) for i in c.inputs) + idle)))
         tables.append(("rule literals", len(c.rules) * len(c.inputs)))

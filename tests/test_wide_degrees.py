@@ -101,11 +101,11 @@ def test_a_complete_cover_or_another_and_keeps_q15_degrees():
 
 
 # gaussian inputs whose rules leave (x high, y high) uncovered: at x = y = 10 every rule fires
-# at 2e-7 (the gaussians' tails), below a Q15 step, so Q15 degrees fire nothing there
+# in the gaussians' tails (2e-7 at s = 1.8, below a Q15 step; 8e-16 at s = 1.2, below 2^-30)
 GAUSSIAN = """rulebase tails {
     inference { and = AND  defuzzify = weighted_average }
-    input x 0 .. 10 { term low = gaussian(0, 1.8)  term high = gaussian(10, 1.8) }
-    input y 0 .. 10 { term low = gaussian(0, 1.8)  term high = gaussian(10, 1.8) }
+    input x 0 .. 10 { term low = gaussian(0, S)  term high = gaussian(10, S) }
+    input y 0 .. 10 { term low = gaussian(0, S)  term high = gaussian(10, S) }
     output z 0 .. 10 { term a = singleton(0)  term b = singleton(5)  term c = singleton(10)  default 0 }
 
     if x is low and y is low then z is a
@@ -115,17 +115,25 @@ GAUSSIAN = """rulebase tails {
 """
 
 
-@pytest.mark.parametrize("and_op", ["min", "product"])
-def test_gaussian_tails_take_log_tables(and_op):
-    """Degree tables of -log2 of the degree (ir: fuzzify, wide, table): compile's check 39.4%
-    (min) and 17.9% (product) of the range with Q15 tables, shifted or not; 0.061% and 0.058%
-    with log tables, whose degrees lower checks within 2^-10 of themselves down to 2^-28."""
-    text = GAUSSIAN.replace("AND", and_op).replace("NOT ", "")
+@pytest.mark.parametrize("and_op, s", [("min", "1.2"), ("product", "1.8")])
+def test_gaussian_tails_take_log_tables(and_op, s):
+    """Degree tables of -log2 of the degree (ir: fuzzify, wide, table), under min scaled by the
+    strongest rule's (ir: fuzzify, scaled): compile's check 25.2% (min, s = 1.2) and 17.9%
+    (product, s = 1.8) of the range with Q15 tables; 0.059% and 0.058% with log tables (min
+    unscaled: 28.3%, its rules below 2^-30 at the corner)."""
+    text = GAUSSIAN.replace("AND", and_op).replace("NOT ", "").replace("S)", s + ")")
     controller, report = compiled_and_verified(text, samples=200)
     assert controller.wide_degrees and all(i.table is not None and i.table.log for i in controller.inputs)
+    assert controller.log_scaled == (and_op == "min")
     assert report.mismatch_count == 0, verify.render_report(report)  # C == Python (both paths)
     rb = fuzzyc.loads(text, "t.fuzzy").rulebases[0]
     _, [error] = verify.measure(rb, controller)
+    assert error.max_percent < 0.5, error
+    python = verify.load_python_module(build.render(controller, "python")["tails.py"], "tails")
+    corner = np.array([[1000 - k, 1000 - j] for k in range(0, 40, 3) for j in range(0, 40, 3)], dtype=np.int64)
+    batch = python.eval_raw(corner)  # every rule below 1e-10 there at s = 1.2
+    assert [python.eval_raw(row).tolist() for row in corner] == batch.tolist()
+    [error] = verify.accuracy(rb, corner, batch)
     assert error.max_percent < 0.5, error
     var, table = rb.inputs[0], controller.inputs[0].table
     g = np.arange(controller.inputs[0].raw_hi - controller.inputs[0].raw_lo + 1)
@@ -138,5 +146,6 @@ def test_gaussian_tails_take_log_tables(and_op):
 def test_is_not_on_a_gaussian_keeps_its_q15_table():
     """'is not T' is 2^30 - degree: a log table's degree is exact to 2^-10 of itself, so its
     complement at T's peak would be coarser than the Q15 table's; the table stays Q15."""
-    [(_, controller)] = build.controllers(fuzzyc.loads(GAUSSIAN.replace("AND", "min"), "t.fuzzy"), None)
+    text = GAUSSIAN.replace("AND", "min").replace("S)", "1.2)")
+    [(_, controller)] = build.controllers(fuzzyc.loads(text, "t.fuzzy"), None)
     assert not any(i.table is not None and i.table.log for i in controller.inputs)
