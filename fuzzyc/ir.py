@@ -457,8 +457,8 @@ class Table:
     shift: int
     width: int
     first: tuple[int, ...]  # uint8 per grid point
-    degrees: tuple[int, ...]  # uint16 Q15 plus TABLE_BIAS, `width` per grid point (log: -log2, Q11)
-    # wide degrees (ir: fuzzify, wide, table): degrees holds -log2 of each degree in Q11
+    degrees: tuple[int, ...]  # uint16 Q15 plus TABLE_BIAS, `width` per grid point (log: -log2, Q10)
+    # wide degrees (ir: fuzzify, wide, table): degrees holds -log2 of each degree in Q10
     # (LOG_ZERO for 0, no bias), interpolated as the Q15 ones and raised by EXP2_Q30 to Q30
     log: bool = False
 
