@@ -215,13 +215,15 @@ def _log_scaled(rb: model.RuleBase, inputs: tuple[ir.Input, ...], outputs, rules
     """Whether the log tables' degrees are scaled by a common power of two (ir: fuzzify, scaled):
     under 'and = min', where every input with terms has a log table and every output is
     normalised (its value does not change when all its levels are scaled alike), with no
-    OR-ed rows and no hedged conclusions.  The min of degrees scaled alike, and clamped at 1,
+    OR-ed rows, no hedged conclusions and no 'is not' (1 - degree is not scaled alike; a log
+    table is never tested so, _log_tables).  The min of degrees scaled alike, and clamped at 1,
     is the min scaled, so every rule's strength is 2^(E) times the true one, E the -log2 of the
     strongest rule's: where every rule fires below 2^-30 (jFuzzyLogic's QoS bases at their
     worst points, 7e-10) the strengths keep their ratios, which Q30 degrees round to 0."""
     return (rb.inference.and_ == "min" and all(i.table is not None and i.table.log for i in inputs if i.terms)
             and all(o.levels == "normalised" for o in outputs) and not ir.hedged(rules)
-            and not any(r.or_next for r in rules))
+            and not any(r.or_next for r in rules)
+            and not any(lit != ir.DONT_CARE and lit & ir.NEGATED for r in rules for lit in r.literals))
 
 
 def _wide_candidate(rb: model.RuleBase, inputs: tuple[ir.Input, ...], rules) -> bool:
