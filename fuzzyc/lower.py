@@ -151,6 +151,9 @@ def _lower_rules(rb: model.RuleBase, path: str, sha: str) -> ir.Controller:
         raise Unsupported("it has no rules")
     _check_conditions(rb, rules)
     logs = _log_tables(rb, inputs, rules)
+    uncovered = bool(logs) and _thin_ratios(rb, inputs, rules)
+    if uncovered and _negated_on(rules, logs):
+        logs = {}  # 'is not' beside an uncovered combination: see _log_tables
     wide_degrees = _needs_wide_degrees(rb, inputs, rules, logs)
     if wide_degrees:
         widened = tuple(_widened(v, inp, logs.get(inp.index)) for v, inp in zip(rb.inputs, inputs))
@@ -205,10 +208,25 @@ def _log_tables(rb: model.RuleBase, inputs: tuple[ir.Input, ...], rules) -> dict
     if not tabled or not _wide_candidate(rb, inputs, rules) or \
             any(rb.inference_for(v).defuzzify == "weighted_sum" for v in rb.outputs):
         return {}
-    if any(r.literals[i] != ir.DONT_CARE and r.literals[i] & ir.NEGATED for r in rules for i in tabled):
-        return {}  # 'is not': 2^30 - degree, exact to 2^-10 of the degree, is coarser than Q15 at a peak
     logs = {i: _log_table(rb.inputs[i]) for i in tabled}
     return logs if all(t is not None for t in logs.values()) else {}
+
+
+def _negated_on(rules, logs: dict[int, ir.Table]) -> bool:
+    """Whether some rule tests an input with a log table with 'is not'."""
+    return any(r.literals[i] != ir.DONT_CARE and r.literals[i] & ir.NEGATED for r in rules for i in logs)
+
+
+def _thin_cover(rb: model.RuleBase, logs: dict[int, ir.Table]) -> bool:
+    """Whether some input with a log table has every term below THIN_STEPS Q15 steps somewhere on
+    its raw grid (gaussians beyond the outer centres): a complete cover then fires no rule
+    above that there, so wide degrees are needed without an uncovered combination too."""
+    for i in logs:
+        var = rb.inputs[i]
+        mu = np.stack([t.membership(_physical(var, _clamped_raw(var))) for t in var.terms])
+        if mu.max(axis=0).min() * ir.ONE < THIN_STEPS:
+            return True
+    return False
 
 
 def _log_scaled(rb: model.RuleBase, inputs: tuple[ir.Input, ...], outputs, rules) -> bool:
@@ -255,7 +273,8 @@ def _needs_wide_degrees(rb: model.RuleBase, inputs: tuple[ir.Input, ...], rules,
     and so do the other ANDs (their Q15 and Einstein folds)."""
     if not _wide_candidate(rb, inputs, rules):
         return False
-    return _thinnest(rb, inputs, rules, logs) < THIN_STEPS and _thin_ratios(rb, inputs, rules)
+    return _thinnest(rb, inputs, rules, logs) < THIN_STEPS and (_thin_ratios(rb, inputs, rules)
+                                                                 or bool(logs) and _thin_cover(rb, logs))
 
 
 THIN_STEPS = 16  # (Q15 steps) a thinner rule's Q15 strength is over 3% off: see _needs_wide_degrees
