@@ -149,3 +149,28 @@ def test_is_not_on_a_gaussian_keeps_its_q15_table():
     text = GAUSSIAN.replace("AND", "min").replace("S)", "1.2)")
     [(_, controller)] = build.controllers(fuzzyc.loads(text, "t.fuzzy"), None)
     assert not any(i.table is not None and i.table.log for i in controller.inputs)
+
+
+COVER = """rulebase cover {
+    inference { and = min  defuzzify = weighted_average }
+    input x -4 .. 9 { term low = gaussian(0, 1)  term high = gaussian(5, 1) }
+    input y -4 .. 9 { term low = gaussian(0, 1)  term high = gaussian(5, 1) }
+    output z 0 .. 10 { term a = singleton(0)  term b = singleton(4)  term c = singleton(7)  term d = singleton(10)  default 0 }
+
+    if x is low and y is low then z is a
+    if x is low and y is high then z is b
+    if x is high and y is low then z is c
+    if x is high and y is high then z is d
+}
+"""
+
+
+def test_a_complete_cover_of_gaussians_thin_at_the_edges_takes_log_tables():
+    """Every combination covered, but beyond the outer centres every term of a gaussian input
+    is thin (at x = -4 both below 3.4e-4), so every rule is (lower._thin_cover): compile's
+    check 2.723% with Q15 tables, 0.056% with scaled log tables."""
+    controller, report = compiled_and_verified(COVER, samples=200)
+    assert controller.wide_degrees and controller.log_scaled
+    assert report.mismatch_count == 0, verify.render_report(report)
+    _, [error] = verify.measure(fuzzyc.loads(COVER, "t.fuzzy").rulebases[0], controller)
+    assert error.max_percent < 0.5, error
