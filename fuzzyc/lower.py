@@ -203,7 +203,12 @@ def _log_tables(rb: model.RuleBase, inputs: tuple[ir.Input, ...], rules) -> dict
     """The log tables (ir: fuzzify, wide, table) of the inputs with degree tables, by input
     index, where wide degrees may be chosen (_wide_candidate) and every degree table has one
     (else none: their degrees are then the Q15 ones shifted).  Not for a weighted sum, whose
-    bound takes the degrees of an input to sum to at most one (a log table's are relative)."""
+    bound takes the degrees of an input to sum to at most one (a log table's are relative), and
+    (_lower_rules) not where 'is not' tests one beside an uncovered combination: the thin rules
+    fire near the peaks of its terms there, where 2^30 - degree is as coarse as the -log2
+    degree's rounding (1e-3 of 1; Q15's tables are finer at a peak: jFuzzyLogic's trust
+    SingletonFewRules went from 16.3% to 75.9%), while beside a complete cover the thin
+    rules fire in the tails, where 'is not' is near 1."""
     tabled = [i for i, inp in enumerate(inputs) if inp.table is not None]
     if not tabled or not _wide_candidate(rb, inputs, rules) or \
             any(rb.inference_for(v).defuzzify == "weighted_sum" for v in rb.outputs):
@@ -268,7 +273,11 @@ def _needs_wide_degrees(rb: model.RuleBase, inputs: tuple[ir.Input, ...], rules,
     below THIN_STEPS Q15 steps (_thinnest) Q15 keeps them within 3% of themselves (the paper's
     contour tracking and collision avoidance, whose sparse tables are within 0.2% so, and the
     issue's cost case: wide degrees there cost 16% more instructions for no change of its
-    error), and where they conclude one term (or none) the ratio does not matter.  Conditions evaluated as
+    error), and where they conclude one term (or none) the ratio does not matter.  The complete
+    cover's argument needs a strong partition: gaussians (log tables) are all thin beyond their
+    outer centres (_thin_cover), where every rule fires thinly however complete the cover
+    (jFuzzyLogic's QoS bases with 31 rules: 2e-4 at commitment = 5.19, clarity = 4.31, influence =
+    -4), so there a thin rule suffices.  Conditions evaluated as
     expressions, and hedged and combined terms, keep Q15 degrees (their arithmetic is Q15's),
     and so do the other ANDs (their Q15 and Einstein folds)."""
     if not _wide_candidate(rb, inputs, rules):
