@@ -31,8 +31,9 @@ floors for negative numbers too, written portably in C):
               if x < b;  else ((d - x) << 15) / (d - c)  (x < 2^16: no overflow)
               (wide, Controller.wide_degrees: under AND = min or product where the rules leave some
               combination of one term per input uncovered, the rules beside it conclude
-              different terms and some rule fires as thin as 16 Q15 steps, see
-              lower._needs_wide_degrees; no hedged or combined terms, no condition programs)
+              different terms (or, with log tables, every term of an input is thin somewhere)
+              and some rule fires as thin as 16 Q15 steps, see lower._needs_wide_degrees; no
+              hedged or combined terms, no condition programs)
               every degree is Q30
               (0 .. 2^30) instead, ONE << 15 its 1 and 'is not' (ONE << 15) - degree:
               chain: k = bases[seg] >> frac_bits, e = edge_widths[seg]; d = 0 if e = 0, else
