@@ -150,9 +150,13 @@ def _lower_rules(rb: model.RuleBase, path: str, sha: str) -> ir.Controller:
     if not rules:
         raise Unsupported("it has no rules")
     _check_conditions(rb, rules)
-    wide_degrees = _needs_wide_degrees(rb, inputs, rules)
+    logs = _log_tables(rb, inputs, rules)
+    uncovered = bool(logs) and _thin_ratios(rb, inputs, rules)
+    if uncovered and _negated_on(rules, logs):
+        logs = {}  # 'is not' beside an uncovered combination: see _log_tables
+    wide_degrees = _needs_wide_degrees(rb, inputs, rules, logs)
     if wide_degrees:
-        widened = tuple(_widened(v, inp) for v, inp in zip(rb.inputs, inputs))
+        widened = tuple(_widened(v, inp, logs.get(inp.index)) for v, inp in zip(rb.inputs, inputs))
         wide_degrees = all(w is not None for w in widened)
         inputs = widened if wide_degrees else inputs
     # hedged conclusions make Q30 strengths of a Q15 AND's (ir: hedges), and so do wide degrees (ir:
@@ -187,7 +191,7 @@ def _lower_rules(rb: model.RuleBase, path: str, sha: str) -> ir.Controller:
         or_op=rb.inference.or_,
         inputs=inputs, outputs=outputs, rules=rules, masks=masks, mask_words=words,
         idle=tuple(_mask(rules, i, -1, words, inp) for i, inp in enumerate(inputs)),
-        wide_degrees=wide_degrees,
+        wide_degrees=wide_degrees, log_scaled=_log_scaled(rb, inputs, outputs, rules) if wide_degrees else False,
     )
     return _with_sizes(controller)
 
@@ -195,7 +199,65 @@ def _lower_rules(rb: model.RuleBase, path: str, sha: str) -> ir.Controller:
 COVER_NODES = 1 << 17  # the most partial term combinations _uncovered visits (beyond: taken as covered)
 
 
-def _needs_wide_degrees(rb: model.RuleBase, inputs: tuple[ir.Input, ...], rules) -> bool:
+def _log_tables(rb: model.RuleBase, inputs: tuple[ir.Input, ...], rules) -> dict[int, ir.Table]:
+    """The log tables (ir: fuzzify, wide, table) of the inputs with degree tables, by input
+    index, where wide degrees may be chosen (_wide_candidate) and every degree table has one
+    (else none: their degrees are then the Q15 ones shifted).  Not for a weighted sum, whose
+    bound takes the degrees of an input to sum to at most one (a log table's are relative), and
+    (_lower_rules) not where 'is not' tests one beside an uncovered combination: the thin rules
+    fire near the peaks of its terms there, where 2^30 - degree is as coarse as the -log2
+    degree's rounding (1e-3 of 1; Q15's tables are finer at a peak: jFuzzyLogic's trust
+    SingletonFewRules went from 16.3% to 75.9%), while beside a complete cover the thin
+    rules fire in the tails, where 'is not' is near 1."""
+    tabled = [i for i, inp in enumerate(inputs) if inp.table is not None]
+    if not tabled or not _wide_candidate(rb, inputs, rules) or \
+            any(rb.inference_for(v).defuzzify == "weighted_sum" for v in rb.outputs):
+        return {}
+    logs = {i: _log_table(rb.inputs[i]) for i in tabled}
+    return logs if all(t is not None for t in logs.values()) else {}
+
+
+def _negated_on(rules, logs: dict[int, ir.Table]) -> bool:
+    """Whether some rule tests an input with a log table with 'is not'."""
+    return any(r.literals[i] != ir.DONT_CARE and r.literals[i] & ir.NEGATED for r in rules for i in logs)
+
+
+def _thin_cover(rb: model.RuleBase, logs: dict[int, ir.Table]) -> bool:
+    """Whether some input with a log table has every term below THIN_STEPS Q15 steps somewhere on
+    its raw grid (gaussians beyond the outer centres): a complete cover then fires no rule
+    above that there, so wide degrees are needed without an uncovered combination too."""
+    for i in logs:
+        var = rb.inputs[i]
+        mu = np.stack([t.membership(_physical(var, _clamped_raw(var))) for t in var.terms])
+        if mu.max(axis=0).min() * ir.ONE < THIN_STEPS:
+            return True
+    return False
+
+
+def _log_scaled(rb: model.RuleBase, inputs: tuple[ir.Input, ...], outputs, rules) -> bool:
+    """Whether the log tables' degrees are scaled by a common power of two (ir: fuzzify, scaled):
+    under 'and = min', where every input with terms has a log table and every output is
+    normalised (its value does not change when all its levels are scaled alike), with no
+    OR-ed rows, no hedged conclusions and no 'is not' (1 - degree is not scaled alike; a log
+    table is never tested so, _log_tables).  The min of degrees scaled alike, and clamped at 1,
+    is the min scaled, so every rule's strength is 2^(E) times the true one, E the -log2 of the
+    strongest rule's: where every rule fires below 2^-30 (jFuzzyLogic's QoS bases at their
+    worst points, 7e-10) the strengths keep their ratios, which Q30 degrees round to 0."""
+    return (rb.inference.and_ == "min" and all(i.table is not None and i.table.log for i in inputs if i.terms)
+            and all(o.levels == "normalised" for o in outputs) and not ir.hedged(rules)
+            and not any(r.or_next for r in rules)
+            and not any(lit != ir.DONT_CARE and lit & ir.NEGATED for r in rules for lit in r.literals))
+
+
+def _wide_candidate(rb: model.RuleBase, inputs: tuple[ir.Input, ...], rules) -> bool:
+    """Whether wide degrees may be chosen at all (see _needs_wide_degrees)."""
+    if rb.inference.and_ not in ("min", "product") or any(r.condition for r in rules):
+        return False
+    return not any(i.hedged or i.combined for i in inputs) and any(i.terms for i in inputs)
+
+
+def _needs_wide_degrees(rb: model.RuleBase, inputs: tuple[ir.Input, ...], rules,
+                        logs: dict[int, ir.Table]) -> bool:
     """Whether the fuzzifiers give wide (Q30) degrees (ir: fuzzify, wide): under 'and = min' or
     'product', where some combination of one term per input is covered by no rule and the
     rules that fire beside it conclude different terms of an output.  With a complete cover,
@@ -211,31 +273,36 @@ def _needs_wide_degrees(rb: model.RuleBase, inputs: tuple[ir.Input, ...], rules)
     below THIN_STEPS Q15 steps (_thinnest) Q15 keeps them within 3% of themselves (the paper's
     contour tracking and collision avoidance, whose sparse tables are within 0.2% so, and the
     issue's cost case: wide degrees there cost 16% more instructions for no change of its
-    error), and where they conclude one term (or none) the ratio does not matter.  Conditions evaluated as
+    error), and where they conclude one term (or none) the ratio does not matter.  The complete
+    cover's argument needs a strong partition: gaussians (log tables) are all thin beyond their
+    outer centres (_thin_cover), where every rule fires thinly however complete the cover
+    (jFuzzyLogic's QoS bases with 31 rules: 2e-4 at commitment = 5.19, clarity = 4.31, influence =
+    -4), so there a thin rule suffices.  Conditions evaluated as
     expressions, and hedged and combined terms, keep Q15 degrees (their arithmetic is Q15's),
     and so do the other ANDs (their Q15 and Einstein folds)."""
-    if rb.inference.and_ not in ("min", "product") or any(r.condition for r in rules):
+    if not _wide_candidate(rb, inputs, rules):
         return False
-    if any(i.hedged or i.combined for i in inputs) or not any(i.terms for i in inputs):
-        return False
-    return _thinnest(rb, inputs, rules) < THIN_STEPS and _thin_ratios(rb, inputs, rules)
+    return _thinnest(rb, inputs, rules, logs) < THIN_STEPS and (_thin_ratios(rb, inputs, rules)
+                                                                 or bool(logs) and _thin_cover(rb, logs))
 
 
 THIN_STEPS = 16  # (Q15 steps) a thinner rule's Q15 strength is over 3% off: see _needs_wide_degrees
 
 
-def _thinnest(rb: model.RuleBase, inputs: tuple[ir.Input, ...], rules) -> float:
+def _thinnest(rb: model.RuleBase, inputs: tuple[ir.Input, ...], rules, logs: dict[int, ir.Table]) -> float:
     """The thinnest strength (in Q15 steps) a rule fires with near the peaks of its other
     terms: its weight times the smallest non-zero degree its tested terms take on the raw
     grid (one raw step inside an edge).  The random bases' and the paper's are 30 steps or more
     (the issue's cost case 30, contour tracking and collision avoidance 67: their Q15 strengths
     within 1.7% of themselves, compile's check within 0.2% of the range); jFuzzyLogic's robot
     files 1.4 (an edge 2,000 raw steps wide, weights down to 0.094).  Degree tables (curved
-    terms) do not count: shifted to Q30 they are no finer (jFuzzyLogic's gaussian QoS bases,
-    thin in the tails, stay Q15)."""
+    terms) count where they have log tables (logs): their wide degrees are then exact to 2^-10
+    of themselves far into the tails (a gaussian's finest degree above a Q15 step is half a
+    step: jFuzzyLogic's gaussian QoS and trust bases fire at 1e-5 there); without, they do not
+    count: shifted to Q30, a Q15 table is no finer."""
     finest = {}
     for i, inp in enumerate(inputs):
-        if inp.terms and inp.table is None:  # (a degree table is Q15 to 2^-11: widened, no finer)
+        if inp.terms and (inp.table is None or i in logs):
             var = rb.inputs[i]
             mu = np.stack([t.membership(_physical(var, _clamped_raw(var))) for t in var.terms])
             finest[i] = [float(m[m > 2.0 ** -16].min()) if (m > 2.0 ** -16).any() else 1.0 for m in mu]  # (a Q15 step)
@@ -293,17 +360,20 @@ def _thin_ratios(rb: model.RuleBase, inputs: tuple[ir.Input, ...], rules) -> boo
     return walk(0, firing, firing)
 
 
-def _widened(var: model.Variable, inp: ir.Input) -> ir.Input | None:
+def _widened(var: model.Variable, inp: ir.Input, log: ir.Table | None = None) -> ir.Input | None:
     """The input with its fuzzifier's wide (Q30) degrees (ir: fuzzify, wide): a strong
     partition of triangles and trapezoids gets, per segment, the rising edge of its upper
     term (its start and width in raw offsets times 2^shift, the corners' scaling), whose
     degree is a rounded quotient; `lower` checks at every raw offset that the offset lies on
     that edge and the degree is within a Q15 step of the exact one (within half a unit of
     2^-30 where the corners lie on the scaled grid); None where it does not hold.  Triangles
-    and trapezoids from their corners and degree tables need nothing more."""
+    and trapezoids from their corners need nothing more; a degree table takes its log table
+    (log) if it has one, else its Q15 degrees are shifted."""
+    from dataclasses import replace
+
     chain = inp.chain
     if chain is None:
-        return inp
+        return replace(inp, table=log) if log is not None else inp
     if not all(t.shape in TRAPEZOID_SHAPES for t in var.terms):
         return None
     scaled = _trapezoids(var)
@@ -671,6 +741,112 @@ def _table_degrees(table: ir.Table, g: np.ndarray, n_terms: int) -> np.ndarray:
         k = t - first[i + 1]
         v1 = np.where((k >= 0) & (k < table.width), values[i + 1, np.clip(k, 0, table.width - 1)], 0)
         out[t, np.arange(len(g))] = np.clip(v0 + (((v1 - v0) * f) >> table.shift), 0, ir.ONE)
+    return out
+
+
+LOG_TOLERANCE = 2.0 ** -10  # largest relative error of a log table's wide degree, down to LOG_FLOOR
+LOG_FLOOR = 2.0 ** -28  # below it, the error allowed is LOG_TOLERANCE * LOG_FLOOR (plus a unit of 2^-30)
+LOG_UNITS = 1.5  # (units of 2^-LOG_FRAC, 1e-3 of the degree) the largest error of an interpolated -log2 degree ...
+LOG_DEEP = 56  # ... down to 2^-LOG_DEEP (scaled degrees, ir: fuzzify, scaled, are as exact down there)
+LOG_ENTRIES = 4096  # the most values a log table holds (8 KB)
+
+
+def _log_table(var: model.Variable) -> ir.Table | None:
+    """The wide degree table of curved terms (ir: fuzzify, wide, table): -log2 of each degree
+    in Q10 on the coarsest grid where, at every raw offset, the interpolated value is within
+    LOG_UNITS of the exact one down to 2^-LOG_DEEP (scaled degrees reach so deep) and the Q30
+    degree within LOG_TOLERANCE of itself down to LOG_FLOOR (within 1 + LOG_TOLERANCE *
+    LOG_FLOOR units of 2^-30 below it); None where no grid of at most LOG_ENTRIES values is (a
+    term whose log is not smooth: a triangle's or a B-spline's foot).  A gaussian's log2 is a
+    parabola, log2(e) (x - c)^2 / (2 s^2), so its linear interpolation is off by at most
+    log2(e) h^2 / (8 s^2) wherever the cell is (h the grid step): a relative error of the degree
+    of h^2 / (8 s^2) however far in the tail (2^-10 at h = s / 11); a bell's and a sigmoid's
+    tend to straight lines.  jFuzzyLogic's QoS inputs (s = 100 raw steps) take h = 4: 0.3
+    units of interpolation, 1.25 with the values' rounding, 8.3e-4 of the degree at most."""
+    lo, hi = _raw_bounds(var)
+    span = hi - lo
+    g = np.arange(span + 1)
+    exact = np.stack([t.membership(_physical(var, lo + g)) for t in var.terms])
+    wide = exact * 2.0 ** 30
+    with np.errstate(divide="ignore"):
+        true_logs = -np.log2(exact) * (1 << ir.LOG_FRAC)
+    allowed = LOG_TOLERANCE * np.maximum(wide, LOG_FLOOR * 2.0 ** 30) + 1
+    best = None
+    for shift in range(0, 16):
+        if shift > 0 and (span >> shift) < 1:
+            break
+        table = _grid_log_table(exact, span, shift)
+        if table is None:
+            break
+        if len(table.degrees) > LOG_ENTRIES:
+            continue
+        # (|v1 - v0| <= LOG_ZERO, so (v1 - v0) f < 2^16 2^15 for every shift <= 15)
+        if (np.abs(log_table_degrees(table, g, len(exact)) - wide) > allowed).any():
+            break
+        logs = log_table_logs(table, g, len(exact))
+        deep = true_logs <= LOG_DEEP << ir.LOG_FRAC
+        if (np.abs(logs - true_logs)[deep] > LOG_UNITS).any() or (logs[~deep] < (LOG_DEEP - 1) << ir.LOG_FRAC).any():
+            break
+        best = table
+    return best
+
+
+def _grid_log_table(exact: np.ndarray, span: int, shift: int) -> ir.Table | None:
+    n = len(exact)
+    count = (span >> shift) + 2
+    g = np.minimum(np.arange(count) << shift, span)
+    with np.errstate(divide="ignore"):
+        logs = -np.log2(exact[:, g])
+    last = (span >> shift) << shift
+    if last < span:  # the point past the top continues the last cell's line, so that g = span is exact
+        with np.errstate(divide="ignore"):
+            top = -np.log2(exact[:, span])
+        logs[:, -1] = logs[:, -2] + (top - logs[:, -2]) * (1 << shift) / (span - last)
+    with np.errstate(invalid="ignore"):
+        scaled = np.where(np.isfinite(logs), np.round(np.maximum(logs, 0) * (1 << ir.LOG_FRAC)), np.inf)
+    values = np.minimum(scaled, ir.LOG_ZERO).astype(np.int64)  # (terms, points)
+    nonzero = values < ir.LOG_ZERO
+    cover = nonzero.copy()  # a row holds every term active at either end of its cell
+    cover[:, :-1] |= nonzero[:, 1:]
+    active = cover.any(axis=0)
+    lowest = np.where(active, cover.argmax(axis=0), 0)
+    highest = np.where(active, n - 1 - cover[::-1].argmax(axis=0), 0)
+    width = int((highest - lowest).max()) + 1
+    first = np.minimum(lowest, n - width)
+    if first.max() > 255:
+        return None
+    rows = [values[first[i]:first[i] + width, i] for i in range(count)]
+    return ir.Table(shift=shift, width=width, first=tuple(int(f) for f in first),
+                    degrees=tuple(int(v) for row in rows for v in row), log=True)
+
+
+def wide_from_log(l: np.ndarray) -> np.ndarray:
+    """The Q30 degree of a log table's value l (0 <= l <= LOG_ZERO; ir: fuzzify, wide, table)."""
+    exp2 = np.array(ir.EXP2_Q30, dtype=np.int64)
+    n = l >> ir.LOG_FRAC
+    i, r = (l >> (ir.LOG_FRAC - 6)) & 63, l & ((1 << (ir.LOG_FRAC - 6)) - 1)
+    v = exp2[i] - (((exp2[i] - exp2[i + 1]) * r + (1 << (ir.LOG_FRAC - 7))) >> (ir.LOG_FRAC - 6))
+    n = np.minimum(n, 31)
+    return np.where(n > 30, 0, (v + ((1 << n) >> 1)) >> n)
+
+
+def log_table_degrees(table: ir.Table, g: np.ndarray, n_terms: int) -> np.ndarray:
+    """Wide degrees (terms, len(g)) by a log table's arithmetic (ir: fuzzify, wide, table)."""
+    return wide_from_log(log_table_logs(table, g, n_terms))
+
+
+def log_table_logs(table: ir.Table, g: np.ndarray, n_terms: int) -> np.ndarray:
+    """The interpolated -log2 degrees (terms, len(g)) of a log table, LOG_ZERO off its rows."""
+    first = np.array(table.first)
+    values = np.array(table.degrees, dtype=np.int64).reshape(-1, table.width)
+    i, f = g >> table.shift, g & ((1 << table.shift) - 1)
+    out = np.full((n_terms, len(g)), ir.LOG_ZERO, dtype=np.int64)
+    for j in range(table.width):
+        t = first[i] + j
+        v0 = values[i, j]
+        k = t - first[i + 1]
+        v1 = np.where((k >= 0) & (k < table.width), values[i + 1, np.clip(k, 0, table.width - 1)], ir.LOG_ZERO)
+        out[t, np.arange(len(g))] = v0 + (((v1 - v0) * f + ((1 << table.shift) >> 1)) >> table.shift)
     return out
 
 
@@ -1210,6 +1386,9 @@ def _eval_ram(c: ir.Controller) -> int:
     lifted = [o for o in outs if o.method == "sampled" and o.sample_aggregation != "max" and o.levels == "wide"]
     words = (
         sum(len(i.terms) for i in c.inputs) + any(not i.terms for i in c.inputs)  # degree (and a spare slot)
+        # scaled log tables: lg (as degree), each table's cell, the scale (ir: fuzzify, scaled)
+        + (sum(len(i.terms) for i in c.inputs) + any(not i.terms for i in c.inputs) + len(c.inputs) + 1
+           if c.log_scaled else 0)
         + sum(len(o.terms) for o in outs)  # level
         + len(outs) * any(o.method in ("centroid", "maxima") and o.levels == "normalised"
                           and o.implication == "min" for o in outs)  # lift
@@ -1250,6 +1429,8 @@ def _with_sizes(c: ir.Controller) -> ir.Controller:
             else:
                 tables.append((f"degree table of {' '.join(names)}",
                                len(fuzzifier.first) + 2 * len(fuzzifier.degrees)))
+        if any(i.table is not None and i.table.log for i in c.inputs):
+            tables.append(("exp2 of the log tables", 4 * len(ir.EXP2_Q30)))
         idle = len(c.inputs) if any(i.table or i.trapezoids for i in c.inputs) else 0  # C: with those fuzzifiers
         tables.append(("rule masks", 4 * c.mask_words * (sum(len(i.terms) for i in c.inputs) + idle)))
         tables.append(("rule literals", len(c.rules) * len(c.inputs)))

@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 
 import fuzzyc
-from fuzzyc import build, verify
+from fuzzyc import build, lower, verify
 
 from conftest import compiled_and_verified
 
@@ -98,3 +98,79 @@ def test_a_complete_cover_or_another_and_keeps_q15_degrees():
     einstein = _text("or = max", STRONG, RULES).replace("and = min", "and = einstein_product")
     [(_, controller)] = build.controllers(fuzzyc.loads(einstein, "einstein.fuzzy"), None)
     assert not controller.wide_degrees
+
+
+# gaussian inputs whose rules leave (x high, y high) uncovered: at x = y = 10 every rule fires
+# in the gaussians' tails (2e-7 at s = 1.8, below a Q15 step; 8e-16 at s = 1.2, below 2^-30)
+GAUSSIAN = """rulebase tails {
+    inference { and = AND  defuzzify = weighted_average }
+    input x 0 .. 10 { term low = gaussian(0, S)  term high = gaussian(10, S) }
+    input y 0 .. 10 { term low = gaussian(0, S)  term high = gaussian(10, S) }
+    output z 0 .. 10 { term a = singleton(0)  term b = singleton(5)  term c = singleton(10)  default 0 }
+
+    if x is low and y is low then z is a
+    if x is high and y is low then z is b
+    if x is low and y is NOT high then z is c
+}
+"""
+
+
+@pytest.mark.parametrize("and_op, s", [("min", "1.2"), ("product", "1.8")])
+def test_gaussian_tails_take_log_tables(and_op, s):
+    """Degree tables of -log2 of the degree (ir: fuzzify, wide, table), under min scaled by the
+    strongest rule's (ir: fuzzify, scaled): compile's check 25.2% (min, s = 1.2) and 17.9%
+    (product, s = 1.8) of the range with Q15 tables; 0.059% and 0.058% with log tables (min
+    unscaled: 28.3%, its rules below 2^-30 at the corner)."""
+    text = GAUSSIAN.replace("AND", and_op).replace("NOT ", "").replace("S)", s + ")")
+    controller, report = compiled_and_verified(text, samples=200)
+    assert controller.wide_degrees and all(i.table is not None and i.table.log for i in controller.inputs)
+    assert controller.log_scaled == (and_op == "min")
+    assert report.mismatch_count == 0, verify.render_report(report)  # C == Python (both paths)
+    rb = fuzzyc.loads(text, "t.fuzzy").rulebases[0]
+    _, [error] = verify.measure(rb, controller)
+    assert error.max_percent < 0.5, error
+    python = verify.load_python_module(build.render(controller, "python")["tails.py"], "tails")
+    corner = np.array([[1000 - k, 1000 - j] for k in range(0, 40, 3) for j in range(0, 40, 3)], dtype=np.int64)
+    batch = python.eval_raw(corner)  # every rule below 1e-10 there at s = 1.2
+    assert [python.eval_raw(row).tolist() for row in corner] == batch.tolist()
+    [error] = verify.accuracy(rb, corner, batch)
+    assert error.max_percent < 0.5, error
+    var, table = rb.inputs[0], controller.inputs[0].table
+    g = np.arange(controller.inputs[0].raw_hi - controller.inputs[0].raw_lo + 1)
+    exact = np.stack([t.membership(g * 0.01) for t in var.terms]) * 2.0 ** 30
+    wide = lower.log_table_degrees(table, g, len(var.terms))
+    deep = exact >= 2.0 ** 10  # down to 2^-20: within 2^-10 of itself
+    assert (np.abs(wide - exact)[deep] <= exact[deep] * 2.0 ** -10).all()
+
+
+def test_is_not_on_a_gaussian_keeps_its_q15_table():
+    """'is not T' is 2^30 - degree: a log table's degree is exact to 2^-10 of itself, so its
+    complement at T's peak would be coarser than the Q15 table's; the table stays Q15."""
+    text = GAUSSIAN.replace("AND", "min").replace("S)", "1.2)")
+    [(_, controller)] = build.controllers(fuzzyc.loads(text, "t.fuzzy"), None)
+    assert not any(i.table is not None and i.table.log for i in controller.inputs)
+
+
+COVER = """rulebase cover {
+    inference { and = min  defuzzify = weighted_average }
+    input x -4 .. 9 { term low = gaussian(0, 1)  term high = gaussian(5, 1) }
+    input y -4 .. 9 { term low = gaussian(0, 1)  term high = gaussian(5, 1) }
+    output z 0 .. 10 { term a = singleton(0)  term b = singleton(4)  term c = singleton(7)  term d = singleton(10)  default 0 }
+
+    if x is low and y is low then z is a
+    if x is low and y is high then z is b
+    if x is high and y is low then z is c
+    if x is high and y is high then z is d
+}
+"""
+
+
+def test_a_complete_cover_of_gaussians_thin_at_the_edges_takes_log_tables():
+    """Every combination covered, but beyond the outer centres every term of a gaussian input
+    is thin (at x = -4 both below 3.4e-4), so every rule is (lower._thin_cover): compile's
+    check 2.723% with Q15 tables, 0.056% with scaled log tables."""
+    controller, report = compiled_and_verified(COVER, samples=200)
+    assert controller.wide_degrees and controller.log_scaled
+    assert report.mismatch_count == 0, verify.render_report(report)
+    _, [error] = verify.measure(fuzzyc.loads(COVER, "t.fuzzy").rulebases[0], controller)
+    assert error.max_percent < 0.5, error

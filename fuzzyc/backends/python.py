@@ -4,8 +4,8 @@ from __future__ import annotations
 
 from .. import ir
 from .view import (below_one, bisector_view, combined_view, condition_view, environment, hedge_view, idle_integers,
-                   level_folds, lifted_sets, lifted_sums, mask_integers, norm_view, precise_sums, sampled_norms,
-                   strides)
+                   level_folds, lifted_sets, lifted_sums, log_view, mask_integers, norm_view, precise_sums,
+                   sampled_norms, strides)
 
 
 def render(c: ir.Controller) -> dict[str, str]:
@@ -17,6 +17,6 @@ def render(c: ir.Controller) -> dict[str, str]:
         precise_sums=c.strategy == "rules" and precise_sums(c), below_one=c.strategy == "rules" and below_one(c),
         **bisector_view(c), **norm_view(c),
         **condition_view(c), **sampled_norms(c), **hedge_view(c), **combined_view(c), **level_folds(c),
-        **lifted_sets(c),
+        **lifted_sets(c), **log_view(c),
     )
     return {f"{c.name}.py": text}
