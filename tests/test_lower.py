@@ -151,18 +151,37 @@ def test_non_partition_triangles_fuzzify_from_their_corners():
     assert report.mismatch_count == 0 and report.errors[0].max_percent < 0.2
 
 
-def test_a_curved_input_gets_an_interpolated_degree_table():
-    text = TWO_INPUTS.replace("partition A@0 B@4 C@10", "term A = gaussian(0, 2) term B = gaussian(5, 2) "
-                                                        "term C = gaussian(10, 2)")
+def _curved_input(sigma: float):
+    text = TWO_INPUTS.replace("partition A@0 B@4 C@10", f"term A = gaussian(0, {sigma}) term B = gaussian(5, {sigma}) "
+                                                        f"term C = gaussian(10, {sigma})")
     rb, controller = _lowered(text)
     x = controller.inputs[0]
     assert x.chain is None and x.trapezoids is None and x.table is not None
-    from fuzzyc.lower import TABLE_TOLERANCE, _table_degrees
-
     lo, hi = _raw_bounds(rb.inputs[0])
     g = np.arange(hi - lo + 1)
     exact = np.stack([t.membership(_physical(rb.inputs[0], lo + g)) for t in rb.inputs[0].terms])
-    assert np.abs(_table_degrees(x.table, g, 3) / ir.ONE - exact).max() <= TABLE_TOLERANCE
+    return x.table, g, exact
+
+
+def test_a_curved_input_gets_an_interpolated_degree_table():
+    from fuzzyc.lower import TABLE_TOLERANCE, _table_degrees
+
+    table, g, exact = _curved_input(4)  # no term below 0.04: Q15 degrees
+    assert not table.log
+    assert np.abs(_table_degrees(table, g, 3) / ir.ONE - exact).max() <= TABLE_TOLERANCE
+
+
+def test_a_thinly_covering_curved_input_gets_a_log_table():
+    """Gaussians of width 2 fall to 4e-6 across the universe, where Q15 has nothing left: the
+    table holds -log2 of the degrees, which come out wide (Q30) and exact relative to themselves."""
+    from fuzzyc.lower import LOG_FLOOR, LOG_TOLERANCE, log_table_degrees
+
+    table, g, exact = _curved_input(2)
+    assert table.log
+    wide = log_table_degrees(table, g, 3) / 2.0 ** 30
+    deep = exact >= LOG_FLOOR
+    assert exact.min() < 1e-5 and deep.all()
+    assert np.all(np.abs(wide - exact) <= LOG_TOLERANCE * exact + 2.0 ** -30)
 
 
 def test_rom_budget_bounds_the_surface():
