@@ -196,9 +196,6 @@ def _lower_rules(rb: model.RuleBase, path: str, sha: str) -> ir.Controller:
     return _with_sizes(controller)
 
 
-COVER_NODES = 1 << 17  # the most partial term combinations _uncovered visits (beyond: taken as covered)
-
-
 def _log_tables(rb: model.RuleBase, inputs: tuple[ir.Input, ...], rules) -> dict[int, ir.Table]:
     """The log tables (ir: fuzzify, wide, table) of the inputs with degree tables, by input
     index, where wide degrees may be chosen (_wide_candidate) and every degree table has one
