@@ -714,16 +714,23 @@ def _grid_table(var: model.Variable, exact: np.ndarray, lo: int, span: int, shif
     # ordered by position (they nest or overlap out of order), each row spans the
     # terms active at either end of its cell
     if any(first_nonzero[i + 1] < first[i] or last_nonzero[i + 1] >= first[i] + width for i in range(count - 1)):
-        cover = nonzero.copy()
-        cover[:, :-1] |= nonzero[:, 1:]
-        active = cover.any(axis=0)
-        lowest = np.where(active, cover.argmax(axis=0), 0)
-        highest = np.where(active, n - 1 - cover[::-1].argmax(axis=0), 0)
-        width = int((highest - lowest).max()) + 1
-        first = np.minimum(lowest, n - width)
+        width, first = _cell_rows(nonzero)
     rows = [degrees[first[i]:first[i] + width, i] for i in range(count)]
     return ir.Table(shift=shift, width=width, first=tuple(int(f) for f in first),
                     degrees=tuple(int(v) for row in rows for v in row))
+
+
+def _cell_rows(nonzero: np.ndarray) -> tuple[int, np.ndarray]:
+    """(width, first term of each grid point's row) of a degree table whose rows hold every
+    term active (nonzero: terms x points) at either end of their cell."""
+    n = len(nonzero)
+    cover = nonzero.copy()
+    cover[:, :-1] |= nonzero[:, 1:]
+    active = cover.any(axis=0)
+    lowest = np.where(active, cover.argmax(axis=0), 0)
+    highest = np.where(active, n - 1 - cover[::-1].argmax(axis=0), 0)
+    width = int((highest - lowest).max()) + 1
+    return width, np.minimum(lowest, n - width)
 
 
 def _table_degrees(table: ir.Table, g: np.ndarray, n_terms: int) -> np.ndarray:
@@ -789,7 +796,6 @@ def _log_table(var: model.Variable) -> ir.Table | None:
 
 
 def _grid_log_table(exact: np.ndarray, span: int, shift: int) -> ir.Table | None:
-    n = len(exact)
     count = (span >> shift) + 2
     g = np.minimum(np.arange(count) << shift, span)
     with np.errstate(divide="ignore"):
@@ -802,14 +808,7 @@ def _grid_log_table(exact: np.ndarray, span: int, shift: int) -> ir.Table | None
     with np.errstate(invalid="ignore"):
         scaled = np.where(np.isfinite(logs), np.round(np.maximum(logs, 0) * (1 << ir.LOG_FRAC)), np.inf)
     values = np.minimum(scaled, ir.LOG_ZERO).astype(np.int64)  # (terms, points)
-    nonzero = values < ir.LOG_ZERO
-    cover = nonzero.copy()  # a row holds every term active at either end of its cell
-    cover[:, :-1] |= nonzero[:, 1:]
-    active = cover.any(axis=0)
-    lowest = np.where(active, cover.argmax(axis=0), 0)
-    highest = np.where(active, n - 1 - cover[::-1].argmax(axis=0), 0)
-    width = int((highest - lowest).max()) + 1
-    first = np.minimum(lowest, n - width)
+    width, first = _cell_rows(values < ir.LOG_ZERO)
     if first.max() > 255:
         return None
     rows = [values[first[i]:first[i] + width, i] for i in range(count)]
