@@ -30,10 +30,10 @@ from __future__ import annotations
 import numpy as np
 
 from . import ir, model, norms, terms
+from .lower_maxima import MAXIMA
 from .reference import ReferenceEngine, discrete_resolution, midpoints, sample_points
 
 SAMPLE_COUNTS = (32, 64, 128, 256, 512)
-MAXIMA = ("mean_of_maxima", "smallest_of_maxima", "largest_of_maxima")
 # the fewest midpoints of the maxima: a top's end at a point that moves with the levels (a clip
 # point, where a bounded sum crosses 1) is found to half a cell, 0.2% of the range at 256
 # (random full seed 10, a bounded sum's plateau: 0.905% at 32 midpoints and its corners)
