@@ -33,7 +33,7 @@ from itertools import product
 
 import numpy as np
 
-from . import expression, ir, model, norms, terms
+from . import expression, ir, model, norms, reference, terms
 from .diagnostics import CompileError, Diagnostic, ERROR, Span
 from .lower_centroid import PolynomialUnsupported, area_scale, centroid_output, fits_int32, term_polynomial
 from .lower_bisector import applies as bisector_applies
@@ -236,14 +236,27 @@ def _thin_cover(rb: model.RuleBase, logs: dict[int, ir.Table]) -> bool:
 
 def _log_scaled(rb: model.RuleBase, inputs: tuple[ir.Input, ...], outputs, rules) -> bool:
     """Whether the log tables' degrees are scaled by a common power of two (ir: fuzzify, scaled):
-    under 'and = min', where every input with terms has a log table and every output is
+    under 'and = min' or 'product', where every input with terms has a log table and every output is
     normalised (its value does not change when all its levels are scaled alike), with no
     OR-ed rows, no hedged conclusions and no 'is not' (1 - degree is not scaled alike; a log
     table is never tested so, _log_tables).  The min of degrees scaled alike, and clamped at 1,
     is the min scaled, so every rule's strength is 2^(E) times the true one, E the -log2 of the
     strongest rule's: where every rule fires below 2^-30 (jFuzzyLogic's QoS bases at their
-    worst points, 7e-10) the strengths keep their ratios, which Q30 degrees round to 0."""
-    return (rb.inference.and_ == "min" and all(i.table is not None and i.table.log for i in inputs if i.terms)
+    worst points, 7e-10) the strengths keep their ratios, which Q30 degrees round to 0.  Under
+    'and = product' a rule's -log2 strength is the sum of its literals' (exact in the log domain;
+    a don't-care adds nothing), the scale the least such sum and each strength exp2 of its sum
+    less the scale: again the true one times one power of two, whichever literals a rule tests
+    (degrees scaled alike would scale a product by one power per literal).  The sums stay below
+    2^31 (len(inputs) LOG_ZERO).  Not for a product whose outputs include an area of linear
+    sets integrated exactly (reference._areas): the reference fires nothing where its area is
+    below 1e-12 of the range, and a product's strongest rule gets that thin (a scaled one
+    would fire there, 38% off on tests/test_wide_degrees.py's Larsen base with triangles)."""
+    if rb.inference.and_ == "product" and not all(
+            (v.terms and v.terms[0].is_point) or reference.discrete_resolution(v, rb.inference_for(v)) is not None
+            for v in rb.outputs):
+        return False
+    return (rb.inference.and_ in ("min", "product") and len(inputs) * ir.LOG_ZERO < 2**31
+            and all(i.table is not None and i.table.log for i in inputs if i.terms)
             and all(o.levels == "normalised" for o in outputs) and not ir.hedged(rules)
             and not any(r.or_next for r in rules)
             and not any(lit != ir.DONT_CARE and lit & ir.NEGATED for r in rules for lit in r.literals))

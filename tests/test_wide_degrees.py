@@ -124,7 +124,7 @@ def test_gaussian_tails_take_log_tables(and_op, s):
     text = GAUSSIAN.replace("AND", and_op).replace("NOT ", "").replace("S)", s + ")")
     controller, report = compiled_and_verified(text, samples=200)
     assert controller.wide_degrees and all(i.table is not None and i.table.log for i in controller.inputs)
-    assert controller.log_scaled == (and_op == "min")
+    assert controller.log_scaled
     assert report.mismatch_count == 0, verify.render_report(report)  # C == Python (both paths)
     rb = fuzzyc.loads(text, "t.fuzzy").rulebases[0]
     _, [error] = verify.measure(rb, controller)
@@ -173,4 +173,43 @@ def test_a_complete_cover_of_gaussians_thin_at_the_edges_takes_log_tables():
     assert controller.wide_degrees and controller.log_scaled
     assert report.mismatch_count == 0, verify.render_report(report)
     _, [error] = verify.measure(fuzzyc.loads(COVER, "t.fuzzy").rulebases[0], controller)
+    assert error.max_percent < 0.5, error
+
+
+# three gaussian inputs under a product AND, rules with don't-cares: far from the centres the
+# rules multiply tails of different counts (at x = 9, y = u = -4: 1e-13 and below), so degrees
+# scaled alike would scale the strengths by different powers (one per literal)
+LARSEN = """rulebase larsen {
+    inference { and = product  implication = product  aggregation = max  defuzzify = DEFUZZIFY }
+    input x -4 .. 9 { term low = gaussian(0, 1)  term mid = gaussian(2.5, 1)  term high = gaussian(5, 1) }
+    input y -4 .. 9 { term low = gaussian(0, 1)  term high = gaussian(5, 1) }
+    input u -4 .. 9 { term low = gaussian(0, 1)  term high = gaussian(5, 1) }
+    output z -4 .. 9 { TERMS  default 0 }
+
+    if x is high and u is high then z is a
+    if x is mid and y is high and u is low then z is b
+    if x is low then z is c
+}
+"""
+
+
+@pytest.mark.parametrize("defuzzify, terms", [
+    ("weighted_average", "term a = singleton(5)  term b = singleton(2.5)  term c = singleton(0)"),
+    ("centroid", "term a = gaussian(5, 1)  term b = gaussian(2.5, 1)  term c = gaussian(0, 1)")])
+def test_a_product_of_log_degrees_keeps_the_ratios_of_rules_with_dont_cares(defuzzify, terms):
+    """Under a product AND the scaled strengths are exp2 of each rule's sum of -log2 degrees less
+    the least sum (ir: fuzzify, scaled): compile's check 7.164% (points) and 2.638% (product
+    implication on gaussians) with unscaled log tables, 0.044% and 0.052% scaled; C == Python."""
+    text = LARSEN.replace("DEFUZZIFY", defuzzify).replace("TERMS", terms)
+    controller, report = compiled_and_verified(text, samples=200)
+    assert controller.wide_degrees and controller.log_scaled
+    assert report.mismatch_count == 0, verify.render_report(report)
+    rb = fuzzyc.loads(text, "t.fuzzy").rulebases[0]
+    _, [error] = verify.measure(rb, controller)
+    assert error.max_percent < 0.5, error
+    python = verify.load_python_module(build.render(controller, "python")["larsen.py"], "larsen")
+    far = np.array([[900 - k, -400 + j, -400 + j] for k in range(0, 60, 7) for j in range(0, 60, 7)], dtype=np.int64)
+    batch = python.eval_raw(far)  # every rule below 2^-30 there
+    assert [python.eval_raw(row).tolist() for row in far] == batch.tolist()
+    [error] = verify.accuracy(rb, far, batch)
     assert error.max_percent < 0.5, error
