@@ -59,7 +59,7 @@ floors for negative numbers too, written portably in C):
               offset that l is within 1.5 units of the exact -log2 degree down to 2^-56 (and
               above 55 << 10 beyond), and the degree within 2^-10 of the exact one plus a unit
               (2^-30) down to 2^-28 (below, within 1 + 2^-8 units)
-              (scaled, Controller.log_scaled: AND = min, every input with terms on a log table,
+              (scaled, Controller.log_scaled: AND = min or product, every input with terms on a log table,
               every output normalised, no OR-ed rows or hedged conclusions; lower._log_scaled)
               each term's interpolated l first (LOG_ZERO for the terms off its row); then
               scale = the min over the rules of the max over their literals (not DONT_CARE) of
@@ -68,7 +68,14 @@ floors for negative numbers too, written portably in C):
               else 0): the degrees times 2^(scale / 2^10), clamped at 1, whose min is every
               rule's strength times the same power of two (the min of values scaled alike and
               clamped is their min scaled and clamped, and no rule's exceeds 1); the outputs,
-              all normalised, do not change
+              all normalised, do not change.  AND = product (every output points or
+              integrated by the discrete rule): scale = the min over the rules without a
+              literal at LOG_ZERO of the sum of their literals' l (else N_IN LOG_ZERO; the
+              sums < 2^31, lower checks N_IN LOG_ZERO < 2^31); a term is active (its rules
+              candidates) if l < LOG_ZERO, and a candidate's wide strength (before its
+              weight) is 2^30 if S = sum of its literals' l - scale is 0, else
+              wide_from_log(min(S, LOG_ZERO)) (S >= 0): the product of the true degrees
+              times one power of two for every rule, whichever inputs it tests
               (hedged: a condition `x is very far` tests a term of its own, after the
               fuzzified ones) degree = (hedged(d << 15) + 2^14) >> 15, d the base term's
               degree and hedged the hedges' arithmetic of a conclusion (see hedges; never
