@@ -575,6 +575,7 @@ class Output:
     sample_limit: int = 0  # b[k] = a[k] >> s, s the smallest with (max a) >> s <= sample_limit
     sample_starts: tuple[int, ...] = ()
     sample_values: tuple[tuple[int, ...], ...] = ()
+    sample_logs: bool = False  # sampled, log samples: sample_values are -log2 degrees (Q10), see sampled
     sample_positions: tuple[int, ...] = ()  # sampled maxima: each sample's point p[k], Q14, ascending
     implication: str = "min"  # "min", "product"; "bounded_difference" (centre of sums); any t-norm (sampled, maxima)
     sample_aggregation: str = "max"  # "max" (per term), "sum", "bounded_sum", "probabilistic_sum" (per rule)

@@ -186,12 +186,15 @@ def _lower_rules(rb: model.RuleBase, path: str, sha: str) -> ir.Controller:
     if any(o.method == "weighted_sum" for o in outputs) and any(i.combined for i in inputs):
         raise Unsupported("weighted_sum bounds the strengths' sum by the partitions of unity, which a condition "
                           "testing one input twice ('is not' among them) can break")
+    log_scaled = _log_scaled(rb, inputs, outputs, rules) if wide_degrees else False
+    if log_scaled:
+        outputs = tuple(_log_samples(v, o) if _clipped_wide(o) else o for v, o in zip(rb.outputs, outputs))
     controller = ir.Controller(
         name=rb.name, source_path=path, source_sha256=sha, strategy="rules", and_op=rb.inference.and_,
         or_op=rb.inference.or_,
         inputs=inputs, outputs=outputs, rules=rules, masks=masks, mask_words=words,
         idle=tuple(_mask(rules, i, -1, words, inp) for i, inp in enumerate(inputs)),
-        wide_degrees=wide_degrees, log_scaled=_log_scaled(rb, inputs, outputs, rules) if wide_degrees else False,
+        wide_degrees=wide_degrees, log_scaled=log_scaled,
     )
     return _with_sizes(controller)
 
@@ -251,15 +254,46 @@ def _log_scaled(rb: model.RuleBase, inputs: tuple[ir.Input, ...], outputs, rules
     sets integrated exactly (reference._areas): the reference fires nothing where its area is
     below 1e-12 of the range, and a product's strongest rule gets that thin (a scaled one
     would fire there, 38% off on tests/test_wide_degrees.py's Larsen base with triangles)."""
-    if rb.inference.and_ == "product" and not all(
-            (v.terms and v.terms[0].is_point) or reference.discrete_resolution(v, rb.inference_for(v)) is not None
-            for v in rb.outputs):
+    discrete = [(v.terms and v.terms[0].is_point) or reference.discrete_resolution(v, rb.inference_for(v)) is not None
+                for v in rb.outputs]
+    if rb.inference.and_ == "product" and not all(discrete):
         return False
     return (rb.inference.and_ in ("min", "product") and len(inputs) * ir.LOG_ZERO < 2**31
             and all(i.table is not None and i.table.log for i in inputs if i.terms)
-            and all(o.levels == "normalised" for o in outputs) and not ir.hedged(rules)
+            and all(o.levels == "normalised" or (_clipped_wide(o) and d) for o, d in zip(outputs, discrete))
+            and not ir.hedged(rules)
             and not any(r.or_next for r in rules)
             and not any(lit != ir.DONT_CARE and lit & ir.NEGATED for r in rules for lit in r.literals))
+
+
+def _clipped_wide(output: ir.Output) -> bool:
+    """Whether an output is a sampled set clipped by min on wide levels under max aggregation,
+    whose centroid or bisector (midpoint samples) scaled degrees carry through once its
+    samples are scaled alike (_log_samples)."""
+    return (output.method == "sampled" and output.levels == "wide" and output.implication == "min"
+            and output.sample_aggregation == "max" and output.defuzzify in ("centroid", "bisector"))
+
+
+def _log_samples(var: model.Variable, output: ir.Output) -> ir.Output:
+    """A clipped wide output (_clipped_wide) under scaled degrees (ir: fuzzify, scaled): its
+    samples as -log2 of each term's degree, Q10 (uint16 below LOG_ZERO, the range where a term
+    is above 2^-64), which the backends raise at the run's scale, so that the clipped set
+    min(2^E h, 2^E mu) is the true one times 2^E (ir: sampled, log samples)."""
+    x = reference.midpoints(var.lo, var.hi, output.samples)
+    starts, values = [], []
+    for t in var.terms:
+        mu = t.membership(x)
+        with np.errstate(divide="ignore"):
+            logs = np.where(mu > 0, np.round(np.maximum(-np.log2(np.where(mu > 0, mu, 1)), 0) * (1 << ir.LOG_FRAC)),
+                            ir.LOG_ZERO)
+        logs = np.minimum(logs, ir.LOG_ZERO).astype(np.int64)
+        kept = np.nonzero(logs < ir.LOG_ZERO)[0]
+        start, stop = (int(kept[0]), int(kept[-1]) + 1) if len(kept) else (0, 0)
+        starts.append(start)
+        values.append(tuple(int(v) for v in logs[start:stop]))
+    if sum(len(v) for v in values) > 65535:
+        return output  # (never: at most 4096 samples a term)
+    return replace(output, sample_starts=tuple(starts), sample_values=tuple(values), sample_logs=True)
 
 
 def _wide_candidate(rb: model.RuleBase, inputs: tuple[ir.Input, ...], rules) -> bool:
