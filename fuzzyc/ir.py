@@ -259,7 +259,13 @@ floors for negative numbers too, written portably in C):
               equal cells of the universe (the maxima: at the k-th of N points p[k], Q14,
               ascending, sample_positions: the midpoints and the reference's grid points at
               the terms' corners, `lower_sampled.points`), from each term's degrees mu[t][k] (Q15, tabulated):
-              implied v = min(h, mu) (wide levels: min(h, mu << 15)) or (mu * h + 2^14) >> 15;  max aggregation: per term,
+              implied v = min(h, mu) (wide levels: min(h, mu << 15)) or (mu * h + 2^14) >> 15
+              (log samples, Output.sample_logs: a set clipped by min on wide levels under max,
+              centroid or bisector, of a controller with scaled degrees, see fuzzify, scaled;
+              lower._log_samples: mu[t][k] is -log2 of the degree in Q10, below LOG_ZERO, and
+              v = min(h, m), m = 2^30 if mu <= scale, else wide_from_log(min(mu - scale,
+              LOG_ZERO)): the degree times 2^(scale / 2^10), 1 at most, so that v is the true
+              implied sample times the strengths' power of two);  max aggregation: per term,
               h its level, a[k] = max(a[k], v); otherwise per firing rule, h its strength,
               a[k] += v (sum), min(ONE, a[k] + v) (bounded_sum, normalized_sum), a[k] + v - ((a[k] v
               + 2^14) >> 15) (probabilistic_sum);  the other t-norms as implication T(mu, h) and

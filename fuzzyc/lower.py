@@ -240,7 +240,9 @@ def _thin_cover(rb: model.RuleBase, logs: dict[int, ir.Table]) -> bool:
 def _log_scaled(rb: model.RuleBase, inputs: tuple[ir.Input, ...], outputs, rules) -> bool:
     """Whether the log tables' degrees are scaled by a common power of two (ir: fuzzify, scaled):
     under 'and = min' or 'product', where every input with terms has a log table and every output is
-    normalised (its value does not change when all its levels are scaled alike), with no
+    normalised (its value does not change when all its levels are scaled alike) or a set
+    clipped by min on wide levels integrated by the discrete rule (_clipped_wide: its samples
+    scaled alike too, _log_samples), with no
     OR-ed rows, no hedged conclusions and no 'is not' (1 - degree is not scaled alike; a log
     table is never tested so, _log_tables).  The min of degrees scaled alike, and clamped at 1,
     is the min scaled, so every rule's strength is 2^(E) times the true one, E the -log2 of the

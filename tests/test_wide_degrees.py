@@ -180,7 +180,7 @@ def test_a_complete_cover_of_gaussians_thin_at_the_edges_takes_log_tables():
 # rules multiply tails of different counts (at x = 9, y = u = -4: 1e-13 and below), so degrees
 # scaled alike would scale the strengths by different powers (one per literal)
 LARSEN = """rulebase larsen {
-    inference { and = product  implication = product  aggregation = max  defuzzify = DEFUZZIFY }
+    inference { and = product  implication = IMPLICATION  aggregation = max  defuzzify = DEFUZZIFY }
     input x -4 .. 9 { term low = gaussian(0, 1)  term mid = gaussian(2.5, 1)  term high = gaussian(5, 1) }
     input y -4 .. 9 { term low = gaussian(0, 1)  term high = gaussian(5, 1) }
     input u -4 .. 9 { term low = gaussian(0, 1)  term high = gaussian(5, 1) }
@@ -193,16 +193,22 @@ LARSEN = """rulebase larsen {
 """
 
 
-@pytest.mark.parametrize("defuzzify, terms", [
-    ("weighted_average", "term a = singleton(5)  term b = singleton(2.5)  term c = singleton(0)"),
-    ("centroid", "term a = gaussian(5, 1)  term b = gaussian(2.5, 1)  term c = gaussian(0, 1)")])
-def test_a_product_of_log_degrees_keeps_the_ratios_of_rules_with_dont_cares(defuzzify, terms):
+GAUSSIAN_TERMS = "term a = gaussian(5, 1)  term b = gaussian(2.5, 1)  term c = gaussian(0, 1)"
+
+
+@pytest.mark.parametrize("implication, defuzzify, terms", [
+    ("product", "weighted_average", "term a = singleton(5)  term b = singleton(2.5)  term c = singleton(0)"),
+    ("product", "centroid", GAUSSIAN_TERMS), ("min", "centroid", GAUSSIAN_TERMS)])
+def test_a_product_of_log_degrees_keeps_the_ratios_of_rules_with_dont_cares(implication, defuzzify, terms):
     """Under a product AND the scaled strengths are exp2 of each rule's sum of -log2 degrees less
-    the least sum (ir: fuzzify, scaled): compile's check 7.164% (points) and 2.638% (product
-    implication on gaussians) with unscaled log tables, 0.044% and 0.052% scaled; C == Python."""
-    text = LARSEN.replace("DEFUZZIFY", defuzzify).replace("TERMS", terms)
+    the least sum (ir: fuzzify, scaled), and a set clipped by min takes log samples raised at
+    the same scale (ir: sampled, log samples): compile's check 7.164% (points), 2.638% (product
+    implication on gaussians) and 7.756% (min implication) with unscaled log tables, 0.044%,
+    0.052% and 0.121% scaled; C == Python."""
+    text = LARSEN.replace("IMPLICATION", implication).replace("DEFUZZIFY", defuzzify).replace("TERMS", terms)
     controller, report = compiled_and_verified(text, samples=200)
     assert controller.wide_degrees and controller.log_scaled
+    assert all(o.sample_logs == (implication == "min") for o in controller.outputs)
     assert report.mismatch_count == 0, verify.render_report(report)
     rb = fuzzyc.loads(text, "t.fuzzy").rulebases[0]
     _, [error] = verify.measure(rb, controller)
