@@ -71,11 +71,19 @@ floors for negative numbers too, written portably in C):
               all normalised, do not change.  AND = product (every output points or
               integrated by the discrete rule): scale = the min over the rules without a
               literal at LOG_ZERO of the sum of their literals' l (else N_IN LOG_ZERO; the
-              sums < 2^31, lower checks N_IN LOG_ZERO < 2^31); a term is active (its rules
+              sums < 2^31, lower checks (2 N_IN + 1) LOG_ZERO < 2^31); a term is active (its rules
               candidates) if l < LOG_ZERO, and a candidate's wide strength (before its
               weight) is 2^30 if S = sum of its literals' l - scale is 0, else
               wide_from_log(min(S, LOG_ZERO)) (S >= 0): the product of the true degrees
-              times one power of two for every rule, whichever inputs it tests
+              times one power of two for every rule, whichever inputs it tests.  A literal
+              'is not T' (log_not; beside complete covers only, see lower._log_tables)
+              takes l' = log_from_wide(2^30 - wide_from_log(l)) for T's l, in the scale and
+              in S (a candidate with some l' = LOG_ZERO fires 0): log_from_wide(v) =
+              LOG_ZERO if v <= 0, else v shifted left n times to 2^29 <= x <= 2^30,
+              k = (x - 2^29) >> 23 (0 .. 64), r = ((x - 2^29) & (2^23 - 1)) >> 13,
+              LOG2_Q10[k] - (((LOG2_Q10[k] - LOG2_Q10[k + 1]) * r + 512) >> 10) (no
+              correction at k = 64) plus n << 10, at most LOG_ZERO (-log2 of v / 2^30 to
+              a unit; the differences < 2^5, times r < 2^10)
               (hedged: a condition `x is very far` tests a term of its own, after the
               fuzzified ones) degree = (hedged(d << 15) + 2^14) >> 15, d the base term's
               degree and hedged the hedges' arithmetic of a conclusion (see hedges; never
@@ -405,6 +413,8 @@ floors for negative numbers too, written portably in C):
 
 from __future__ import annotations
 
+import math
+
 from dataclasses import dataclass
 
 ONE = 1 << 15  # degree 1.0
@@ -413,6 +423,8 @@ LOG_FRAC = 10  # a log table's values: -log2 of the degree in Q10 (ir: fuzzify, 
 LOG_ZERO = 0xFFFF  # a log table's largest value: a degree of 2^-64 or less, 0 unscaled (>= 31 << LOG_FRAC)
 # 2^30 * 2^(-k/64), k = 0 .. 64, rounded: the exp2 of a log table's fraction (ir: fuzzify, wide, table)
 EXP2_Q30 = tuple(round(2.0 ** (30 - k / 64)) for k in range(65))
+# -log2((64 + k) / 128) in Q10, k = 0 .. 64, rounded: a wide value's -log2 (ir: fuzzify, scaled, log_not)
+LOG2_Q10 = tuple(round(-math.log2((64 + k) / 128) * 1024) for k in range(65))
 COORD_BITS = 14
 LINEAR_SHIFT = 14  # fraction bits of the coefficients of linear terms
 RATIO_ONE = 1 << 16

@@ -260,12 +260,12 @@ def _log_scaled(rb: model.RuleBase, inputs: tuple[ir.Input, ...], outputs, rules
                 for v in rb.outputs]
     if rb.inference.and_ == "product" and not all(discrete):
         return False
-    return (rb.inference.and_ in ("min", "product") and len(inputs) * ir.LOG_ZERO < 2**31
+    negated = any(lit != ir.DONT_CARE and lit & ir.NEGATED for r in rules for lit in r.literals)
+    return (rb.inference.and_ in ("min", "product") and (2 * len(inputs) + 1) * ir.LOG_ZERO < 2**31
             and all(i.table is not None and i.table.log for i in inputs if i.terms)
             and all(o.levels == "normalised" or (_clipped_wide(o) and d) for o, d in zip(outputs, discrete))
             and not ir.hedged(rules)
-            and not any(r.or_next for r in rules)
-            and not any(lit != ir.DONT_CARE and lit & ir.NEGATED for r in rules for lit in r.literals))
+            and not any(r.or_next for r in rules) and not (negated and rb.inference.and_ == "min"))
 
 
 def _clipped_wide(output: ir.Output) -> bool:

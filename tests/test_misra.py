@@ -31,7 +31,7 @@ from test_level_folds import HYBRID
 from test_norms_rules import BASE as NORM_BASE
 from test_operators import BASE as OPERATOR_BASE
 from test_or_alternatives import ALTERNATIVES
-from test_wide_degrees import FUZZIFIERS, GAUSSIAN, GAUSSIAN_TERMS, LARSEN, _text as wide_text
+from test_wide_degrees import FUZZIFIERS, GAUSSIAN, GAUSSIAN_TERMS, LARSEN, NOTTED, _text as wide_text
 from test_takagi_sugeno import NO_TERMS, VARIANTS
 
 DEVIATIONS = ROOT / "docs" / "misra.md"
@@ -80,6 +80,7 @@ EXTRA_BASES = {
     "log_tables_scaled": GAUSSIAN.replace("AND", "min").replace("NOT ", "").replace("S)", "1.2)"),
     "log_tables_product": GAUSSIAN.replace("AND", "product").replace("NOT ", "").replace("S)", "1.8)"),
     # scaled under a product, a set clipped by min from log samples (ir: sampled, log samples)
+    "log_not": NOTTED,  # 'is not' on a scaled product (ir: fuzzify, scaled, log_not)
     "log_samples": LARSEN.replace("IMPLICATION", "min").replace("DEFUZZIFY", "centroid").replace("TERMS", GAUSSIAN_TERMS),
 }
 # the surface strategy's C is one template whatever the rule base: a two-input and a five-input

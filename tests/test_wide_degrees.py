@@ -219,3 +219,31 @@ def test_a_product_of_log_degrees_keeps_the_ratios_of_rules_with_dont_cares(impl
     assert [python.eval_raw(row).tolist() for row in far] == batch.tolist()
     [error] = verify.accuracy(rb, far, batch)
     assert error.max_percent < 0.5, error
+
+
+# a complete cover under a product AND, with don't-cares and 'is not' on a gaussian (no
+# uncovered combination, so log tables): at x = 9, y = -4 every rule is below 2^-30
+NOTTED = """rulebase notted {
+    inference { and = product  implication = min  aggregation = max  defuzzify = centroid }
+    input x -4 .. 9 { term low = gaussian(0, 1)  term high = gaussian(5, 1) }
+    input y -4 .. 9 { term low = gaussian(0, 1)  term high = gaussian(5, 1) }
+    input u -4 .. 9 { term low = gaussian(0, 1)  term high = gaussian(5, 1) }
+    output z -4 .. 9 { term a = gaussian(5, 1)  term b = gaussian(2.5, 1)  term c = gaussian(0, 1)  default 0 }
+
+    if x is low and y is low then z is c
+    if x is low and y is high and u is not low then z is b
+    if x is low and y is high and u is low then z is a
+    if x is high and u is high then z is a
+    if x is high and u is low then z is b
+}
+"""
+
+
+def test_is_not_on_a_scaled_product_takes_the_log_of_its_complement():
+    """'is not T' under a scaled product adds -log2(1 - degree), from the wide degree's
+    complement (ir: fuzzify, scaled, log_not): compile's check 4.198% unscaled, 0.122%; C == Python."""
+    controller, report = compiled_and_verified(NOTTED, samples=200)
+    assert controller.log_scaled and any(lit != 0xFF and lit & 0x80 for r in controller.rules for lit in r.literals)
+    assert report.mismatch_count == 0, verify.render_report(report)
+    _, [error] = verify.measure(fuzzyc.loads(NOTTED, "t.fuzzy").rulebases[0], controller)
+    assert error.max_percent < 0.5, error

@@ -56,8 +56,10 @@ def idle_integers(c: ir.Controller) -> list[int]:
 
 def log_view(c: ir.Controller) -> dict:
     """The log tables' constants (ir: fuzzify, wide, table), where some input has one."""
-    return dict(log_tables=any(i.table is not None and i.table.log for i in c.inputs), exp2=ir.EXP2_Q30,
-                log_frac=ir.LOG_FRAC, log_zero=ir.LOG_ZERO)
+    return dict(log_tables=any(i.table is not None and i.table.log for i in c.inputs), exp2=ir.EXP2_Q30, log2=ir.LOG2_Q10,
+                log_frac=ir.LOG_FRAC, log_zero=ir.LOG_ZERO,
+                # 'is not' on scaled log tables (ir: fuzzify, scaled, log_not)
+                log_not=c.log_scaled and any(lit != ir.DONT_CARE and lit & ir.NEGATED for r in c.rules for lit in r.literals))
 
 
 def norm_view(c: ir.Controller) -> dict:
