@@ -188,7 +188,9 @@ def _lower_rules(rb: model.RuleBase, path: str, sha: str) -> ir.Controller:
                           "testing one input twice ('is not' among them) can break")
     log_scaled = _log_scaled(rb, inputs, outputs, rules) if wide_degrees else False
     if log_scaled:
-        outputs = tuple(_log_samples(v, o) if _clipped_wide(o) else o for v, o in zip(rb.outputs, outputs))
+        sampled = tuple(_log_samples(v, o) if _clipped_wide(o) else o for v, o in zip(rb.outputs, outputs))
+        log_scaled = all(o is not None for o in sampled)  # (else the outputs keep their Q15 samples, unscaled)
+        outputs = sampled if log_scaled else outputs
     controller = ir.Controller(
         name=rb.name, source_path=path, source_sha256=sha, strategy="rules", and_op=rb.inference.and_,
         or_op=rb.inference.or_,
@@ -276,11 +278,12 @@ def _clipped_wide(output: ir.Output) -> bool:
             and output.sample_aggregation == "max" and output.defuzzify in ("centroid", "bisector"))
 
 
-def _log_samples(var: model.Variable, output: ir.Output) -> ir.Output:
+def _log_samples(var: model.Variable, output: ir.Output) -> ir.Output | None:
     """A clipped wide output (_clipped_wide) under scaled degrees (ir: fuzzify, scaled): its
     samples as -log2 of each term's degree, Q10 (uint16 below LOG_ZERO, the range where a term
     is above 2^-64), which the backends raise at the run's scale, so that the clipped set
-    min(2^E h, 2^E mu) is the true one times 2^E (ir: sampled, log samples)."""
+    min(2^E h, 2^E mu) is the true one times 2^E (ir: sampled, log samples); None where the
+    tables would hold more than 65535 values."""
     x = reference.midpoints(var.lo, var.hi, output.samples)
     starts, values = [], []
     for t in var.terms:
@@ -294,7 +297,7 @@ def _log_samples(var: model.Variable, output: ir.Output) -> ir.Output:
         starts.append(start)
         values.append(tuple(int(v) for v in logs[start:stop]))
     if sum(len(v) for v in values) > 65535:
-        return output  # (never: at most 4096 samples a term)
+        return None  # more than the tables' uint16 offsets hold
     return replace(output, sample_starts=tuple(starts), sample_values=tuple(values), sample_logs=True)
 
 
