@@ -59,7 +59,7 @@ floors for negative numbers too, written portably in C):
               offset that l is within 1.5 units of the exact -log2 degree down to 2^-56 (and
               above 55 << 10 beyond), and the degree within 2^-10 of the exact one plus a unit
               (2^-30) down to 2^-28 (below, within 1 + 2^-8 units)
-              (scaled, Controller.log_scaled: AND = min, every input with terms on a log table,
+              (scaled, Controller.log_scaled: AND = min or product, every input with terms on a log table,
               every output normalised, no OR-ed rows or hedged conclusions; lower._log_scaled)
               each term's interpolated l first (LOG_ZERO for the terms off its row); then
               scale = the min over the rules of the max over their literals (not DONT_CARE) of
@@ -68,7 +68,22 @@ floors for negative numbers too, written portably in C):
               else 0): the degrees times 2^(scale / 2^10), clamped at 1, whose min is every
               rule's strength times the same power of two (the min of values scaled alike and
               clamped is their min scaled and clamped, and no rule's exceeds 1); the outputs,
-              all normalised, do not change
+              all normalised, do not change.  AND = product (every output points or
+              integrated by the discrete rule): scale = the min over the rules without a
+              literal at LOG_ZERO of the sum of their literals' l (else N_IN LOG_ZERO; the
+              sums < 2^31, lower checks (2 N_IN + 1) LOG_ZERO < 2^31); a term is active (its rules
+              candidates) if l < LOG_ZERO, and a candidate's wide strength (before its
+              weight) is 2^30 if S = sum of its literals' l - scale is 0, else
+              wide_from_log(min(S, LOG_ZERO)) (S >= 0): the product of the true degrees
+              times one power of two for every rule, whichever inputs it tests.  A literal
+              'is not T' (log_not; beside complete covers only, see lower._log_tables)
+              takes l' = log_from_wide(2^30 - wide_from_log(l)) for T's l, in the scale and
+              in S (a candidate with some l' = LOG_ZERO fires 0): log_from_wide(v) =
+              LOG_ZERO if v <= 0, else v shifted left n times to 2^29 <= x <= 2^30,
+              k = (x - 2^29) >> 23 (0 .. 64), r = ((x - 2^29) & (2^23 - 1)) >> 13,
+              LOG2_Q10[k] - (((LOG2_Q10[k] - LOG2_Q10[k + 1]) * r + 512) >> 10) (no
+              correction at k = 64) plus n << 10, at most LOG_ZERO (-log2 of v / 2^30 to
+              a unit; the differences < 2^5, times r < 2^10)
               (hedged: a condition `x is very far` tests a term of its own, after the
               fuzzified ones) degree = (hedged(d << 15) + 2^14) >> 15, d the base term's
               degree and hedged the hedges' arithmetic of a conclusion (see hedges; never
@@ -252,7 +267,13 @@ floors for negative numbers too, written portably in C):
               equal cells of the universe (the maxima: at the k-th of N points p[k], Q14,
               ascending, sample_positions: the midpoints and the reference's grid points at
               the terms' corners, `lower_sampled.points`), from each term's degrees mu[t][k] (Q15, tabulated):
-              implied v = min(h, mu) (wide levels: min(h, mu << 15)) or (mu * h + 2^14) >> 15;  max aggregation: per term,
+              implied v = min(h, mu) (wide levels: min(h, mu << 15)) or (mu * h + 2^14) >> 15
+              (log samples, Output.sample_logs: a set clipped by min on wide levels under max,
+              centroid or bisector, of a controller with scaled degrees, see fuzzify, scaled;
+              lower._log_samples: mu[t][k] is -log2 of the degree in Q10, below LOG_ZERO, and
+              v = min(h, m), m = 2^30 if mu <= scale, else wide_from_log(min(mu - scale,
+              LOG_ZERO)): the degree times 2^(scale / 2^10), 1 at most, so that v is the true
+              implied sample times the strengths' power of two);  max aggregation: per term,
               h its level, a[k] = max(a[k], v); otherwise per firing rule, h its strength,
               a[k] += v (sum), min(ONE, a[k] + v) (bounded_sum, normalized_sum), a[k] + v - ((a[k] v
               + 2^14) >> 15) (probabilistic_sum);  the other t-norms as implication T(mu, h) and
@@ -392,6 +413,8 @@ floors for negative numbers too, written portably in C):
 
 from __future__ import annotations
 
+import math
+
 from dataclasses import dataclass
 
 ONE = 1 << 15  # degree 1.0
@@ -400,6 +423,8 @@ LOG_FRAC = 10  # a log table's values: -log2 of the degree in Q10 (ir: fuzzify, 
 LOG_ZERO = 0xFFFF  # a log table's largest value: a degree of 2^-64 or less, 0 unscaled (>= 31 << LOG_FRAC)
 # 2^30 * 2^(-k/64), k = 0 .. 64, rounded: the exp2 of a log table's fraction (ir: fuzzify, wide, table)
 EXP2_Q30 = tuple(round(2.0 ** (30 - k / 64)) for k in range(65))
+# -log2((64 + k) / 128) in Q10, k = 0 .. 64, rounded: a wide value's -log2 (ir: fuzzify, scaled, log_not)
+LOG2_Q10 = tuple(round(-math.log2((64 + k) / 128) * 1024) for k in range(65))
 COORD_BITS = 14
 LINEAR_SHIFT = 14  # fraction bits of the coefficients of linear terms
 RATIO_ONE = 1 << 16
@@ -568,6 +593,7 @@ class Output:
     sample_limit: int = 0  # b[k] = a[k] >> s, s the smallest with (max a) >> s <= sample_limit
     sample_starts: tuple[int, ...] = ()
     sample_values: tuple[tuple[int, ...], ...] = ()
+    sample_logs: bool = False  # sampled, log samples: sample_values are -log2 degrees (Q10), see sampled
     sample_positions: tuple[int, ...] = ()  # sampled maxima: each sample's point p[k], Q14, ascending
     implication: str = "min"  # "min", "product"; "bounded_difference" (centre of sums); any t-norm (sampled, maxima)
     sample_aggregation: str = "max"  # "max" (per term), "sum", "bounded_sum", "probabilistic_sum" (per rule)

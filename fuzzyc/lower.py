@@ -33,7 +33,7 @@ from itertools import product
 
 import numpy as np
 
-from . import expression, ir, model, norms, terms
+from . import expression, ir, model, norms, reference, terms
 from .diagnostics import CompileError, Diagnostic, ERROR, Span
 from .lower_centroid import PolynomialUnsupported, area_scale, centroid_output, fits_int32, term_polynomial
 from .lower_bisector import applies as bisector_applies
@@ -186,12 +186,17 @@ def _lower_rules(rb: model.RuleBase, path: str, sha: str) -> ir.Controller:
     if any(o.method == "weighted_sum" for o in outputs) and any(i.combined for i in inputs):
         raise Unsupported("weighted_sum bounds the strengths' sum by the partitions of unity, which a condition "
                           "testing one input twice ('is not' among them) can break")
+    log_scaled = _log_scaled(rb, inputs, outputs, rules) if wide_degrees else False
+    if log_scaled:
+        sampled = tuple(_log_samples(v, o) if _clipped_wide(o) else o for v, o in zip(rb.outputs, outputs))
+        log_scaled = all(o is not None for o in sampled)  # (else the outputs keep their Q15 samples, unscaled)
+        outputs = sampled if log_scaled else outputs
     controller = ir.Controller(
         name=rb.name, source_path=path, source_sha256=sha, strategy="rules", and_op=rb.inference.and_,
         or_op=rb.inference.or_,
         inputs=inputs, outputs=outputs, rules=rules, masks=masks, mask_words=words,
         idle=tuple(_mask(rules, i, -1, words, inp) for i, inp in enumerate(inputs)),
-        wide_degrees=wide_degrees, log_scaled=_log_scaled(rb, inputs, outputs, rules) if wide_degrees else False,
+        wide_degrees=wide_degrees, log_scaled=log_scaled,
     )
     return _with_sizes(controller)
 
@@ -233,17 +238,64 @@ def _thin_cover(rb: model.RuleBase, logs: dict[int, ir.Table]) -> bool:
 
 def _log_scaled(rb: model.RuleBase, inputs: tuple[ir.Input, ...], outputs, rules) -> bool:
     """Whether the log tables' degrees are scaled by a common power of two (ir: fuzzify, scaled):
-    under 'and = min', where every input with terms has a log table and every output is
-    normalised (its value does not change when all its levels are scaled alike), with no
+    under 'and = min' or 'product', where every input with terms has a log table and every output is
+    normalised (its value does not change when all its levels are scaled alike) or a set
+    clipped by min on wide levels integrated by the discrete rule (_clipped_wide: its samples
+    scaled alike too, _log_samples), with no
     OR-ed rows, no hedged conclusions and no 'is not' (1 - degree is not scaled alike; a log
     table is never tested so, _log_tables).  The min of degrees scaled alike, and clamped at 1,
     is the min scaled, so every rule's strength is 2^(E) times the true one, E the -log2 of the
     strongest rule's: where every rule fires below 2^-30 (jFuzzyLogic's QoS bases at their
-    worst points, 7e-10) the strengths keep their ratios, which Q30 degrees round to 0."""
-    return (rb.inference.and_ == "min" and all(i.table is not None and i.table.log for i in inputs if i.terms)
-            and all(o.levels == "normalised" for o in outputs) and not ir.hedged(rules)
-            and not any(r.or_next for r in rules)
-            and not any(lit != ir.DONT_CARE and lit & ir.NEGATED for r in rules for lit in r.literals))
+    worst points, 7e-10) the strengths keep their ratios, which Q30 degrees round to 0.  Under
+    'and = product' a rule's -log2 strength is the sum of its literals' (exact in the log domain;
+    a don't-care adds nothing), the scale the least such sum and each strength exp2 of its sum
+    less the scale: again the true one times one power of two, whichever literals a rule tests
+    (degrees scaled alike would scale a product by one power per literal).  The sums stay below
+    2^31 (len(inputs) LOG_ZERO).  Not for a product whose outputs include an area of linear
+    sets integrated exactly (reference._areas): the reference fires nothing where its area is
+    below 1e-12 of the range, and a product's strongest rule gets that thin (a scaled one
+    would fire there, 38% off on tests/test_wide_degrees.py's Larsen base with triangles)."""
+    discrete = [(v.terms and v.terms[0].is_point) or reference.discrete_resolution(v, rb.inference_for(v)) is not None
+                for v in rb.outputs]
+    if rb.inference.and_ == "product" and not all(discrete):
+        return False
+    negated = any(lit != ir.DONT_CARE and lit & ir.NEGATED for r in rules for lit in r.literals)
+    return (rb.inference.and_ in ("min", "product") and (2 * len(inputs) + 1) * ir.LOG_ZERO < 2**31
+            and all(i.table is not None and i.table.log for i in inputs if i.terms)
+            and all(o.levels == "normalised" or (_clipped_wide(o) and d) for o, d in zip(outputs, discrete))
+            and not ir.hedged(rules)
+            and not any(r.or_next for r in rules) and not (negated and rb.inference.and_ == "min"))
+
+
+def _clipped_wide(output: ir.Output) -> bool:
+    """Whether an output is a sampled set clipped by min on wide levels under max aggregation,
+    whose centroid or bisector (midpoint samples) scaled degrees carry through once its
+    samples are scaled alike (_log_samples)."""
+    return (output.method == "sampled" and output.levels == "wide" and output.implication == "min"
+            and output.sample_aggregation == "max" and output.defuzzify in ("centroid", "bisector"))
+
+
+def _log_samples(var: model.Variable, output: ir.Output) -> ir.Output | None:
+    """A clipped wide output (_clipped_wide) under scaled degrees (ir: fuzzify, scaled): its
+    samples as -log2 of each term's degree, Q10 (uint16 below LOG_ZERO, the range where a term
+    is above 2^-64), which the backends raise at the run's scale, so that the clipped set
+    min(2^E h, 2^E mu) is the true one times 2^E (ir: sampled, log samples); None where the
+    tables would hold more than 65535 values."""
+    x = reference.midpoints(var.lo, var.hi, output.samples)
+    starts, values = [], []
+    for t in var.terms:
+        mu = t.membership(x)
+        with np.errstate(divide="ignore"):
+            logs = np.where(mu > 0, np.round(np.maximum(-np.log2(np.where(mu > 0, mu, 1)), 0) * (1 << ir.LOG_FRAC)),
+                            ir.LOG_ZERO)
+        logs = np.minimum(logs, ir.LOG_ZERO).astype(np.int64)
+        kept = np.nonzero(logs < ir.LOG_ZERO)[0]
+        start, stop = (int(kept[0]), int(kept[-1]) + 1) if len(kept) else (0, 0)
+        starts.append(start)
+        values.append(tuple(int(v) for v in logs[start:stop]))
+    if sum(len(v) for v in values) > 65535:
+        return None  # more than the tables' uint16 offsets hold
+    return replace(output, sample_starts=tuple(starts), sample_values=tuple(values), sample_logs=True)
 
 
 def _wide_candidate(rb: model.RuleBase, inputs: tuple[ir.Input, ...], rules) -> bool:

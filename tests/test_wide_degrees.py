@@ -124,7 +124,7 @@ def test_gaussian_tails_take_log_tables(and_op, s):
     text = GAUSSIAN.replace("AND", and_op).replace("NOT ", "").replace("S)", s + ")")
     controller, report = compiled_and_verified(text, samples=200)
     assert controller.wide_degrees and all(i.table is not None and i.table.log for i in controller.inputs)
-    assert controller.log_scaled == (and_op == "min")
+    assert controller.log_scaled
     assert report.mismatch_count == 0, verify.render_report(report)  # C == Python (both paths)
     rb = fuzzyc.loads(text, "t.fuzzy").rulebases[0]
     _, [error] = verify.measure(rb, controller)
@@ -173,4 +173,77 @@ def test_a_complete_cover_of_gaussians_thin_at_the_edges_takes_log_tables():
     assert controller.wide_degrees and controller.log_scaled
     assert report.mismatch_count == 0, verify.render_report(report)
     _, [error] = verify.measure(fuzzyc.loads(COVER, "t.fuzzy").rulebases[0], controller)
+    assert error.max_percent < 0.5, error
+
+
+# three gaussian inputs under a product AND, rules with don't-cares: far from the centres the
+# rules multiply tails of different counts (at x = 9, y = u = -4: 1e-13 and below), so degrees
+# scaled alike would scale the strengths by different powers (one per literal)
+LARSEN = """rulebase larsen {
+    inference { and = product  implication = IMPLICATION  aggregation = max  defuzzify = DEFUZZIFY }
+    input x -4 .. 9 { term low = gaussian(0, 1)  term mid = gaussian(2.5, 1)  term high = gaussian(5, 1) }
+    input y -4 .. 9 { term low = gaussian(0, 1)  term high = gaussian(5, 1) }
+    input u -4 .. 9 { term low = gaussian(0, 1)  term high = gaussian(5, 1) }
+    output z -4 .. 9 { TERMS  default 0 }
+
+    if x is high and u is high then z is a
+    if x is mid and y is high and u is low then z is b
+    if x is low then z is c
+}
+"""
+
+
+GAUSSIAN_TERMS = "term a = gaussian(5, 1)  term b = gaussian(2.5, 1)  term c = gaussian(0, 1)"
+
+
+@pytest.mark.parametrize("implication, defuzzify, terms", [
+    ("product", "weighted_average", "term a = singleton(5)  term b = singleton(2.5)  term c = singleton(0)"),
+    ("product", "centroid", GAUSSIAN_TERMS), ("min", "centroid", GAUSSIAN_TERMS)])
+def test_a_product_of_log_degrees_keeps_the_ratios_of_rules_with_dont_cares(implication, defuzzify, terms):
+    """Under a product AND the scaled strengths are exp2 of each rule's sum of -log2 degrees less
+    the least sum (ir: fuzzify, scaled), and a set clipped by min takes log samples raised at
+    the same scale (ir: sampled, log samples): compile's check 7.164% (points), 2.638% (product
+    implication on gaussians) and 7.756% (min implication) with unscaled log tables, 0.044%,
+    0.052% and 0.121% scaled; C == Python."""
+    text = LARSEN.replace("IMPLICATION", implication).replace("DEFUZZIFY", defuzzify).replace("TERMS", terms)
+    controller, report = compiled_and_verified(text, samples=200)
+    assert controller.wide_degrees and controller.log_scaled
+    assert all(o.sample_logs == (implication == "min") for o in controller.outputs)
+    assert report.mismatch_count == 0, verify.render_report(report)
+    rb = fuzzyc.loads(text, "t.fuzzy").rulebases[0]
+    _, [error] = verify.measure(rb, controller)
+    assert error.max_percent < 0.5, error
+    python = verify.load_python_module(build.render(controller, "python")["larsen.py"], "larsen")
+    far = np.array([[900 - k, -400 + j, -400 + j] for k in range(0, 60, 7) for j in range(0, 60, 7)], dtype=np.int64)
+    batch = python.eval_raw(far)  # every rule below 2^-30 there
+    assert [python.eval_raw(row).tolist() for row in far] == batch.tolist()
+    [error] = verify.accuracy(rb, far, batch)
+    assert error.max_percent < 0.5, error
+
+
+# a complete cover under a product AND, with don't-cares and 'is not' on a gaussian (no
+# uncovered combination, so log tables): at x = 9, y = -4 every rule is below 2^-30
+NOTTED = """rulebase notted {
+    inference { and = product  implication = min  aggregation = max  defuzzify = centroid }
+    input x -4 .. 9 { term low = gaussian(0, 1)  term high = gaussian(5, 1) }
+    input y -4 .. 9 { term low = gaussian(0, 1)  term high = gaussian(5, 1) }
+    input u -4 .. 9 { term low = gaussian(0, 1)  term high = gaussian(5, 1) }
+    output z -4 .. 9 { term a = gaussian(5, 1)  term b = gaussian(2.5, 1)  term c = gaussian(0, 1)  default 0 }
+
+    if x is low and y is low then z is c
+    if x is low and y is high and u is not low then z is b
+    if x is low and y is high and u is low then z is a
+    if x is high and u is high then z is a
+    if x is high and u is low then z is b
+}
+"""
+
+
+def test_is_not_on_a_scaled_product_takes_the_log_of_its_complement():
+    """'is not T' under a scaled product adds -log2(1 - degree), from the wide degree's
+    complement (ir: fuzzify, scaled, log_not): compile's check 4.198% unscaled, 0.122%; C == Python."""
+    controller, report = compiled_and_verified(NOTTED, samples=200)
+    assert controller.log_scaled and any(lit != 0xFF and lit & 0x80 for r in controller.rules for lit in r.literals)
+    assert report.mismatch_count == 0, verify.render_report(report)
+    _, [error] = verify.measure(fuzzyc.loads(NOTTED, "t.fuzzy").rulebases[0], controller)
     assert error.max_percent < 0.5, error
