@@ -399,6 +399,8 @@ class Bench:
         self.notes.append(f"most expensive sampled point (raw inputs): {self.worst}, {counts.max()} insns; "
                           f"cheapest {sample[int(counts.argmin())].tolist()}, {counts.min()} insns")
         probes, combinations = overlap_probes(self.controller, self.args.probes)
+        if not len(probes):  # (no terms overlap, or none asked for)
+            return
         with ThreadPoolExecutor(max_workers=os.cpu_count() or 1) as pool:
             results = list(pool.map(one, probes))
         probe_counts = np.array([c for c, _ in results])
