@@ -47,7 +47,7 @@ floors for negative numbers too, written portably in C):
               (q << 15) + ((((n - q e) << 15) + (e >> 1)) / e) (the remainder < 2^16: no
               overflow; 2^30 (x - a) / (b - a) rounded, never a tie: e < 2^16);
               table: the Q15 degree << 15, or from a log table (Table.log: where wide degrees
-              are chosen and every degree table of the base has one, see lower._log_table) the
+              are chosen and every degree table of the base has one, see lower_log.log_table) the
               values l = -log2(degree) in Q10 (uint16, at most LOG_ZERO, 2^-64; no bias),
               interpolated as the Q15 ones but rounded, LOG_ZERO outside the next row:
               l = v0 + ASR((v1 - v0) * f + ((1 << shift) >> 1), shift) (|v1 - v0| <= LOG_ZERO

@@ -174,7 +174,7 @@ def test_a_curved_input_gets_an_interpolated_degree_table():
 def test_a_thinly_covering_curved_input_gets_a_log_table():
     """Gaussians of width 2 fall to 4e-6 across the universe, where Q15 has nothing left: the
     table holds -log2 of the degrees, which come out wide (Q30) and exact relative to themselves."""
-    from fuzzyc.lower import LOG_FLOOR, LOG_TOLERANCE, log_table_degrees
+    from fuzzyc.lower_log import LOG_FLOOR, LOG_TOLERANCE, log_table_degrees
 
     table, g, exact = _curved_input(2)
     assert table.log

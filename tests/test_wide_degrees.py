@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 
 import fuzzyc
-from fuzzyc import build, lower, verify
+from fuzzyc import build, lower_log, verify
 
 from conftest import compiled_and_verified
 
@@ -138,7 +138,7 @@ def test_gaussian_tails_take_log_tables(and_op, s):
     var, table = rb.inputs[0], controller.inputs[0].table
     g = np.arange(controller.inputs[0].raw_hi - controller.inputs[0].raw_lo + 1)
     exact = np.stack([t.membership(g * 0.01) for t in var.terms]) * 2.0 ** 30
-    wide = lower.log_table_degrees(table, g, len(var.terms))
+    wide = lower_log.log_table_degrees(table, g, len(var.terms))
     deep = exact >= 2.0 ** 10  # down to 2^-20: within 2^-10 of itself
     assert (np.abs(wide - exact)[deep] <= exact[deep] * 2.0 ** -10).all()
 
