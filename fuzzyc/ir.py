@@ -728,7 +728,7 @@ class Controller:
     sizes: Sizes = Sizes(0, 0, ())
     why: str = ""  # surface strategy: why the rules strategy was not taken
     or_op: str = "max"  # the s-norm of the rows that have or_next (see strength)
-    wide_degrees: bool = False  # the fuzzifiers give Q30 degrees (see fuzzify, wide; and = min only)
+    wide_degrees: bool = False  # the fuzzifiers give Q30 degrees (see fuzzify, wide; and = min or product)
     # the log tables' degrees are scaled by a common power of two at run time (see fuzzify, scaled)
     log_scaled: bool = False
 

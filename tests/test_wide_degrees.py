@@ -69,6 +69,23 @@ def test_a_sparse_cover_passes_compiles_check_with_wide_degrees(and_op):
     assert error.max_percent < 0.5, error
 
 
+def test_the_report_says_why_the_fuzzifiers_are_wide(run_cli, tmp_path):
+    sparse, gaussian = tmp_path / "sparse.fuzzy", tmp_path / "tails.fuzzy"
+    sparse.write_text(_text(*FUZZIFIERS["segment tables"]))
+    gaussian.write_text(GAUSSIAN.replace("AND", "min").replace("NOT ", "").replace("S)", "1.2)"))
+    result = run_cli("compile", sparse, gaussian, "-o", tmp_path / "out", "--report")
+    assert result.returncode == 0, result.stderr
+    lines = [line for line in result.stdout.splitlines() if "fuzzifiers: Q30 degrees" in line]
+    assert len(lines) == 2 and "term combination uncovered" in lines[0]
+    assert "-log2 degree tables" not in lines[0]
+    assert "-log2 degree tables for x, y; the strengths scaled by the strongest rule's" in lines[1]
+    covered = tmp_path / "covered.fuzzy"  # every combination covered: Q15 degrees, no such line
+    inference, inputs, rules = FUZZIFIERS["segment tables"]
+    covered.write_text(_text(inference, inputs, rules + "    if a is L and b is L then y is mid\n"))
+    result = run_cli("compile", covered, "-o", tmp_path / "out2", "--report")
+    assert result.returncode == 0 and "rules strategy" in result.stdout and "fuzzifiers:" not in result.stdout
+
+
 @pytest.mark.parametrize("case", FUZZIFIERS)
 def test_wide_degrees_agree_in_c_and_python_and_keep_thin_ratios(case):
     text = _text(*FUZZIFIERS[case])
