@@ -106,6 +106,21 @@ def pyfuzzylite_outputs(fll: str, x: np.ndarray, one_row_at_a_time: bool = False
     return np.array(out)
 
 
+def raw_inputs(rb, x) -> np.ndarray:
+    """Physical input values (rows x inputs) as the raw integers a controller reads."""
+    from fuzzyc import verify
+
+    return np.round(np.asarray(x) / np.array([float(verify._step(v)) for v in rb.inputs])).astype(np.int64)
+
+
+def thin_corner_points(rb, count: int = 400) -> np.ndarray:
+    """Raw inputs with every input (0 .. 1) 0.04 .. 0.06 from a corner of the unit box: rules
+    of narrow corner terms fire there at about 1e-5 or less, far below a Q15 step."""
+    rng = np.random.default_rng(3)
+    shape = (count, len(rb.inputs))
+    return raw_inputs(rb, np.abs(rng.integers(0, 2, size=shape) - rng.uniform(0.04, 0.06, size=shape)))
+
+
 def compiled_and_verified(text: str, samples: int = 500):
     """The file's one rule base compiled as `fuzzyc compile` does and checked as
     `fuzzyc verify` does (no whole-grid pass): (controller, report)."""

@@ -14,13 +14,12 @@ thin points themselves.
 
 from __future__ import annotations
 
-import numpy as np
 import pytest
 
 import fuzzyc
 from fuzzyc import build, verify
 
-from conftest import compiled_and_verified
+from conftest import compiled_and_verified, thin_corner_points
 
 INPUTS = "".join(f"    input x{i} 0 .. 1 {{ partition lo@0 hi@1 }}\n" for i in range(4))
 RULES = """    if x0 is lo and x1 is lo and x2 is lo and x3 is lo then y is a
@@ -71,12 +70,7 @@ def test_thin_firing_keeps_its_ratios(case):
     assert controller.strategy == "rules" and controller.outputs[0].levels == levels
     assert report.mismatch_count == 0, verify.render_report(report)  # C == Python, thin points included
     rb = fuzzyc.loads(text, "t.fuzzy").rulebases[0]
-    # every input at 0.04 .. 0.06 from a corner: each rule's strength is about 1e-5 or less
-    rng = np.random.default_rng(3)
-    corners = rng.integers(0, 2, size=(400, 4))
-    x = np.abs(corners - rng.uniform(0.04, 0.06, size=(400, 4)))
-    steps = np.array([float(verify._step(v)) for v in rb.inputs])
-    raw = np.round(x / steps).astype(np.int64)
+    raw = thin_corner_points(rb)  # each rule's strength about 1e-5 or less
     python = verify.load_python_module(build.render(controller, "python")["thin.py"], "thin")
     [error] = verify.accuracy(rb, raw, python.eval_raw(raw))
     assert error.max_percent < 0.2, error

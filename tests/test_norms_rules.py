@@ -18,7 +18,7 @@ import pytest
 import fuzzyc
 from fuzzyc import build, ir, m68k, norms, verify
 
-from conftest import compiled_and_verified
+from conftest import compiled_and_verified, thin_corner_points
 from random_bases import random_base
 from test_levels import CASES, _text
 
@@ -141,9 +141,7 @@ def test_a_thin_einstein_product_keeps_its_ratios():
     assert controller.and_op == "einstein_product" and controller.outputs[0].levels == "normalised"
     assert report.mismatch_count == 0, verify.render_report(report)
     rb = fuzzyc.loads(text, "t.fuzzy").rulebases[0]
-    rng = np.random.default_rng(3)
-    x = np.abs(rng.integers(0, 2, size=(400, 4)) - rng.uniform(0.04, 0.06, size=(400, 4)))
-    raw = np.round(x / np.array([float(verify._step(v)) for v in rb.inputs])).astype(np.int64)
+    raw = thin_corner_points(rb)
     python = verify.load_python_module(build.render(controller, "python")["thin.py"], "thin")
     [error] = verify.accuracy(rb, raw, python.eval_raw(raw))
     assert error.max_percent < 0.2, error

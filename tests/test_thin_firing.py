@@ -19,7 +19,7 @@ import fuzzyc
 from fuzzyc import build, ir, verify
 from fuzzyc.reference import ReferenceEngine
 
-from conftest import compiled_and_verified
+from conftest import compiled_and_verified, raw_inputs, thin_corner_points
 from random_bases import random_base
 from test_levels import POINTS, _text
 
@@ -41,14 +41,6 @@ CASES = {
 }
 
 
-def _thin_points(rb, count=400):
-    """Every input 0.04 .. 0.06 from a corner: the rules fire at 6e-6 .. 0.8, most of them far
-    below a Q15 step (3e-5) at most points, as raw inputs."""
-    rng = np.random.default_rng(3)
-    x = np.abs(rng.integers(0, 2, size=(count, 4)) - rng.uniform(0.04, 0.06, size=(count, 4)))
-    return np.round(x / np.array([float(verify._step(v)) for v in rb.inputs])).astype(np.int64)
-
-
 @pytest.mark.parametrize("case", CASES)
 def test_thin_sets_folded_rule_by_rule_keep_their_shape(case):
     inference, terms, method = CASES[case]
@@ -59,7 +51,7 @@ def test_thin_sets_folded_rule_by_rule_keep_their_shape(case):
     assert output.levels == "wide" or output.defuzzify == "bisector"
     assert report.mismatch_count == 0, verify.render_report(report)  # C == Python, thin points included
     rb = fuzzyc.loads(text, "t.fuzzy").rulebases[0]
-    raw = _thin_points(rb)
+    raw = thin_corner_points(rb)  # the rules fire at 6e-6 .. 0.8, most far below a Q15 step
     python = verify.load_python_module(build.render(controller, "python")["thin.py"], "thin")
     batch = python.eval_raw(raw)
     [error] = verify.accuracy(rb, raw, batch)
@@ -102,7 +94,7 @@ def test_edges_summing_to_a_plateau_keep_it():
     python = verify.load_python_module(build.render(controller, "python")["thin.py"], "thin")
     x1 = np.arange(1, 1000) / 1000
     x = np.stack([np.ones_like(x1), x1, np.ones_like(x1), 1 - x1], axis=1)
-    raw = np.round(x / np.array([float(verify._step(v)) for v in rb.inputs])).astype(np.int64)
+    raw = raw_inputs(rb, x)
     exact = ReferenceEngine(rb).evaluate(raw * 0.001)[:, 0]
     assert np.allclose(exact, 7.0)
     assert np.allclose(python.eval_raw(raw)[:, 0] * float(verify._step(rb.outputs[0])), 7.0)

@@ -11,7 +11,7 @@ import fuzzyc
 from fuzzyc import build, m68k, verify
 from fuzzyc.reference import ReferenceEngine
 
-from conftest import RULES
+from conftest import RULES, raw_inputs
 
 # the paper's accuracy target: 0.5% of each output's range everywhere checked
 TARGET_PERCENT = 0.5
@@ -236,8 +236,7 @@ def test_the_max_error_diagnostic_names_the_worst_point_and_thin_firing():
 
     program = fuzzyc.loads(GAP, "gap.fuzzy")
     [(rb, controller)] = build.controllers(program, None)
-    steps = np.array([float(verify._step(v)) for v in rb.inputs])
-    raw = np.round(np.array([[0.001, 0.002], [0.5, 0.5], [1.0, 0.0]]) / steps).astype(np.int64)
+    raw = raw_inputs(rb, [[0.001, 0.002], [0.5, 0.5], [1.0, 0.0]])
     python = verify.load_python_module(verify.render(controller, "python")["gap.py"], "gap")
     [error] = verify.accuracy(rb, raw, python.eval_raw(raw))
     assert [name for name, _ in error.worst] == ["x", "z"]
