@@ -159,10 +159,10 @@ def _lower_rules(rb: model.RuleBase, path: str, sha: str) -> ir.Controller:
         raise Unsupported("it has no rules")
     _check_conditions(rb, rules)
     logs = _log_tables(rb, inputs, rules)
-    uncovered = bool(logs) and _thin_ratios(rb, inputs, rules)
+    uncovered = _thin_ratios(rb, inputs, rules) if logs else None  # (None: not looked for yet)
     if uncovered and _negated_on(rules, logs):
         logs = {}  # 'is not' beside an uncovered combination: see _log_tables
-    wide_degrees = _needs_wide_degrees(rb, inputs, rules, logs)
+    wide_degrees = _needs_wide_degrees(rb, inputs, rules, logs, uncovered)
     if wide_degrees:
         widened = tuple(_widened(v, inp, logs.get(inp.index)) for v, inp in zip(rb.inputs, inputs))
         wide_degrees = all(w is not None for w in widened)
@@ -314,7 +314,7 @@ def _wide_candidate(rb: model.RuleBase, inputs: tuple[ir.Input, ...], rules) -> 
 
 
 def _needs_wide_degrees(rb: model.RuleBase, inputs: tuple[ir.Input, ...], rules,
-                        logs: dict[int, ir.Table]) -> bool:
+                        logs: dict[int, ir.Table], uncovered: bool | None) -> bool:
     """Whether the fuzzifiers give wide (Q30) degrees (ir: fuzzify, wide): under 'and = min' or
     'product', where some combination of one term per input is covered by no rule and the
     rules that fire beside it conclude different terms of an output.  With a complete cover,
@@ -336,11 +336,13 @@ def _needs_wide_degrees(rb: model.RuleBase, inputs: tuple[ir.Input, ...], rules,
     (jFuzzyLogic's QoS bases with 31 rules: 2e-4 at commitment = 5.19, clarity = 4.31, influence =
     -4), so there a thin rule suffices.  Conditions evaluated as
     expressions, and hedged and combined terms, keep Q15 degrees (their arithmetic is Q15's),
-    and so do the other ANDs (their Q15 and Einstein folds)."""
-    if not _wide_candidate(rb, inputs, rules):
+    and so do the other ANDs (their Q15 and Einstein folds).  uncovered: _thin_ratios's answer
+    where the caller has it already (the search visits up to COVER_NODES combinations)."""
+    if not _wide_candidate(rb, inputs, rules) or _thinnest(rb, inputs, rules, logs) >= THIN_STEPS:
         return False
-    return _thinnest(rb, inputs, rules, logs) < THIN_STEPS and (_thin_ratios(rb, inputs, rules)
-                                                                 or bool(logs) and _thin_cover(rb, logs))
+    if uncovered is None:
+        uncovered = _thin_ratios(rb, inputs, rules)
+    return uncovered or bool(logs) and _thin_cover(rb, logs)
 
 
 THIN_STEPS = 16  # (Q15 steps) a thinner rule's Q15 strength is over 3% off: see _needs_wide_degrees
