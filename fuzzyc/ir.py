@@ -659,6 +659,11 @@ def hedged(rules) -> bool:
     return any(r.hedges for r in rules)
 
 
+def negated(rules) -> bool:
+    """Whether some rule tests a term with 'is not' (a literal with NEGATED)."""
+    return any(lit != DONT_CARE and lit & NEGATED for r in rules for lit in r.literals)
+
+
 def concluding(rules, output: int) -> int:
     """How many of the rules set the output (the bound of what folds rule by rule into it)."""
     return sum(r.consequents[output] != NO_TERM for r in rules)

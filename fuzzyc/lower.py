@@ -176,7 +176,7 @@ def _lower_rules(rb: model.RuleBase, path: str, sha: str) -> ir.Controller:
     outputs = tuple(_with_rule_shift(o, rules) for o in outputs)
     if any(o.method == "weighted_sum" for o in outputs):
         _check_weighted_sum_hedges(rb, outputs, hedged)
-        if any(lit != ir.DONT_CARE and lit & ir.NEGATED for r in rules for lit in r.literals):
+        if ir.negated(rules):
             raise Unsupported("weighted_sum bounds the strengths' sum by the partitions of unity, which "
                               "'is not' breaks")
         conditions = [r.line for r in rules if r.condition]
@@ -267,7 +267,7 @@ def _log_scaled(rb: model.RuleBase, inputs: tuple[ir.Input, ...], outputs, rules
                 for v in rb.outputs]
     if rb.inference.and_ == "product" and not all(discrete):
         return False
-    negated = any(lit != ir.DONT_CARE and lit & ir.NEGATED for r in rules for lit in r.literals)
+    negated = ir.negated(rules)
     return (rb.inference.and_ in ("min", "product") and (2 * len(inputs) + 1) * ir.LOG_ZERO < 2**31
             and all(i.table is not None and i.table.log for i in inputs if i.terms)
             and all(o.levels == "normalised" or (_clipped_wide(o) and d) for o, d in zip(outputs, discrete))

@@ -59,7 +59,7 @@ def log_view(c: ir.Controller) -> dict:
     return dict(log_tables=any(i.table is not None and i.table.log for i in c.inputs), exp2=ir.EXP2_Q30, log2=ir.LOG2_Q10,
                 log_frac=ir.LOG_FRAC, log_zero=ir.LOG_ZERO,
                 # 'is not' on scaled log tables (ir: fuzzify, scaled, log_not)
-                log_not=c.log_scaled and any(lit != ir.DONT_CARE and lit & ir.NEGATED for r in c.rules for lit in r.literals))
+                log_not=c.log_scaled and ir.negated(c.rules))
 
 
 def norm_view(c: ir.Controller) -> dict:
