@@ -382,9 +382,11 @@ def _size_report(controller) -> str:
         for output in controller.outputs:
             lines.append(f"  {output.name}: {_method(controller, output)}")
         if controller.wide_degrees:  # (ir: fuzzify, wide; lower._needs_wide_degrees)
+            from .lower import THIN_STEPS
+
             logs = [i.name for i in controller.inputs if i.table is not None and i.table.log]
-            lines.append("  fuzzifiers: Q30 degrees, since some rule fires below 16 Q15 steps where the rules leave "
-                         "a term combination uncovered or in curved terms' tails"
+            lines.append(f"  fuzzifiers: Q30 degrees, since some rule fires below {THIN_STEPS} Q15 steps where the rules "
+                         "leave a term combination uncovered or in curved terms' tails"
                          + (f"; -log2 degree tables for {', '.join(logs)}" if logs else "")
                          + ("; the strengths scaled by the strongest rule's power of two" if controller.log_scaled
                             else ""))
