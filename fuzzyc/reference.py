@@ -256,11 +256,9 @@ class ReferenceEngine:
             # the set's highest point within the window: at its ends or a kink inside it
             window = np.concatenate([(at - within)[:, None], (at + within)[:, None],
                                      np.where(np.abs(kinks - at[:, None]) <= within, kinks, at[:, None])], axis=1)
-            here = np.maximum(_aggregate(pieces, window, "left", inference),
-                              _aggregate(pieces, window, "right", inference)).max(axis=1)
+            here = _highest(pieces, window, inference).max(axis=1)
             past = (at + side * 2 * within)[:, None]
-            outside = np.maximum(_aggregate(pieces, past, "left", inference),
-                                 _aggregate(pieces, past, "right", inference))[:, 0]
+            outside = _highest(pieces, past, inference)[:, 0]
             falls = (outside < here) | (side == 0)
             gap = np.where(top > _TOL, np.where(falls, top - here, np.inf), np.nan)
             for k, depth in enumerate(depths):
@@ -657,6 +655,11 @@ def _aggregate(pieces, y, side, inference) -> np.ndarray:
     return np.maximum.reduce(values) if inference.aggregation == "max" else np.add.reduce(values)
 
 
+def _highest(pieces, y, inference) -> np.ndarray:
+    """The aggregated set at y, the greater of its one-sided limits (the top of a jump)."""
+    return np.maximum(_aggregate(pieces, y, "left", inference), _aggregate(pieces, y, "right", inference))
+
+
 def _kinks(pieces, lo: float, hi: float, inference) -> np.ndarray:
     """Sorted points (N, M) between which the aggregated set is linear."""
     n = len(pieces[0][1])
@@ -744,8 +747,7 @@ def _bisector(a, width, ua, ub, area, total) -> np.ndarray:
 
 def _mean_of_maxima(points, a, b, ua, ub, pieces, inference) -> np.ndarray:
     """Mean of the points where the set is highest: plateaus by length, else points."""
-    at_points = np.maximum(_aggregate(pieces, points, "left", inference),
-                           _aggregate(pieces, points, "right", inference))
+    at_points = _highest(pieces, points, inference)
     top = at_points.max(axis=1)
     plateau = (np.abs(ua - top[:, None]) < _TOL) & (np.abs(ub - top[:, None]) < _TOL) & (b > a)
     length = np.where(plateau, b - a, 0.0).sum(axis=1)
@@ -763,8 +765,7 @@ def _extreme_of_maxima(points, pieces, inference, method: str) -> np.ndarray:
     """The first or last point where the set is highest.  The set is linear
     between kinks, so its maximum is reached at a kink, and a plateau begins and
     ends at one: the extreme kink at the top height is exact."""
-    at_points = np.maximum(_aggregate(pieces, points, "left", inference),
-                           _aggregate(pieces, points, "right", inference))
+    at_points = _highest(pieces, points, inference)
     top = at_points.max(axis=1)
     peak = np.abs(at_points - top[:, None]) < _TOL
     with warnings.catch_warnings():
