@@ -35,7 +35,7 @@ import numpy as np
 
 from . import expression, ir, model, norms, reference, terms
 from .diagnostics import CompileError, Diagnostic, ERROR, Span
-from .lower_log import cell_rows, log_table
+from .lower_log import cell_rows, log_table, log_values
 from .lower_centroid import PolynomialUnsupported, area_scale, centroid_output, fits_int32, term_polynomial
 from .lower_bisector import applies as bisector_applies
 from .lower_bisector import bisector_output
@@ -292,11 +292,8 @@ def _log_samples(var: model.Variable, output: ir.Output) -> ir.Output | None:
     x = reference.midpoints(var.lo, var.hi, output.samples)
     starts, values = [], []
     for t in var.terms:
-        mu = t.membership(x)
         with np.errstate(divide="ignore"):
-            logs = np.where(mu > 0, np.round(np.maximum(-np.log2(np.where(mu > 0, mu, 1)), 0) * (1 << ir.LOG_FRAC)),
-                            ir.LOG_ZERO)
-        logs = np.minimum(logs, ir.LOG_ZERO).astype(np.int64)
+            logs = log_values(-np.log2(t.membership(x)))
         kept = np.nonzero(logs < ir.LOG_ZERO)[0]
         start, stop = (int(kept[0]), int(kept[-1]) + 1) if len(kept) else (0, 0)
         starts.append(start)

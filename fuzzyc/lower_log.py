@@ -85,15 +85,21 @@ def _grid_log_table(exact: np.ndarray, span: int, shift: int) -> ir.Table | None
         with np.errstate(divide="ignore"):
             top = -np.log2(exact[:, span])
         logs[:, -1] = logs[:, -2] + (top - logs[:, -2]) * (1 << shift) / (span - last)
-    with np.errstate(invalid="ignore"):
-        scaled = np.where(np.isfinite(logs), np.round(np.maximum(logs, 0) * (1 << ir.LOG_FRAC)), np.inf)
-    values = np.minimum(scaled, ir.LOG_ZERO).astype(np.int64)  # (terms, points)
+    values = log_values(logs)  # (terms, points)
     width, first = cell_rows(values < ir.LOG_ZERO)
     if first.max() > 255:
         return None
     rows = [values[first[i]:first[i] + width, i] for i in range(count)]
     return ir.Table(shift=shift, width=width, first=tuple(int(f) for f in first),
                     degrees=tuple(int(v) for row in rows for v in row), log=True)
+
+
+def log_values(logs: np.ndarray) -> np.ndarray:
+    """-log2 degrees (floats; inf or nan where the degree is 0) as the tables' Q10 integers,
+    LOG_ZERO for 0 and for degrees below 2^-(LOG_ZERO / 2^LOG_FRAC)."""
+    with np.errstate(invalid="ignore"):
+        scaled = np.where(np.isfinite(logs), np.round(np.maximum(logs, 0) * (1 << ir.LOG_FRAC)), np.inf)
+    return np.minimum(scaled, ir.LOG_ZERO).astype(np.int64)
 
 
 def wide_from_log(l: np.ndarray) -> np.ndarray:
