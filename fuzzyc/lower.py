@@ -237,9 +237,7 @@ def _thin_cover(rb: model.RuleBase, logs: dict[int, ir.Table]) -> bool:
     its raw grid (gaussians beyond the outer centres): a complete cover then fires no rule
     above that there, so wide degrees are needed without an uncovered combination too."""
     for i in logs:
-        var = rb.inputs[i]
-        mu = np.stack([t.membership(_physical(var, _clamped_raw(var))) for t in var.terms])
-        if mu.max(axis=0).min() * ir.ONE < THIN_STEPS:
+        if _degrees_at_every_offset(rb.inputs[i]).max(axis=0).min() * ir.ONE < THIN_STEPS:
             return True
     return False
 
@@ -359,8 +357,7 @@ def _thinnest(rb: model.RuleBase, inputs: tuple[ir.Input, ...], rules, logs: dic
     finest = {}
     for i, inp in enumerate(inputs):
         if inp.terms and (inp.table is None or i in logs):
-            var = rb.inputs[i]
-            mu = np.stack([t.membership(_physical(var, _clamped_raw(var))) for t in var.terms])
+            mu = _degrees_at_every_offset(rb.inputs[i])
             finest[i] = [float(m[m > 2.0 ** -16].min()) if (m > 2.0 ** -16).any() else 1.0 for m in mu]  # (a Q15 step)
     thinnest = 1.0
     for rule in rules:
@@ -384,8 +381,7 @@ def _thin_ratios(rb: model.RuleBase, inputs: tuple[ir.Input, ...], rules) -> boo
     firing = np.array([r.weight > 0 for r in rules])
     fits, beside = [], []
     for i in tested:
-        var = rb.inputs[i]
-        mu = np.stack([t.membership(_physical(var, _clamped_raw(var))) for t in var.terms]) > 0
+        mu = _degrees_at_every_offset(rb.inputs[i]) > 0
         overlap = (mu[:, None, :] & mu[None, :, :]).any(axis=2)
         lits = np.array([r.literals[i] for r in rules])
         negated = ((lits & ir.NEGATED) != 0) & (lits != ir.DONT_CARE)
@@ -395,7 +391,7 @@ def _thin_ratios(rb: model.RuleBase, inputs: tuple[ir.Input, ...], rules) -> boo
         exact, near = [], []
         for t in range(inputs[i].base_terms):
             exact.append((lits == ir.DONT_CARE) | (~free & (term == t)) | (negated & ((lits & 0x7F) != t)))
-            near.append(free | (~free & base & overlap[t, np.minimum(term, len(var.terms) - 1)]))
+            near.append(free | (~free & base & overlap[t, np.minimum(term, len(mu) - 1)]))
         fits.append(exact)
         beside.append(near)
     conclusions = np.array([r.consequents for r in rules]).reshape(len(rules), -1)
@@ -738,7 +734,7 @@ def _table(var: model.Variable) -> ir.Table | None:
     """The coarsest grid whose interpolated degrees stay within TABLE_TOLERANCE."""
     lo, hi = _raw_bounds(var)
     span = hi - lo
-    exact = np.stack([t.membership(_physical(var, lo + np.arange(span + 1))) for t in var.terms])
+    exact = _degrees_at_every_offset(var)
     best = None
     for shift in range(0, 16):
         if (span >> shift) < 1 and shift > 0:
