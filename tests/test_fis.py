@@ -182,3 +182,97 @@ def test_matlab_grid_compiles_by_the_sampled_method_within_tolerance():
     assert compiled.strategy == "rules" and compiled.outputs[0].method == "sampled"
     _, errors = verify.measure(rb, compiled, 300)
     assert errors[0].max_percent < 0.5  # against the reference on MATLAB's 101 points (measured 0.098%)
+
+
+# ---------------------------------------------------------------- .fis files as people write them
+# (the layouts and constructs found in real MATLAB / Octave files: bench/fis_corpus.py)
+
+def _fis(system: str, mfs: str = "MF1='lo':'trimf',[0 0 10]\nMF2='hi':'trimf',[0 10 10]", rules: str = "1, 1 (1) : 1\n2, 2 (1) : 1",
+         out: str = "MF1='a':'trimf',[0 0 10]\nMF2='b':'trimf',[0 10 10]") -> str:
+    return (f"[System]\n{system}\n\n[Input1]\nName='x'\nRange=[0 10]\nNumMFs=2\n{mfs}\n\n"
+            f"[Output1]\nName='y'\nRange=[0 10]\nNumMFs=2\n{out}\n\n[Rules]\n{rules}\n")
+
+
+MAMDANI = "Name='m'\nType='mamdani'\nNumInputs=1\nNumOutputs=1\nNumRules=2"
+
+
+def test_fis_reads_hand_edited_layouts():
+    # keys in another order, spaces around '=', a Version line, upper-case names of types and
+    # methods, a trailing ';' and '%' comments, an indented section header, Windows line ends
+    system = ("Type = 'Mamdani';  % the kind\nName = 'm'\nVersion = 1.0\nNumRules = 2\nNumInputs = 1\n"
+              "NumOutputs = 1\nAndMethod = 'Min'\nDefuzzMethod = 'Centroid'")
+    text = _fis(system, mfs="MF1 = 'lo' : 'TRIMF', [0, 0, 10];\nMF2='hi':'trimf',[0 10 10]  % rises")
+    text = text.replace("[Input1]", "  [Input1]  % the input").replace("[Output1]", "[Output1];").replace("\n", "\r\n")
+    source, warnings = fuzzyc.interop.import_fis_with_warnings(text, "h.fis")
+    rb = fuzzyc.loads(source).rulebase()
+    assert rb.inputs[0].terms[0].params == (0, 0, 10) and rb.inference.defuzzify == "centroid"
+    assert [w.span.line for w in warnings if "';' or a '%' comment" in w.message] == [2]
+    reference = fuzzyc.loads(import_fis(_fis(MAMDANI), "p.fis")).rulebase()
+    x = np.linspace(0, 10, 21)[:, None]
+    assert np.array_equal(ReferenceEngine(rb).evaluate(x), ReferenceEngine(reference).evaluate(x))
+
+
+def test_fis_drops_the_zero_padding_of_older_matlab_files_and_refuses_other_extra_parameters():
+    source, warnings = fuzzyc.interop.import_fis_with_warnings(
+        _fis(MAMDANI, mfs="MF1='lo':'trimf',[0 0 10 0]\nMF2='hi':'gbellmf',[5 2 10 0]"), "old.fis")
+    terms = fuzzyc.loads(source).rulebase().inputs[0].terms
+    assert terms[0].params == (0, 0, 10) and (terms[1].shape, terms[1].params) == ("bell", (10, 5, 2))
+    assert any("2 MF parameter lists end in zeros" in w.message and w.span.line == 12 for w in warnings)
+    with pytest.raises(fuzzyc.CompileError, match="trimf takes 3 parameters, not 4") as info:
+        import_fis(_fis(MAMDANI, mfs="MF1='lo':'trimf',[0 0 10 1]\nMF2='hi':'trimf',[0 10 10]"), "bad.fis")
+    assert info.value.diagnostics[0].span.line == 12
+
+
+def test_fis_reads_octaves_operators_and_power_hedges():
+    system = MAMDANI.replace("NumRules=2", "NumRules=3") + (
+        "\nAndMethod='einstein_product'\nOrMethod='hamacher_sum'\nImpMethod='algebraic_product'\n"
+        "AggMethod='bounded_sum'\nDefuzzMethod='centroid'")
+    text = _fis(system, mfs="MF1='lo':'trimf',[0 0 10]\nMF2='hi':'trimf',[0 10 10]",
+                rules="1.2, 1 (1) : 1\n-2.05, 2 (0.5) : 1\n2.4, 2 (1) : 1")
+    rb = fuzzyc.loads(import_fis(text, "oct.fis")).rulebase()
+    inf = rb.inference
+    assert (inf.and_, inf.or_, inf.implication, inf.aggregation) == (
+        "einstein_product", "hamacher_sum", "product", "bounded_sum")
+    conditions = [r.antecedent for r in rb.rules]
+    assert [(c.hedges, c.negated) for c in conditions] == [(("very",), False), (("somewhat",), True),
+                                                          (("very", "very"), False)]
+    x = np.array([0.3, 0.7])  # Octave: mu ** power, then 1 - mu for a negated index
+    hi = rb.inputs[0].terms[1]
+    assert np.allclose(fuzzyc.hedges.apply(conditions[1].hedges, hi.membership(x)), np.sqrt(x / 10))
+    with pytest.raises(fuzzyc.CompileError, match="einstein_product has no FIS equivalent"):
+        export_fis(rb)  # the export writes MATLAB's names only, and MATLAB has no Einstein product
+
+
+def test_fis_refuses_octave_hedges_fuzzyc_has_no_word_for_at_the_rule():
+    text = _fis(MAMDANI + "\nAndMethod='min'", rules="1.3, 1 (1) : 1\n2, 2 (1) : 1")
+    with pytest.raises(fuzzyc.CompileError, match=r"Octave's hedge degree \*\* 3 on term 1") as info:
+        import_fis(text, "oct.fis")
+    assert info.value.diagnostics[0].span.line == 24
+    with pytest.raises(fuzzyc.CompileError, match="Octave's hedge on a conclusion"):
+        import_fis(_fis(MAMDANI, rules="1, 1.2 (1) : 1\n2, 2 (1) : 1"), "oct.fis")
+
+
+def test_a_trimf_crossing_the_range_at_a_fractional_degree_imports_as_its_points_inside():
+    # what ANFIS writes: corners beyond the range; 'hi' is 0.8 at the bound 10
+    text = _fis(MAMDANI, mfs="MF1='lo':'trimf',[-10 0 10]\nMF2='hi':'trapmf',[2 6 8 18]")
+    source, warnings = fuzzyc.interop.import_fis_with_warnings(text, "anfis.fis")
+    rb = fuzzyc.loads(source).rulebase()
+    lo, hi = rb.inputs[0].terms
+    assert lo.shape == "triangle" and hi.shape == "discrete"  # lo is 1 at 0: cut exactly, as before
+    x = np.linspace(0, 10, 201)
+    matlab = np.maximum(0, np.minimum.reduce([(x - 2) / 4, np.ones_like(x), (18 - x) / 10]))  # trapmf.m
+    assert np.allclose(hi.membership(x), matlab, atol=1e-12) and hi.membership(np.array([10.0]))[0] == 0.8
+    assert [w.span.line for w in warnings if "point list of its corners" in w.message] == [13]
+
+
+def test_fis_constructs_fuzzyc_cannot_represent_stop_at_their_line():
+    cases = [  # (text, line, message): never a traceback
+        (_fis(MAMDANI, rules="(x == lo) => (y == a) (1)\n2, 2 (1) : 1"), 23, "does not read 'inputs, outputs"),
+        (_fis(MAMDANI, mfs="MF1='lo':'gaussmf',[0 0]\nMF2='hi':'trimf',[0 10 10]"), 12, "sigma must be positive"),
+        (_fis(MAMDANI + "\nAndMethod='sum'"), 7, "AndMethod 'sum' is not supported"),
+        (_fis(MAMDANI, mfs="MF1='lo':'linsmf',[0 10]\nMF2='hi':'trimf',[0 10 10]"), 12, "is a linsmf"),
+    ]
+    for text, line, message in cases:
+        with pytest.raises(fuzzyc.CompileError, match=message) as info:
+            import_fis(text, "c.fis")
+        assert info.value.diagnostics[0].span.line == line, message

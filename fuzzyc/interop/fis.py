@@ -14,6 +14,15 @@ c], sigmf [a c], dsigmf [a1 c1 a2 c2] (|s1 - s2|: fuzzylite's
 SigmoidDifference), psigmf [a1 c1 a2 c2] (s1 s2), pimf [a b c d], smf [a b],
 zmf [a b]; sugeno outputs constant [c] and linear [p1 .. pn c].
 
+Real files (bench/fis_corpus.py) also read: keys in any order and with spaces around
+'=', a Version line, type and method names in any case, Windows line ends; hand-edited
+lines ending in ';' or a '%' comment (warned); MATLAB 5's MF parameter rows padded with
+zeros (dropped, warned); Octave's fuzzy-logic-toolkit's operators (algebraic_product
+and _sum, bounded_, drastic_, einstein_ and hamacher_ product / sum) and its power hedges
+in a rule's input indices (1.2 very, 1.05 somewhat, 1.4 very very; other powers are
+refused); a trimf or trapmf crossing a range bound at a degree between 0 and 1 (as
+ANFIS writes them) as the point list of its corners inside the range.
+
 MATLAB's evalfis samples a mamdani output set at 101 points from lo to hi,
 ends included, and applies defuzz's rules to them; the import says so as
 `resolution = 101` and `sampling = matlab` (the reference engine then computes
@@ -35,6 +44,14 @@ AND = {"min": "min", "prod": "product"}
 OR = {"max": "max", "probor": "probabilistic_sum"}
 IMP = {"min": "min", "prod": "product"}
 AGG = {"max": "max", "sum": "sum", "probor": "probabilistic_sum"}
+# Octave fuzzy-logic-toolkit's further operator names (its eval_firing_strength.m and the
+# norm files einstein_product.m, hamacher_sum.m, ...: the same formulas as fuzzyc's norms);
+# read on import only, the export writes MATLAB's names
+OCTAVE_T_NORMS = {"algebraic_product": "product", "bounded_difference": "bounded_difference",
+                  "drastic_product": "drastic_product", "einstein_product": "einstein_product",
+                  "hamacher_product": "hamacher_product"}
+OCTAVE_S_NORMS = {"algebraic_sum": "probabilistic_sum", "bounded_sum": "bounded_sum", "drastic_sum": "drastic_sum",
+                  "einstein_sum": "einstein_sum", "hamacher_sum": "hamacher_sum"}
 DEFUZZ = {"centroid": "centroid", "bisector": "bisector", "mom": "mean_of_maxima", "som": "smallest_of_maxima",
           "lom": "largest_of_maxima", "wtaver": "weighted_average", "wtsum": "weighted_sum"}
 # MATLAB type -> (fuzzyc shape, fuzzyc parameters as indices into MATLAB's)
@@ -45,10 +62,16 @@ SHAPES = {"trimf": ("triangle", (0, 1, 2)), "trapmf": ("trapezoid", (0, 1, 2, 3)
           "pimf": ("pi_shape", (0, 1, 2, 3)), "smf": ("s_shape", (0, 1)), "zmf": ("z_shape", (0, 1)),
           "constant": ("singleton", (0,))}
 
+# Octave's hedges in a rule's input index: the fractional part, rounded to 2 digits, times 10, is
+# the power of the degree, taken before a negation (fuzzy-logic-toolkit's get_mf_index_and_hedge.m
+# and evalmf_private.m): 1.2 very (** 2), 1.05 somewhat (** 0.5), 1.4 very very (** 4), as fuzzyc's
+# hedges; ** 3 (Octave's extremely) and custom powers have no fuzzyc hedge
+OCTAVE_HEDGES = {2.0: ("very",), 0.5: ("somewhat",), 4.0: ("very", "very")}
+
 # evalfis's NumSamplePoints (numPts) default
 MATLAB_POINTS = 101
 
-_SECTION = re.compile(r"\[(\w+?)(\d*)\]\s*$")
+_SECTION = re.compile(r"\[([A-Za-z]+)\s*(\d*)\]\s*$")
 _MF = re.compile(r"'([^']*)'\s*:\s*'([^']*)'\s*,\s*\[([^\]]*)\]\s*$")
 _RULE = re.compile(r"^([-\d.\s]+),([-\d.\s]+)\(([-\d.eE+\s]+)\)\s*:\s*(\d)\s*$")
 
@@ -63,10 +86,17 @@ def import_fis_with_warnings(text: str, path: str = "<input>") -> tuple[str, lis
     malformed or not representable."""
     src = Source(text, path, "FIS")
     sections: list[tuple[str, int, dict[str, tuple[str, int]], list[tuple[str, int]]]] = []
+    loose: Where | None = None  # the first line with a trailing ';' or '%' comment (hand-edited files)
     for number, raw in enumerate(text.removeprefix("\ufeff").split("\n"), 1):
-        line = raw.strip()
+        line = raw.strip()  # also a Windows line end's \r
         if not line or line.startswith(("%", "#", "//")):  # comments: MATLAB's %, fuzzylite's FisExporter's #
             continue
+        bare = _without_trailing(line)
+        if bare != line:
+            loose = loose or _where(number, raw, line[len(bare):].strip())
+            line = bare
+            if not line:
+                continue
         m = _SECTION.match(line)
         if m:
             sections.append((m.group(1), int(m.group(2) or 0), {}, []))
@@ -81,28 +111,39 @@ def import_fis_with_warnings(text: str, path: str = "<input>") -> tuple[str, lis
             values[key.strip()] = (value.strip(), number)
         else:
             src.error(f"FIS: expected key=value in [{name}], found '{line}'", _where(number, raw))
+    if loose is not None:
+        src.warn("FIS: a line ends in ';' or a '%' comment, which MATLAB's own files do not (hand-edited); "
+                 "read without them", loose)
     system = next((s for s in sections if s[0] == "System"), None)
     if system is None:
         src.error("FIS: no [System] section", Where(1, 1))
     settings = system[2]
-    kind = _text(settings.get("Type", ("'mamdani'", 1))[0])
+    kind = _text(settings.get("Type", ("'mamdani'", 1))[0]).lower()
     if kind not in ("mamdani", "sugeno"):
         src.error(f"FIS Type '{kind}' is not supported (mamdani or sugeno)", Where(settings["Type"][1], 1))
     variables: list[IVar] = []
+    padded: list[Where] = []
     for section, index, values, _ in sections:
         if section in ("Input", "Output"):
-            variables.append(_variable(src, section.lower(), index, values))
+            variables.append(_variable(src, section.lower(), index, values, padded))
+    if padded:  # MATLAB 5's files: its FIS matrix padded each MF's parameter row with zeros
+        src.warn(f"FIS: {len(padded)} MF parameter lists end in zeros beyond their type's parameters (the "
+                 "padding of MATLAB's older files, whose trimf.m and the like read only their first "
+                 "parameters); the zeros are left out", padded[0])
     inputs = [v for v in variables if v.kind == "input"]
     outputs = [v for v in variables if v.kind == "output"]
     for var in outputs:
         var.terms = [_linear(src, t, inputs) if t.shape == "linear" else t for t in var.terms]
     inference = {}
-    for key, table, setting in (("AndMethod", AND, "and"), ("OrMethod", OR, "or"), ("ImpMethod", IMP, "implication"),
-                                ("AggMethod", AGG, "aggregation"), ("DefuzzMethod", DEFUZZ, "defuzzify")):
+    for key, table, setting in (("AndMethod", {**AND, **OCTAVE_T_NORMS}, "and"),
+                                ("OrMethod", {**OR, **OCTAVE_S_NORMS}, "or"),
+                                ("ImpMethod", {**IMP, **OCTAVE_T_NORMS}, "implication"),
+                                ("AggMethod", {**AGG, **OCTAVE_S_NORMS}, "aggregation"),
+                                ("DefuzzMethod", DEFUZZ, "defuzzify")):
         if key not in settings:
             continue
         value, number = settings[key]
-        name = _text(value)
+        name = _text(value).lower()
         if name not in table:
             src.error(f"FIS {key} '{name}' is not supported (the choices: {', '.join(table)})", Where(number, 1))
         inference[setting] = require_choice(src, setting, table[name], Where(number, 1), f"{key} {name}")
@@ -119,7 +160,8 @@ def import_fis_with_warnings(text: str, path: str = "<input>") -> tuple[str, lis
     rules = [_rule(src, line, number, inputs, outputs) for line, number in (rules_section[3] if rules_section else [])]
     name = _text(settings.get("Name", ("'imported'", 1))[0]) or "imported"
     for var in variables:
-        var.terms = [clip(t, var.lo, var.hi, src, f"FIS term '{t.name}'") for t in var.terms]
+        var.terms = [clip(_polyline_inside(src, t, var.lo, var.hi), var.lo, var.hi, src, f"FIS term '{t.name}'")
+                     for t in var.terms]
     return build(src, name, None, variables, [r for r in rules if r is not None], inference,
                  Where(system[2].get("Name", ("", 1))[1], 1)), src.warnings
 
@@ -132,6 +174,19 @@ def _text(value: str) -> str:
     return value.strip().strip("'").strip()
 
 
+def _without_trailing(line: str) -> str:
+    """`line` without a '%' comment after its text (outside quotes) and a trailing ';'
+    (MATLAB statement syntax that hand-edited files carry: `Name='tip';  % the output`)."""
+    quoted = False
+    for i, c in enumerate(line):
+        if c == "'":
+            quoted = not quoted
+        elif c == "%" and not quoted:
+            line = line[:i]
+            break
+    return line.rstrip().rstrip(";").rstrip()
+
+
 def _numbers(src: Source, text: str, where: Where, what: str) -> list[float]:
     try:
         return [finite(float(v), src, where, what) for v in text.replace(",", " ").split()]
@@ -139,7 +194,7 @@ def _numbers(src: Source, text: str, where: Where, what: str) -> list[float]:
         src.error(f"{what}: expected numbers, found '{text}'", where)
 
 
-def _variable(src: Source, kind: str, index: int, values) -> IVar:
+def _variable(src: Source, kind: str, index: int, values, padded: list[Where]) -> IVar:
     name, number = values.get("Name", (f"'{kind}{index}'", 0))
     var = IVar(_text(name), kind, Where(number or 1, 1))
     if "Range" not in values:
@@ -155,6 +210,7 @@ def _variable(src: Source, kind: str, index: int, values) -> IVar:
         if m is None:
             src.error(f"FIS: an MF line reads 'name':'type',[params], found '{value}'", Where(line, 1))
         tname, mtype, params = m.groups()
+        mtype = mtype.lower()
         where = Where(line, 1)
         numbers = _numbers(src, params, where, f"FIS term '{tname}'")
         if any(t.name == tname for t in var.terms):  # rules name MFs by index: MATLAB allows the same name twice
@@ -170,10 +226,39 @@ def _variable(src: Source, kind: str, index: int, values) -> IVar:
             src.error(f"FIS term '{tname}' is a {mtype}, which fuzzyc does not import (the types: "
                       f"{', '.join(SHAPES)}, linear)", where)
         shape, order = SHAPES[mtype]
+        if len(numbers) > len(order) and not any(numbers[len(order):]):
+            numbers = numbers[:len(order)]
+            padded.append(where)
         if len(numbers) != len(order):
             src.error(f"FIS term '{tname}': {mtype} takes {len(order)} parameters, not {len(numbers)}", where)
         var.terms.append(ITerm(tname, shape, tuple(numbers[i] for i in order), where))
     return var
+
+
+def _polyline_inside(src: Source, term: ITerm, lo: float, hi: float) -> ITerm:
+    """A trimf or trapmf that crosses a range bound where its degree is strictly between 0
+    and 1 (MATLAB allows any corners; ANFIS and the Fuzzy Logic Designer write such MFs) as
+    the point list of its corners inside the range and its degrees at the bounds: the
+    same function inside the range, which is all MATLAB evaluates (evalfis samples an
+    output from lo to hi; fuzzyc clamps inputs).  Other terms are returned as they are
+    (`clip` cuts the exact cases to a trapezoid)."""
+    if term.shape not in ("triangle", "trapezoid"):
+        return term
+    p = term.params
+    a, b, c, d = p if term.shape == "trapezoid" else (p[0], p[1], p[1], p[2])
+    if not (a < lo < b or c < hi < d) or d <= lo or a >= hi or not a <= b <= c <= d:
+        return term
+
+    def degree(x: float) -> float:
+        if b <= x <= c:
+            return 1.0
+        return (x - a) / (b - a) if x < b else (d - x) / (d - c)
+
+    xs = sorted({lo, hi, *(x for x in (a, b, c, d) if lo < x < hi)})
+    points = [(x, min(1.0, max(0.0, degree(x)))) for x in xs]
+    src.warn(f"FIS term '{term.name}' crosses a bound of the range {lo:g} .. {hi:g} at a degree between 0 and 1; "
+             f"imported as the point list of its corners inside the range (the same function there)", term.where)
+    return ITerm(term.name, "discrete", tuple(v for point in points for v in point), term.where)
 
 
 def _linear(src: Source, term: ITerm, inputs: list[IVar]) -> ITerm:
@@ -201,15 +286,24 @@ def _rule(src: Source, line: str, number: int, inputs: list[IVar], outputs: list
     for var, k in zip(inputs, ins):
         if k == 0:
             continue
-        if abs(int(k)) > len(var.terms) or k != int(k):
+        index, power = int(abs(k)), round(100 * (abs(k) - int(abs(k)))) / 10
+        if not 1 <= index <= len(var.terms):
             src.error(f"FIS rule: '{var.name}' has no term {k:g}", where)
-        atoms.append(model.Is(var.name, var.terms[abs(int(k)) - 1].name, negated=k < 0))
+        if power and power not in OCTAVE_HEDGES:
+            src.error(f"FIS rule: '{var.name}' {k:g} is Octave's hedge degree ** {power:g} on term {index}, which "
+                      "fuzzyc does not import (it has no hedge for that power: it reads .05 somewhat, .2 very and "
+                      ".4 very very; its extremely is fuzzylite's, not ** 3)", where)
+        atoms.append(model.Is(var.name, var.terms[index - 1].name, negated=k < 0,
+                              hedges=OCTAVE_HEDGES.get(power, ())))
     then = []
     for var, k in zip(outputs, outs):
         if k == 0:
             continue
         if k < 0:
             src.error(f"FIS rule: a negated conclusion ({var.name} {k:g}) is not supported", where)
+        if k != int(k) and 1 <= int(k) <= len(var.terms):
+            src.error(f"FIS rule: '{var.name}' {k:g} is Octave's hedge on a conclusion (term {int(k)}), which "
+                      "fuzzyc does not import", where)
         if k > len(var.terms) or k != int(k):
             src.error(f"FIS rule: '{var.name}' has no term {k:g}", where)
         then.append((var.name, var.terms[int(k) - 1].name))
