@@ -263,6 +263,10 @@ def test_a_trimf_crossing_the_range_at_a_fractional_degree_imports_as_its_points
     matlab = np.maximum(0, np.minimum.reduce([(x - 2) / 4, np.ones_like(x), (18 - x) / 10]))  # trapmf.m
     assert np.allclose(hi.membership(x), matlab, atol=1e-12) and hi.membership(np.array([10.0]))[0] == 0.8
     assert [w.span.line for w in warnings if "point list of its corners" in w.message] == [13]
+    # a rising edge across the upper bound (0.667 at 10): not cut to a triangle peaking at 10
+    rb = fuzzyc.loads(import_fis(_fis(MAMDANI, mfs="MF1='lo':'trimf',[0 0 10]\nMF2='hi':'trimf',[0 15 20]"),
+                                 "edge.fis")).rulebase()
+    assert np.allclose(rb.inputs[0].terms[1].membership(x), x / 15, atol=1e-12)
 
 
 def test_fis_constructs_fuzzyc_cannot_represent_stop_at_their_line():
@@ -270,9 +274,24 @@ def test_fis_constructs_fuzzyc_cannot_represent_stop_at_their_line():
         (_fis(MAMDANI, rules="(x == lo) => (y == a) (1)\n2, 2 (1) : 1"), 23, "does not read 'inputs, outputs"),
         (_fis(MAMDANI, mfs="MF1='lo':'gaussmf',[0 0]\nMF2='hi':'trimf',[0 10 10]"), 12, "sigma must be positive"),
         (_fis(MAMDANI + "\nAndMethod='sum'"), 7, "AndMethod 'sum' is not supported"),
-        (_fis(MAMDANI, mfs="MF1='lo':'linsmf',[0 10]\nMF2='hi':'trimf',[0 10 10]"), 12, "is a linsmf"),
+        (_fis(MAMDANI, mfs="MF1='lo':'unicamf',[0 1 2 3]\nMF2='hi':'trimf',[0 10 10]"), 12,
+         r"is a unicamf, which fuzzyc does not import \(not one of MATLAB's types: a custom MF"),
+        (_fis(MAMDANI + "\nTypeReductionMethod='karnikmendel'",
+              mfs="MF1='lo':'trimf',[0 0 10],[1],[0.2 0.2]\nMF2='hi':'trimf',[0 10 10],[1],[0.2 0.2]"), 7,
+         "a type-2 FIS"),
     ]
     for text, line, message in cases:
         with pytest.raises(fuzzyc.CompileError, match=message) as info:
             import_fis(text, "c.fis")
         assert info.value.diagnostics[0].span.line == line, message
+
+
+def test_fis_reads_matlabs_linear_saturations_as_shoulder_trapezoids():
+    rb = fuzzyc.loads(import_fis(_fis(MAMDANI, mfs="MF1='lo':'linzmf',[2 6]\nMF2='hi':'linsmf',[4 12]"),
+                                 "lin.fis")).rulebase()
+    lo, hi = rb.inputs[0].terms
+    x = np.linspace(0, 10, 101)
+    assert np.allclose(lo.membership(x), np.clip((6 - x) / 4, 0, 1))  # linzmf.html: 1, the line, 0
+    assert np.allclose(hi.membership(x), np.clip((x - 4) / 8, 0, 1))  # linsmf: 0, the line (to 1 at 12)
+    with pytest.raises(fuzzyc.CompileError, match="linsmf \\[4 4\\] is a crisp step"):
+        import_fis(_fis(MAMDANI, mfs="MF1='lo':'linzmf',[2 6]\nMF2='hi':'linsmf',[4 4]"), "lin.fis")

@@ -68,6 +68,9 @@ SHAPES = {"trimf": ("triangle", (0, 1, 2)), "trapmf": ("trapezoid", (0, 1, 2, 3)
 # hedges; ** 3 (Octave's extremely) and custom powers have no fuzzyc hedge
 OCTAVE_HEDGES = {2.0: ("very",), 0.5: ("somewhat",), 4.0: ("very", "very")}
 
+# every MF type of MATLAB's and Octave's toolboxes (a type not among them is a custom MF)
+MATLAB_TYPES = {*SHAPES, "linear", "linsmf", "linzmf"}
+
 # evalfis's NumSamplePoints (numPts) default
 MATLAB_POINTS = 101
 
@@ -119,6 +122,10 @@ def import_fis_with_warnings(text: str, path: str = "<input>") -> tuple[str, lis
         src.error("FIS: no [System] section", Where(1, 1))
     settings = system[2]
     kind = _text(settings.get("Type", ("'mamdani'", 1))[0]).lower()
+    if "TypeReductionMethod" in settings or kind.endswith("type2"):  # MATLAB R2019b's mamfistype2 / sugfistype2
+        at = settings.get("TypeReductionMethod", settings.get("Type", ("", 1)))[1]
+        src.error("FIS: a type-2 FIS (TypeReductionMethod; each MF with a lower MF's scale and lag), which "
+                  "fuzzyc does not import (type-1 mamdani and sugeno only)", Where(at, 1))
     if kind not in ("mamdani", "sugeno"):
         src.error(f"FIS Type '{kind}' is not supported (mamdani or sugeno)", Where(settings["Type"][1], 1))
     variables: list[IVar] = []
@@ -222,9 +229,22 @@ def _variable(src: Source, kind: str, index: int, values, padded: list[Where]) -
         if kind == "output" and mtype == "linear":
             var.terms.append(ITerm(tname, "linear", tuple(numbers), where))
             continue
+        if mtype in ("linsmf", "linzmf") and len(numbers) == 2:
+            # MATLAB R2022a's linear saturations (linsmf.html, linzmf.html): 0 below a, the line to 1 at
+            # b (linzmf: 1 down to 0); shoulder trapezoids, cut at the range below
+            a, b = numbers
+            if not a < b:
+                src.error(f"FIS term '{tname}': {mtype} [{a:g} {b:g}] is a crisp step (a = b) or has a > b, "
+                          "which fuzzyc does not import", where)
+            params = (a, b, max(b, var.hi), max(b, var.hi)) if mtype == "linsmf" else \
+                (min(a, var.lo), min(a, var.lo), a, b)
+            var.terms.append(ITerm(tname, "trapezoid", params, where))
+            continue
         if mtype not in SHAPES:
-            src.error(f"FIS term '{tname}' is a {mtype}, which fuzzyc does not import (the types: "
-                      f"{', '.join(SHAPES)}, linear)", where)
+            custom = "" if mtype in MATLAB_TYPES else " (not one of MATLAB's types: a custom MF, a function " \
+                "on MATLAB's path that the file does not hold)"
+            src.error(f"FIS term '{tname}' is a {mtype}, which fuzzyc does not import{custom}; the types: "
+                      f"{', '.join(SHAPES)}, linsmf, linzmf, linear", where)
         shape, order = SHAPES[mtype]
         if len(numbers) > len(order) and not any(numbers[len(order):]):
             numbers = numbers[:len(order)]
@@ -246,13 +266,18 @@ def _polyline_inside(src: Source, term: ITerm, lo: float, hi: float) -> ITerm:
         return term
     p = term.params
     a, b, c, d = p if term.shape == "trapezoid" else (p[0], p[1], p[1], p[2])
-    if not (a < lo < b or c < hi < d) or d <= lo or a >= hi or not a <= b <= c <= d:
+    if d <= lo or a >= hi or not a <= b <= c <= d:
         return term
 
     def degree(x: float) -> float:
         if b <= x <= c:
             return 1.0
+        if x <= a or x >= d:
+            return 0.0
         return (x - a) / (b - a) if x < b else (d - x) / (d - c)
+
+    if not (0.0 < degree(lo) < 1.0 or 0.0 < degree(hi) < 1.0):  # also an edge crossing the far bound
+        return term
 
     xs = sorted({lo, hi, *(x for x in (a, b, c, d) if lo < x < hi)})
     points = [(x, min(1.0, max(0.0, degree(x)))) for x in xs]
