@@ -12,7 +12,8 @@ fuzzylite's FisImporter agree): trimf [a b c], trapmf [a b c d], gaussmf
 [sigma c], gauss2mf [s1 c1 s2 c2] (fuzzylite's GaussianProduct), gbellmf [a b
 c], sigmf [a c], dsigmf [a1 c1 a2 c2] (|s1 - s2|: fuzzylite's
 SigmoidDifference), psigmf [a1 c1 a2 c2] (s1 s2), pimf [a b c d], smf [a b],
-zmf [a b]; sugeno outputs constant [c] and linear [p1 .. pn c].
+zmf [a b], linsmf / linzmf [a b] (shoulder trapezoids); sugeno outputs constant [c] and
+linear [p1 .. pn c].
 
 Real files (bench/fis_corpus.py) also read: keys in any order and with spaces around
 '=', a Version line, type and method names in any case, Windows line ends; hand-edited
