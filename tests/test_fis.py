@@ -276,6 +276,7 @@ def test_fis_constructs_fuzzyc_cannot_represent_stop_at_their_line():
         (_fis(MAMDANI + "\nAndMethod='sum'"), 7, "AndMethod 'sum' is not supported"),
         (_fis(MAMDANI, mfs="MF1='lo':'unicamf',[0 1 2 3]\nMF2='hi':'trimf',[0 10 10]"), 12,
          r"is a unicamf, which fuzzyc does not import \(not one of MATLAB's types: a custom MF"),
+        (_fis(MAMDANI + "\nDefuzzMethod='wtaver'"), 7, "DefuzzMethod 'wtaver' on a mamdani FIS"),
         (_fis(MAMDANI + "\nTypeReductionMethod='karnikmendel'",
               mfs="MF1='lo':'trimf',[0 0 10],[1],[0.2 0.2]\nMF2='hi':'trimf',[0 10 10],[1],[0.2 0.2]"), 7,
          "a type-2 FIS"),

@@ -36,7 +36,7 @@ from __future__ import annotations
 import re
 
 from .. import format as fmt
-from .. import model
+from .. import model, terms
 from ..diagnostics import Diagnostic
 from ._common import IRule, ITerm, IVar, Source, Where, build, clip, finite, require_choice, widen_to_points
 from ._export import export_error, resolve_rulebase
@@ -159,6 +159,12 @@ def import_fis_with_warnings(text: str, path: str = "<input>") -> tuple[str, lis
         inference.pop("implication", None)
         inference["aggregation"] = "sum"
     else:  # evalfis samples the output set at 101 points, ends included, and defuzzifies those
+        if inference.get("defuzzify") in ("weighted_average", "weighted_sum") and any(
+                t.shape not in terms.POINT_SHAPES for v in outputs for t in v.terms):
+            value, number = settings["DefuzzMethod"]
+            src.error(f"FIS DefuzzMethod {value} on a mamdani FIS whose output MFs are not points: MATLAB's "
+                      "defuzz has no wtaver / wtsum (they are Sugeno's), which fuzzyc does not import",
+                      _where(number, src.text.split("\n")[number - 1], value))
         inference["resolution"] = MATLAB_POINTS
         inference["sampling"] = "matlab"
     for var in outputs:  # where no rule fires (or the area is 0), evalfis gives the middle of the range
