@@ -267,6 +267,11 @@ def test_a_trimf_crossing_the_range_at_a_fractional_degree_imports_as_its_points
     rb = fuzzyc.loads(import_fis(_fis(MAMDANI, mfs="MF1='lo':'trimf',[0 0 10]\nMF2='hi':'trimf',[0 15 20]"),
                                  "edge.fis")).rulebase()
     assert np.allclose(rb.inputs[0].terms[1].membership(x), x / 15, atol=1e-12)
+    # a vertical edge inside the range stays vertical (trapmf.m: 1 from b = a on)
+    rb = fuzzyc.loads(import_fis(_fis(MAMDANI, mfs="MF1='lo':'trimf',[0 0 10]\nMF2='hi':'trapmf',[2 2 8 12]"),
+                                 "edge.fis")).rulebase()
+    x = np.array([1.0, 1.99, 2.01, 9.0])
+    assert np.allclose(rb.inputs[0].terms[1].membership(x), [0, 0, 1, 0.75], atol=1e-9)
 
 
 def test_fis_constructs_fuzzyc_cannot_represent_stop_at_their_line():

@@ -286,8 +286,9 @@ def _polyline_inside(src: Source, term: ITerm, lo: float, hi: float) -> ITerm:
     if not (0.0 < degree(lo) < 1.0 or 0.0 < degree(hi) < 1.0):  # also an edge crossing the far bound
         return term
 
-    xs = sorted({lo, hi, *(x for x in (a, b, c, d) if lo < x < hi)})
-    points = [(x, min(1.0, max(0.0, degree(x)))) for x in xs]
+    # the corners inside the range (a vertical edge, a == b or c == d, keeps both of its points)
+    inner = [(x, m) for x, m in ((a, 0.0), (b, 1.0), (c, 1.0), (d, 0.0)) if lo < x < hi]
+    points = [(lo, degree(lo)), *inner, (hi, degree(hi))]
     src.warn(f"FIS term '{term.name}' crosses a bound of the range {lo:g} .. {hi:g} at a degree between 0 and 1; "
              f"imported as the point list of its corners inside the range (the same function there)", term.where)
     return ITerm(term.name, "discrete", tuple(v for point in points for v in point), term.where)
