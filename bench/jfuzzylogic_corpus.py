@@ -1,16 +1,19 @@
-"""How many of jFuzzyLogic's own FCL files fuzzyc imports (issue 15's corpus figure).
+"""How many of jFuzzyLogic's own FCL files (or any folder of .fcl / .fll files) fuzzyc imports.
 
-    python bench/jfuzzylogic_corpus.py DIR       # every *.fcl under DIR (a checkout of jFuzzyLogic)
+    python bench/jfuzzylogic_corpus.py DIR       # every *.fcl and *.fll under DIR (a checkout of jFuzzyLogic)
+    python bench/jfuzzylogic_corpus.py DIR --each   # and a line for each file that imports
     python bench/jfuzzylogic_corpus.py --fetch   # clone pcingola/jFuzzyLogic into build/ first
     python bench/jfuzzylogic_corpus.py DIR --recorded   # and its recorded tables (junit_*.txt)
     python bench/jfuzzylogic_corpus.py DIR --compile    # and compile's own check of each rule base
 
-Method: every `.fcl` file under DIR, recursively (jFuzzyLogic's repository holds 62:
-examples, demos and test inputs), is imported as `fuzzyc import FILE` does
+Method: every `.fcl` and `.fll` file under DIR, recursively (jFuzzyLogic's repository holds 62
+`.fcl`: examples, demos and test inputs; any other folder of FCL or FLL files from other tools
+works the same way, e.g. the corpus of docs/interchange.md's "FCL and FLL from other tools"), is imported as `fuzzyc import FILE` does
 (`fuzzyc.interop.import_file`, which checks the result).  A file counts as
 imported when that raises no `CompileError`; warnings (parts left out, universes
 estimated) do not stop it.  Each file that does not import is printed with its
-first error, located in the file.
+first error, located in the file; an exception other than `CompileError` (a bug: the
+importers must answer every input with a located error) is printed as `CRASH` with its type.
 
 `--recorded` also compares jFuzzyLogic's recorded tables: each `junit_NAME.txt`
 beside (or anywhere under DIR with) a `junit_NAME.fcl`.  Its columns are inputs,
@@ -54,15 +57,24 @@ def first_error(e: CompileError) -> str:
     return f"{where}: {d.message}" if where else f" {d.message}"
 
 
-def measure(folder: Path) -> tuple[int, int]:
-    files = sorted(folder.rglob("*.fcl"))
+def corpus(folder: Path) -> list[Path]:
+    """Every .fcl and .fll file under folder, in name order."""
+    return sorted(p for p in folder.rglob("*") if p.suffix.lower() in (".fcl", ".fll") and p.is_file())
+
+
+def measure(folder: Path, each: bool = False) -> tuple[int, int]:
+    files = corpus(folder)
     ok = 0
     for path in files:
         try:
-            import_file(path)
+            _, warnings = import_file(path)
             ok += 1
+            if each:
+                print(f"imports: {path.relative_to(folder)} ({len(warnings)} warnings)")
         except CompileError as e:
             print(f"does not import: {path.relative_to(folder)}:{first_error(e)}")
+        except Exception as e:  # noqa: BLE001 - a crash is a finding, not the end of the run
+            print(f"CRASH: {path.relative_to(folder)}: {type(e).__name__}: {e}")
     return ok, len(files)
 
 
@@ -70,22 +82,31 @@ def compiled(folder: Path) -> None:
     from fuzzyc import build, verify
 
     within = refused = 0
-    for path in sorted(folder.rglob("*.fcl")):
+    for path in corpus(folder):
         try:
             text, _ = import_file(path)
             program = fuzzyc.loads(text, path.stem + ".fuzzy")
-        except CompileError:
+        except Exception:  # noqa: BLE001 - counted by measure()
             continue
         for rb in program.rulebases:
             if not rb.outputs:
                 continue
             try:
                 [(rb, controller)] = build.controllers(program, [rb.name])
-            except CompileError as e:
+            except Exception as e:  # noqa: BLE001 - CompileError, or a crash to report
+                if not isinstance(e, CompileError):
+                    print(f"compile {path.relative_to(folder)} {rb.name}: CRASH: {type(e).__name__}: {e}")
+                    refused += 1
+                    continue
                 print(f"compile {path.relative_to(folder)} {rb.name}: does not compile:{first_error(e)}")
                 refused += 1
                 continue
-            _, errors = verify.measure(rb, controller)
+            try:
+                _, errors = verify.measure(rb, controller)
+            except Exception as e:  # noqa: BLE001
+                print(f"compile {path.relative_to(folder)} {rb.name}: CRASH in the check: {type(e).__name__}: {e}")
+                refused += 1
+                continue
             worst = max(e.max_percent for e in errors)
             methods = ",".join(o.method for o in controller.outputs)
             ok = worst <= 0.5  # compile's default --max-error, % of the range
@@ -146,7 +167,8 @@ def recorded(folder: Path) -> None:
 
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("folder", nargs="?", type=Path, help="a folder holding jFuzzyLogic's .fcl files")
+    parser.add_argument("folder", nargs="?", type=Path, help="a folder holding .fcl / .fll files (jFuzzyLogic's, or any)")
+    parser.add_argument("--each", action="store_true", help="a line for every file, also those that import")
     parser.add_argument("--fetch", action="store_true", help=f"git clone {REPOSITORY} into build/jFuzzyLogic")
     parser.add_argument("--recorded", action="store_true", help="compare jFuzzyLogic's recorded junit_*.txt tables")
     parser.add_argument("--compile", action="store_true", help="compile's own check of each rule base")
@@ -159,9 +181,9 @@ def main() -> int:
     if folder is None:
         parser.error("give a folder, or --fetch")
     start = time.time()
-    ok, total = measure(folder)
+    ok, total = measure(folder, args.each)
     share = 100 * ok / total if total else 0.0
-    print(f"{ok} of {total} .fcl files import ({share:.1f}%) in {time.time() - start:.1f} s")
+    print(f"{ok} of {total} .fcl/.fll files import ({share:.1f}%) in {time.time() - start:.1f} s")
     if args.recorded:
         recorded(folder)
     if args.compile:
