@@ -796,3 +796,59 @@ def test_mutated_files_fail_only_with_compile_errors(name):
             load("".join(chars), "mutated")
         except fuzzyc.CompileError:
             pass
+
+
+# ---------------------------------------------------------------- FCL as other tools write it
+
+
+def test_fcl_names_of_several_words_as_ridderwares_jfuzzy_writes_them():
+    # its RuleBase.readFCL takes a name as the text up to ':', ':=', IS or the line's end
+    text, _ = import_fcl_with_warnings("""FUNCTION_BLOCK
+VAR_INPUT
+    Angle of Attack : REAL;
+END_VAR
+VAR_OUTPUT
+    Roll Angle : REAL;
+END_VAR
+FUZZIFY Angle of Attack
+    TERM Far Left := (-90, 1) (0, 0);
+    TERM Far Right := (0, 0) (90, 1);
+END_FUZZIFY
+DEFUZZIFY Roll Angle
+    TERM Hard Left := (-30, 1) (0, 0);
+    TERM Hard Right := (0, 0) (30, 1);
+    METHOD : COG;
+    DEFAULT := 0.0;
+END_DEFUZZIFY
+RULEBLOCK
+    AND : MIN;
+    RULE 1 : IF Angle of Attack IS Far Left THEN Roll Angle IS Hard Left WITH 0.5;
+    RULE 2 : IF Angle of Attack IS NOT Far Left THEN Roll Angle IS Hard Right;
+END_RULEBLOCK
+END_FUNCTION_BLOCK
+""", "fly.fcl")
+    rb = rb_of(text)
+    assert [v.name for v in rb.inputs] == ["Angle_of_Attack"] and [v.name for v in rb.outputs] == ["Roll_Angle"]
+    assert [t.name for t in rb.input("Angle_of_Attack").terms] == ["Far_Left", "Far_Right"]
+    assert [fuzzyc.model.expr_text(r.antecedent) for r in rb.rules] == [
+        "Angle_of_Attack is Far_Left", "Angle_of_Attack is not Far_Left"]
+    assert [r.weight for r in rb.rules] == [0.5, 1]
+    assert "variable 'Roll Angle' -> 'Roll_Angle'" in text  # the header lists the renames
+    # words that spell no declared name stay apart, so a missing IS is still reported as one
+    got, at, _ = error_of(import_fcl, fcl(X_Y, rules="RULE 1 : IF x a THEN y IS b;"), "t.fcl")
+    assert got == "FCL RULE 1: expected 'IS' after 'x', found 'a'" and at == (17, 19)
+
+
+def test_fcl_default_outside_the_span_of_the_terms_widens_the_universe():
+    # jFuzzyLogic's Variable.reset() sets an output to its DEFAULT, whatever its terms
+    body = X_Y.replace("    RANGE := (0 .. 1);\n    TERM b := (0, 0) (0.5, 1) (1, 0);",
+                       "    TERM b := 5;\n    TERM c := 25;").replace("METHOD : COG;", "METHOD : COGS;")
+    text, warnings = import_fcl_with_warnings(fcl(body, rules="RULE 1 : IF x IS a THEN y IS b;\n"
+                                                  "    RULE 2 : IF x IS NOT a THEN y IS c;"), "t.fcl")
+    y = rb_of(text).output("y")
+    assert (y.lo, y.hi, y.default) == (0, 25, 0)
+    assert any(w.message == "FCL DEFAULT 0 of 'y' lies outside the span of its terms, 5 .. 25; its universe "
+               "is widened to 0 .. 25 to hold it" and (w.span.line, w.span.column) == (12, 16) for w in warnings)
+    # with a RANGE the default must lie in it, as before
+    got, at, _ = error_of(import_fcl, fcl(X_Y.replace("DEFAULT := 0;", "DEFAULT := 3;")), "t.fcl")
+    assert got.startswith("default 3 of 'y' is outside the universe 0 .. 1") and at == (12, 16)

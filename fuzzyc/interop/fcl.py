@@ -66,7 +66,7 @@ from ._common import (IRule, ITerm, IVar, Source, Where, build, check_term_shape
                       points_shape, ramp, require_choice, widen_to_points)
 from ._export import conclusion_words, export_error, exported_rules, expr_words, resolve_rulebase
 from . import fll, jfuzzylogic
-from ._rules import RuleParser, Token, TokenCursor, describe, tokenize
+from ._rules import HEDGES, KEYWORDS, RuleParser, Token, TokenCursor, describe, tokenize
 
 # FCL operator names -> fuzzyc's (names fuzzyc has no choice for are reported as unsupported)
 AND = {"MIN": "min", "PROD": "product", "BDIF": "bounded_difference", "DPROD": "drastic_product",
@@ -137,6 +137,41 @@ def _blank_comments(text: str, src: Source) -> str:
     return "".join(out)
 
 
+# the words that end a name of several words (FCL's structure and rule keywords)
+_STRUCTURE = {"term", "range", "method", "accu", "default", "lock", "end_fuzzify", "end_defuzzify", "end_var",
+              "var_input", "var_output", "fuzzify", "defuzzify", "ruleblock", "end_ruleblock",
+              "end_function_block", "rule", "act"} | KEYWORDS | HEDGES
+
+
+def _joined(parts: list[Token]) -> Token:
+    """One name token of several on a line: their words joined by single spaces."""
+    if len(parts) == 1:
+        return parts[0]
+    first, last = parts[0].where, parts[-1].where
+    return Token("name", " ".join(p.text for p in parts), Where(first.line, first.column,
+                                                                last.column + last.length - first.column))
+
+
+def _join_names(tokens: list[Token], known: set[str]) -> list[Token]:
+    """A rule's tokens with each run of names on one line that spells a declared
+    name of several words joined: ridderware's JFuzzy writes names with spaces (`IF
+    AoA IS Front Left THEN Roll Angle IS Hard Right`; its RuleBase.readFCL takes a
+    name as the text up to IS, AND, THEN or WITH).  Other runs stay as they are (a
+    missing IS is reported as before)."""
+    out: list[Token] = []
+    run: list[Token] = []
+    for t in tokens + [Token("eof", "", Where(0, 0))]:
+        if t.kind == "name" and not t.is_(*_STRUCTURE) and (not run or t.where.line == run[-1].where.line):
+            run.append(t)
+            continue
+        joined = _joined(run) if run else None
+        out += [joined] if joined is not None and joined.text in known else run
+        run = [t] if t.kind == "name" and not t.is_(*_STRUCTURE) else []
+        if not run:
+            out.append(t)
+    return out[:-1]
+
+
 class _Parser(TokenCursor):
     def __init__(self, text: str, path: str):
         self.src = Source(text, path, "FCL")
@@ -177,6 +212,27 @@ class _Parser(TokenCursor):
         if self.tok.kind != "name":
             self.error(f"FCL: expected a name {context}, found {describe(self.tok)}", self.tok.where)
         return self.next()
+
+    def expect_names(self, context: str, then: str | None = None) -> Token:
+        """A name, of several words when they follow on its line and then comes `then`
+        (':' or ':='), or, with no `then`, when they spell a declared variable:
+        ridderware's JFuzzy writes `Amplitude Slope : REAL;`, `FUZZIFY Amplitude Slope`
+        and `TERM Rear Left := ...` (its RuleBase.readFCL takes the text up to ':', to
+        ':=' or to the line's end).  The words are joined by single spaces (and renamed
+        like any invalid name); otherwise only the first is taken, as before."""
+        first = self.expect_name(context)
+        k = self.pos
+        while self.tokens[k].kind == "name" and self.tokens[k].where.line == first.where.line \
+                and not self.tokens[k].is_(*_STRUCTURE):
+            k += 1
+        if k == self.pos:
+            return first
+        joined = _joined([first] + self.tokens[self.pos:k])
+        after = self.tokens[k]
+        if (after.kind == "op" and after.text == then) if then else joined.text in self.vars:
+            self.pos = k
+            return joined
+        return first
 
     def expect_num(self, context: str) -> float:
         if self.tok.kind != "num":
@@ -272,7 +328,7 @@ class _Parser(TokenCursor):
         while not self.tok.is_("end_var"):
             if self.tok.kind == "eof":
                 self.error("FCL: VAR_INPUT/VAR_OUTPUT is not closed with END_VAR", self.tok.where)
-            name = self.expect_name("(a variable declaration)")
+            name = self.expect_names("(a variable declaration)", ":")
             if name.text in self.vars:
                 self.error(f"FCL variable '{name.text}' is declared twice", name.where)
             self.expect_op(":", f"after '{name.text}'")
@@ -306,7 +362,7 @@ class _Parser(TokenCursor):
     def fuzzify(self) -> None:
         block = self.next()
         is_output = block.is_("defuzzify")
-        name = self.expect_name(f"after {block.text}")
+        name = self.expect_names(f"after {block.text}")
         var = self.vars.get(name.text)
         kind = "VAR_OUTPUT" if is_output else "VAR_INPUT"
         if var is None or var.kind != ("output" if is_output else "input"):
@@ -317,7 +373,7 @@ class _Parser(TokenCursor):
             if t.kind == "eof":
                 self.error(f"FCL: {block.text.upper()} '{name.text}' is not closed with {end.upper()}", block.where)
             if t.is_("term"):
-                tname = self.expect_name("after TERM")
+                tname = self.expect_names("after TERM", ":=")
                 self.expect_op(":=", f"after TERM {tname.text}")
                 definition = self.until_semicolon(f"TERM {tname.text}")
                 self.raw_terms[name.text].append((tname, definition))
@@ -393,7 +449,8 @@ class _Parser(TokenCursor):
                 if number.kind not in ("num", "name"):
                     self.error(f"FCL: expected a rule number after RULE, found {describe(number)}", number.where)
                 self.expect_op(":", f"after RULE {number.text}")
-                self.rule_slices.append((number.text, self._rule_body(f"RULE {number.text}")))
+                known = set(self.vars) | {n.text for terms in self.raw_terms.values() for n, _ in terms}
+                self.rule_slices.append((number.text, _join_names(self._rule_body(f"RULE {number.text}"), known)))
             else:
                 self.error(f"FCL: unexpected {describe(t)} in the RULEBLOCK", t.where,
                            "expected AND, OR, ACT, ACCU or RULE")
@@ -564,6 +621,25 @@ class _Parser(TokenCursor):
             return jfuzzylogic.degenerate_universe(self.src, var.name, lo, hi, var.where)
         return lo, hi
 
+    def _widen_to_default(self, var: IVar) -> None:
+        """An output with no RANGE whose DEFAULT lies outside the span of its terms
+        (`TERM cheap := 5; ... DEFAULT := 0;` over singletons 5 .. 25) is widened to
+        hold it, with a warning: jFuzzyLogic takes the default as it is, whatever the
+        terms (rule/Variable.java: reset() sets the value to the default, defuzzify()
+        keeps it when the defuzzifier gives NaN, no rule fired; jfuzzyqt's
+        FCLParser::loadDefuzzify reads it so too); the terms, and so every output
+        where a rule fires, stay the same.  With a
+        RANGE the default must lie in it (an error in the check)."""
+        if var.kind != "output" or var.default is None or var.name in self.declared_range:
+            return
+        if var.lo <= var.default <= var.hi:
+            return
+        lo, hi = min(var.lo, var.default), max(var.hi, var.default)
+        self.src.warn(f"FCL DEFAULT {var.default:g} of '{var.name}' lies outside the span of its terms, "
+                      f"{var.lo:g} .. {var.hi:g}; its universe is widened to {lo:g} .. {hi:g} to hold it",
+                      var.default_where or var.where)
+        var.lo, var.hi = lo, hi
+
     def _formula_span(self, definition: list[Token]) -> tuple[float, float]:
         """The values a FUNCTION term takes over its inputs' universes (sampled on a grid)."""
         if len(definition) < 2:
@@ -657,6 +733,7 @@ class _Parser(TokenCursor):
         empty = {}
         for var in sorted(self.vars.values(), key=lambda v: v.kind != "input"):  # FUNCTION outputs read inputs
             var.lo, var.hi = self._universe(var)
+            self._widen_to_default(var)
             for name, definition in self.raw_terms[var.name]:
                 term = self._term(var, name, definition, var.lo, var.hi)
                 if term is None:  # left out, with a warning
