@@ -435,12 +435,28 @@ RuleBlock:
     ("a Triangle 0 5 10", "a Triangle 0 5 10 0.5", "FLL term 'a' has height 0.5", (5, 27)),
     ("  term: a Triangle 0 5 10", "  term: a Triangle 0 5 10\n  what is this",
      "FLL: expected 'key: value', found 'what is this'", (6, 3)),
+    # fuzzylite 6's WeightedAverage TakagiSugeno evaluates an area term's membership at the degree
+    ("Centroid 100", "WeightedAverage TakagiSugeno",
+     "FLL WeightedAverage TakagiSugeno over the area terms of 'y' (b): fuzzylite evaluates", (10, 16)),
 ])
 def test_fll_errors(old, new, message, where):
     assert old in FLL
     got, at, rendered = error_of(import_fll, FLL.replace(old, new, 1), "e.fll")
     assert got.startswith(message), got
     assert at == where, rendered
+
+
+def test_fll_fuzzylite_5_names_read_as_fuzzylite_6_reads_them():
+    # fuzzylite 6's FllImporter: accumulation -> aggregation, RuleBlock activation: TNorm -> implication,
+    # lock-valid -> lock-previous
+    old = FLL.replace("aggregation: Maximum", "accumulation: Maximum").replace(
+        "implication: Minimum\n  activation: General", "activation: AlgebraicProduct").replace(
+        "default: 0", "default: 0\n  lock-valid: false")
+    fuzzy, warnings = import_fll_with_warnings(old, "e.fll")
+    new = FLL.replace("implication: Minimum", "implication: AlgebraicProduct")
+    assert semantic(fuzzyc.loads(fuzzy)) == semantic(fuzzyc.loads(import_fll(new, "e.fll")))
+    assert [(w.span.line, w.message.split(" is ")[0]) for w in warnings] == [
+        (9, "FLL 'accumulation'"), (18, "FLL 'activation: AlgebraicProduct'")]
 
 
 def test_fll_default_nan_and_lock_previous_warn():

@@ -184,6 +184,14 @@ class _Importer:
 
     def variable_property(self, var: IVar, line: _Line) -> None:
         key = line.key
+        # fuzzylite 5's names, which fuzzylite 6 still reads (its FllImporter::processOutputVariable:
+        # `accumulation` as aggregation, with a warning; `lock-valid` as lock-previous)
+        if var.kind == "output" and key == "accumulation":
+            self.src.warn("FLL 'accumulation' is fuzzylite 5's name of 'aggregation' (fuzzylite 6 reads it so, "
+                          "with a warning); read so", line.key_where)
+            key = "aggregation"
+        elif var.kind == "output" and key == "lock-valid":
+            key = "lock-previous"
         if key == "range":
             words = line.words()
             if len(words) != 2:
@@ -260,7 +268,13 @@ class _Importer:
         if key == "rule":
             self.rule_lines.append(line)
             return
-        if key == "activation":
+        if key == "activation" and name in CONJUNCTION:
+            # fuzzylite 5's `activation: TNorm` is the implication (fuzzylite 6's FllImporter::processRuleBlock
+            # reads it so, with a warning)
+            self.src.warn(f"FLL 'activation: {name}' is fuzzylite 5's name of 'implication: {name}' (fuzzylite 6 "
+                          "reads it so, with a warning); read so", line.key_where)
+            key = "implication"
+        elif key == "activation":
             if name not in ("none", "General"):
                 self.error(f"FLL activation {name} is not supported by fuzzyc (only General: every rule)",
                            line.at())
@@ -376,6 +390,13 @@ class _Importer:
         term's inverse at its level): fuzzyc's `defuzzify = tsukamoto`."""
         name, where, kind = self.weighted[var.name]
         area = [t for t in var.terms if t.shape not in terms.POINT_SHAPES]
+        if kind == "TakagiSugeno" and area and len(area) == len(var.terms):
+            # fuzzylite 6's WeightedAverage/WeightedSum::defuzzify, type TakagiSugeno: z = term->membership(w)
+            self.error(f"FLL {name} TakagiSugeno over the area terms of '{var.name}' ({', '.join(t.name for t in area)}):"
+                       " fuzzylite evaluates each term's membership at its rule's degree ('inverse Tsukamoto'), "
+                       "which fuzzyc does not support", where,
+                       "Constant, Linear or Function terms are Takagi-Sugeno's; WeightedAverage Tsukamoto (or "
+                       "Automatic) over terms that only rise or only fall is Tsukamoto's inference")
         if kind == "TakagiSugeno" or not area:
             return  # points (or the checker's error about mixing them with areas)
         for line in self.raw_terms[var.name]:
