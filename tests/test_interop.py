@@ -327,6 +327,10 @@ RuleBlock:
     (X_Y.replace("TERM a := (0, 0) (5, 1) (10, 0);", "TERM a := Triangle -5 5 10;"),
      "FCL term 'a' rises across the range bound 0", (6, 10)),
     (X_Y.replace("(* ", "") + "(* never closed", "FCL comment '(*' is never closed", (14, 1)),
+    (X_Y.replace("TERM a := (0, 0) (5, 1) (10, 0);", "TERM a := 5;"),
+     "FCL term 'a' of input 'x' is a point (5: 1 there and 0 elsewhere", (6, 10)),
+    (X_Y.replace("METHOD : COG;", "METHOD : COGS;"), "FCL METHOD COGS (the weighted average of singletons) needs "
+     "singleton terms, but output 'y' has area terms (b)", (11, 14)),
 ])
 def test_fcl_errors(body, message, where):
     got, at, rendered = error_of(import_fcl, fcl(body), "t.fcl")
@@ -662,7 +666,7 @@ def test_fcl_fuzzylite_dialect_reads_in_fuzzylite_6_as_the_fll_export_does(fuzzy
 # what fuzzylite 6's FclExporter writes that fuzzyc's FCL import does not read, and why
 FUZZYLITE6_FCL_NOT_READ = {
     "function": "a membership degree",  # its Function terms go below 0 (the FLL import refuses them too)
-    "tsukamoto": "weighted_average needs singleton terms",  # FCL has no Tsukamoto: fuzzylite writes COGS
+    "tsukamoto": "COGS (the weighted average of singletons) needs singleton terms",  # FCL has no Tsukamoto
 }
 
 

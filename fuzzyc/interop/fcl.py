@@ -62,6 +62,7 @@ from .. import expression
 from .. import format as fmt
 from .. import model
 from ..diagnostics import Diagnostic
+from ..terms import POINT_SHAPES
 from ._common import (IRule, ITerm, IVar, Source, Where, build, check_term_shape, clip, finite, merge_settings,
                       points_shape, ramp, require_choice, widen_to_points)
 from ._export import conclusion_words, export_error, exported_rules, expr_words, resolve_rulebase
@@ -703,6 +704,11 @@ class _Parser(TokenCursor):
         for var in list(self.vars.values()):
             if var.kind != "input":
                 continue
+            for t in [t for t in var.terms if t.shape == "singleton" and t.name in named]:
+                self.error(f"FCL term '{t.name}' of input '{var.name}' is a point ({t.params[0]:g}: 1 there and 0 "
+                           "elsewhere, as jFuzzyLogic reads a number as a term), which fuzzyc's inputs cannot "
+                           "hold, and a rule names it", t.where,
+                           "give the term width (for a category, a triangle from the value before to the one after)")
             for t in [t for t in var.terms if t.shape == "singleton" and t.name not in named]:
                 self.src.warn(f"FCL term '{t.name}' of input '{var.name}' is a point ({t.params[0]:g}: 1 there "
                               "and 0 elsewhere), which fuzzyc's inputs cannot hold; no rule names it, so it is "
@@ -711,6 +717,23 @@ class _Parser(TokenCursor):
             if not var.terms and var.name not in named:
                 self.src.warn(f"FCL input '{var.name}' has no terms left; left out", var.where)
                 del self.vars[var.name]
+
+    def _weighted_over_areas(self) -> None:
+        """METHOD COGS (COGSS) over an output of area terms only: jFuzzyLogic's COGS is the
+        weighted average of singletons (DefuzzifierCenterOfGravitySingletons), jfuzzyqt's
+        the same (defuzzifiercenterofgravitysingletons.cpp); IEC 61131-7 has no Tsukamoto
+        inference (fuzzylite's FclExporter writes its Tsukamoto outputs as COGS over their
+        terms).  A located error at METHOD instead of the model check's."""
+        for var in self.vars.values():
+            method = var.settings.get("defuzzify")
+            if var.kind != "output" or not method or method[0] not in ("weighted_average", "weighted_sum") \
+                    or not var.terms or any(t.shape in POINT_SHAPES for t in var.terms):
+                continue
+            written = {"weighted_average": "COGS", "weighted_sum": "COGSS"}[method[0]]
+            self.error(f"FCL METHOD {written} (the weighted average of singletons) needs singleton terms, but "
+                       f"output '{var.name}' has area terms ({', '.join(t.name for t in var.terms)})", method[1],
+                       "COG takes the centroid of area terms; FCL has no Tsukamoto inference (fuzzylite's "
+                       "FclExporter writes its Tsukamoto outputs as COGS over their terms)")
 
     def _empty_terms(self, var: IVar) -> set[str]:
         """Terms that are 0 everywhere: a point list of zero degrees (jFuzzyLogic files
@@ -751,6 +774,7 @@ class _Parser(TokenCursor):
                 widen_to_points(self.src, var, [v for v in self.vars.values() if v.kind == "input"], False)
             empty[var.name] = self._empty_terms(var)
         self._drop_point_inputs()
+        self._weighted_over_areas()
         rules = []
         for number, body in self.rule_slices:
             end = Token("eof", "", body[-1].where if body else self.tok.where)
