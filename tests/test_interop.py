@@ -872,3 +872,30 @@ def test_fcl_default_outside_the_span_of_the_terms_widens_the_universe():
     # with a RANGE the default must lie in it, as before
     got, at, _ = error_of(import_fcl, fcl(X_Y.replace("DEFAULT := 0;", "DEFAULT := 3;")), "t.fcl")
     assert got.startswith("default 3 of 'y' is outside the universe 0 .. 1") and at == (12, 16)
+
+
+def test_fcl_statements_without_semicolon_end_at_the_next_statement():
+    # jfuzzyqt's FCLParser and ridderware's JFuzzy read FCL line by line: no ';' after METHOD, ACCU, AND, ACT
+    body = X_Y.replace("METHOD : COG;", "METHOD : COG").replace("DEFAULT := 0;", "DEFAULT := 0.5")
+    text, warnings = import_fcl_with_warnings(fcl(body, extra="    ACT : PROD\n"), "t.fcl")
+    rb = rb_of(text)
+    assert rb.output("y").default == 0.5 and rb.inference.implication == "product" and len(rb.rules) == 1
+    assert sorted((w.span.line, w.message) for w in warnings if "';'" in w.message) == [
+        (11, "FCL: METHOD is not closed with ';'; read up to the end of its line"),
+        (12, "FCL: DEFAULT is not closed with ';'; read up to the end of its line"),
+        (17, "FCL: ACT is not closed with ';'; read up to the end of its line")]
+
+
+def test_fcl_as_fuzzylites_exporter_writes_defaults_and_locks_and_iec_declaration_lists():
+    # fuzzylite's FclExporter: `DEFAULT := value | NC;` (lock-previous) and `LOCK : RANGE;` (lock-range)
+    body = X_Y.replace("DEFAULT := 0;", "DEFAULT := 0.25 | NC;\n    LOCK : RANGE;")
+    text, warnings = import_fcl_with_warnings(fcl(body, inputs="x, z"), "t.fcl")
+    assert rb_of(text).output("y").default == 0.25
+    assert any(w.message.startswith("FCL DEFAULT := 0.25 | NC of 'y': NC (keep the last value") for w in warnings)
+    assert any(w.message == "FCL input 'z' has no terms and no rule names it; left out" for w in warnings)
+    # LOCK : RANGE forbids widening the range to hold a term beyond it
+    singleton = body.replace("TERM b := (0, 0) (0.5, 1) (1, 0);", "TERM b := 2;").replace("COG", "COGS")
+    got, _, _ = error_of(import_fcl, fcl(singleton), "t.fcl")
+    assert got.startswith("FCL output 'y' locks its range 0 .. 1, but its terms reach 2 .. 2")
+    got, at, _ = error_of(import_fcl, fcl(X_Y.replace("DEFAULT := 0;", "LOCK : TIGHT;")), "t.fcl")
+    assert got == "FCL LOCK TIGHT is unknown (RANGE or VALID)" and at == (12, 12)

@@ -138,6 +138,11 @@ def _blank_comments(text: str, src: Source) -> str:
     return "".join(out)
 
 
+# keywords that end any statement, and those that begin one (a statement without its ';' ends there)
+_ENDS = {"end_var", "end_fuzzify", "end_defuzzify", "end_ruleblock", "end_function_block"}
+_STATEMENTS = {"term", "range", "method", "accu", "default", "lock", "rule", "and", "or", "act", "var_input",
+               "var_output", "fuzzify", "defuzzify", "ruleblock", "function_block"}
+
 # the words that end a name of several words (FCL's structure and rule keywords)
 _STRUCTURE = {"term", "range", "method", "accu", "default", "lock", "end_fuzzify", "end_defuzzify", "end_var",
               "var_input", "var_output", "fuzzify", "defuzzify", "ruleblock", "end_ruleblock",
@@ -196,6 +201,7 @@ class _Parser(TokenCursor):
         self.block: dict[str, tuple[str, Where]] = {}
         self.rule_slices: list[tuple[str, list[Token]]] = []
         self.degrees: dict[tuple[str, str], float] = {}  # SINGLETONS points of degree below 1 (ACT PROD)
+        self.locked: set[str] = set()  # outputs with LOCK : RANGE
         self.name = None
         self.where = None
 
@@ -240,11 +246,33 @@ class _Parser(TokenCursor):
             self.error(f"FCL: expected a number {context}, found {describe(self.tok)}", self.tok.where)
         return float(self.next().text)
 
+    def _starts_statement(self, k: int, line: int) -> bool:
+        """tokens[k] cannot belong to a statement begun on `line`: an END_ keyword, or,
+        on a later line, a statement's keyword (AND / OR / ACT / ACCU / METHOD with
+        their ':') or a declaration `name :`."""
+        t = self.tokens[k]
+        if t.is_(*_ENDS):
+            return True
+        if t.kind != "name" or t.where.line == line:
+            return False
+        after = self.tokens[k + 1] if k + 1 < len(self.tokens) else t
+        colon = after.kind == "op" and after.text in (":", ":=")
+        return t.is_(*_STATEMENTS) or colon
+
     def until_semicolon(self, context: str) -> list[Token]:
+        """A statement's tokens up to its ';'.  Without the ';' (jfuzzyqt's FCLParser
+        and ridderware's JFuzzy read FCL line by line and need none after METHOD, ACCU,
+        AND, ACT or a declaration) it ends where the next statement or an END_ keyword
+        begins, with a warning, instead of taking that statement in."""
         found = []
+        before = self.tokens[self.pos - 1] if self.pos else self.tok  # the statement's line: its keyword's
         while not (self.tok.kind == "op" and self.tok.text == ";"):
             if self.tok.kind == "eof":
                 self.error(f"FCL: {context} is not closed with ';'", found[0].where if found else self.tok.where)
+            if self._starts_statement(self.pos, before.where.line):
+                self.src.warn(f"FCL: {context} is not closed with ';'; read up to the end of its line",
+                              (found[-1] if found else before).where)
+                return found
             found.append(self.next())
         self.next()
         return found
@@ -329,9 +357,11 @@ class _Parser(TokenCursor):
         while not self.tok.is_("end_var"):
             if self.tok.kind == "eof":
                 self.error("FCL: VAR_INPUT/VAR_OUTPUT is not closed with END_VAR", self.tok.where)
-            name = self.expect_names("(a variable declaration)", ":")
-            if name.text in self.vars:
-                self.error(f"FCL variable '{name.text}' is declared twice", name.where)
+            names = [self.expect_names("(a variable declaration)", ":")]
+            while self.tok.kind == "op" and self.tok.text == "," and self.tokens[self.pos + 1].kind == "name":
+                self.next()  # IEC 61131-3 declares a list of names at once: `x, y : REAL;`
+                names.append(self.expect_names("(a variable declaration)", ":"))
+            name = names[-1]
             self.expect_op(":", f"after '{name.text}'")
             rest = self.until_semicolon(f"the declaration of '{name.text}'")
             if not rest or rest[0].kind != "name":
@@ -339,16 +369,22 @@ class _Parser(TokenCursor):
             if not rest[0].is_("real", "lreal", "int", "dint", "sint", "uint"):
                 self.error(f"FCL variable '{name.text}' has type {rest[0].text}; fuzzyc reads REAL variables",
                            rest[0].where)
-            self.vars[name.text] = IVar(name.text, kind, name.where)
-            self.raw_terms[name.text] = []
+            declared = None
             # jFuzzyLogic: name : REAL; with RANGE(lo .. hi) before the ';'
             texts = [t.text.upper() for t in rest]
             if "RANGE" in texts:
                 i = texts.index("RANGE")
-                self.declared_range[name.text] = self._range(rest[i + 1:], rest[i].where)
+                declared = self._range(rest[i + 1:], rest[i].where)
             if self.tok.is_("range"):  # jFuzzyLogic: `x : REAL; RANGE := (lo .. hi);`
                 where = self.next().where
-                self.declared_range[name.text] = self._range(self.until_semicolon("RANGE"), where)
+                declared = self._range(self.until_semicolon("RANGE"), where)
+            for n in names:
+                if n.text in self.vars:
+                    self.error(f"FCL variable '{n.text}' is declared twice", n.where)
+                self.vars[n.text] = IVar(n.text, kind, n.where)
+                self.raw_terms[n.text] = []
+                if declared is not None:
+                    self.declared_range[n.text] = declared
         self.next()
 
     def _range(self, tokens: list[Token], where: Where) -> tuple[float, float, Where]:
@@ -397,6 +433,11 @@ class _Parser(TokenCursor):
                 var.settings["aggregation"] = (self._accu(), t.where)
             elif is_output and t.is_("default"):
                 value = self._default_value()
+                if len(value) == 3 and value[0].kind == "num" and value[1].text == "|" and value[2].is_("nc"):
+                    # fuzzylite's FclExporter: `DEFAULT := value | NC;` for a default with lock-previous
+                    self.src.warn(f"FCL DEFAULT := {value[0].text} | NC of '{name.text}': NC (keep the last value "
+                                  "when no rule fires) is not supported; fuzzyc uses the default", value[2].where)
+                    value = value[:1]
                 if len(value) == 1 and value[0].kind == "num":
                     var.default = float(value[0].text)
                     var.default_where = value[0].where
@@ -408,10 +449,28 @@ class _Parser(TokenCursor):
                 else:
                     self.error("FCL DEFAULT takes a number or NC", value[0].where if value else t.where)
             elif is_output and t.is_("lock"):
-                self.error("FCL LOCK is not supported by fuzzyc", t.where)
+                self._lock(var, t)
             else:
                 self.error(f"FCL: unexpected {describe(t)} in {block.text.upper()} '{name.text}'", t.where)
         self.next()
+
+    def _lock(self, var: IVar, lock: Token) -> None:
+        """fuzzylite's FclExporter writes `LOCK : RANGE;` (lock-range), `LOCK : VALID;`
+        (lock-previous, fuzzylite 5) or both joined by '|': RANGE keeps the output in its
+        RANGE (fuzzyc's results always are; its terms may not be widened beyond it),
+        VALID has no equivalent (a warning, as FLL's lock-previous)."""
+        self.expect_op(":", "after LOCK")
+        words = [w for w in self.until_semicolon("LOCK") if not (w.kind == "op" and w.text == "|")]
+        for w in words:
+            if w.is_("range"):
+                self.locked.add(var.name)
+            elif w.is_("valid", "previous"):
+                self.src.warn(f"FCL LOCK : {w.text} of '{var.name}' (keep the last value when no rule fires) is not "
+                              "supported; fuzzyc uses the output's default", w.where)
+            else:
+                self.error(f"FCL LOCK {w.text} is unknown (RANGE or VALID)", w.where)
+        if not words:
+            self.error("FCL LOCK needs RANGE or VALID", lock.where)
 
     def _accu(self) -> str:
         self.expect_op(":", "after ACCU")
@@ -771,7 +830,8 @@ class _Parser(TokenCursor):
                 else:
                     var.terms.append(term)
             if var.kind == "output":
-                widen_to_points(self.src, var, [v for v in self.vars.values() if v.kind == "input"], False)
+                widen_to_points(self.src, var, [v for v in self.vars.values() if v.kind == "input"],
+                                var.name in self.locked)
             empty[var.name] = self._empty_terms(var)
         self._drop_point_inputs()
         self._weighted_over_areas()
