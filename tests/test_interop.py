@@ -463,6 +463,14 @@ def test_fll_fuzzylite_5_names_read_as_fuzzylite_6_reads_them():
         (9, "FLL 'accumulation'"), (18, "FLL 'activation: AlgebraicProduct'")]
 
 
+def test_fll_without_an_engine_line_is_named_after_the_file():
+    # fuzzylite 6's FllImporter::fromString reads a file with no `Engine:` line (the engine unnamed)
+    fuzzy, warnings = import_fll_with_warnings(FLL.replace("Engine: e\n", ""), "dir/plant.fll")
+    assert rb_of(fuzzy).name == "plant" and warnings[0].message.startswith("FLL: no 'Engine:' line")
+    got, at, rendered = error_of(import_fll, "# nothing\n", "e.fll")
+    assert got.startswith("FLL: no 'Engine:' line and no variables") and rendered.startswith("e.fll:1:1: error: ")
+
+
 def test_fll_default_nan_and_lock_previous_warn():
     text = FLL.replace("default: 0", "default: nan\n  lock-previous: true")
     fuzzy, warnings = import_fll_with_warnings(text, "e.fll")

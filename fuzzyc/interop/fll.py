@@ -415,7 +415,12 @@ class _Importer:
 
     def finish(self) -> str:
         if self.where is None:
-            self.error("FLL: no 'Engine:' line", None)
+            if not self.vars:
+                self.error("FLL: no 'Engine:' line and no variables (is this an FLL file?)", Where(1, 1))
+            # fuzzylite 6's FllImporter::fromString needs no Engine line (the engine stays unnamed)
+            self.where = Where(1, 1)
+            self.src.warn(f"FLL: no 'Engine:' line (fuzzylite reads the file so, the engine unnamed); the rule "
+                          f"base is named after the file, '{_stem(self.src.path)}'", self.where)
         for var in self.vars.values():
             if var.lo is None:
                 self.error(f"FLL variable '{var.name}' has no range", var.where)
