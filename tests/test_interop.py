@@ -907,3 +907,14 @@ def test_fcl_as_fuzzylites_exporter_writes_defaults_and_locks_and_iec_declaratio
     assert got.startswith("FCL output 'y' locks its range 0 .. 1, but its terms reach 2 .. 2")
     got, at, _ = error_of(import_fcl, fcl(X_Y.replace("DEFAULT := 0;", "LOCK : TIGHT;")), "t.fcl")
     assert got == "FCL LOCK TIGHT is unknown (RANGE or VALID)" and at == (12, 12)
+
+
+def test_fcl_without_accu_warns_that_jfuzzylogic_sums():
+    # jFuzzyLogic's RuleBlock.fclTree and jfuzzyqt's FCLParser take SUM when no ACCU is given; fuzzyc, MAX
+    text, warnings = import_fcl_with_warnings(fcl(X_Y), "t.fcl")
+    assert rb_of(text).inference.aggregation == "max"
+    assert [w.message for w in warnings if "ACCU" in w.message] == [
+        "FCL: no ACCU for output 'y'; fuzzyc takes MAX, where jFuzzyLogic and jfuzzyqt take SUM when none is "
+        "given: write ACCU to choose"]
+    _, warnings = import_fcl_with_warnings(fcl(X_Y, extra="    ACCU : MAX;\n"), "t.fcl")
+    assert not [w for w in warnings if "ACCU" in w.message]

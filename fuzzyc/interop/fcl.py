@@ -848,6 +848,11 @@ class _Parser(TokenCursor):
                 if var.kind == "output" and "aggregation" not in var.settings and \
                         var.settings.get("defuzzify", ("",))[0] in ("weighted_average", "weighted_sum"):
                     var.settings["aggregation"] = ("sum", var.settings["defuzzify"][1])
+                elif var.kind == "output" and "aggregation" not in var.settings and var.terms:
+                    # jFuzzyLogic's rule/RuleBlock.java fclTree starts from ruleAccumulationMethodType = "SUM",
+                    # jfuzzyqt's FCLParser::loadRuleBlock from "sum": a file written for them means SUM
+                    self.src.warn(f"FCL: no ACCU for output '{var.name}'; fuzzyc takes MAX, where jFuzzyLogic and "
+                                  "jfuzzyqt take SUM when none is given: write ACCU to choose", var.where)
         inference = merge_settings(self.src, [v for v in self.vars.values() if v.kind == "output"], self.block)
         if "and" in inference and "or" not in inference and inference["and"] in DUAL:
             inference["or"] = DUAL[inference["and"]]
