@@ -327,6 +327,8 @@ RuleBlock:
     (X_Y.replace("TERM a := (0, 0) (5, 1) (10, 0);", "TERM a := Triangle -5 5 10;"),
      "FCL term 'a' rises across the range bound 0", (6, 10)),
     (X_Y.replace("(* ", "") + "(* never closed", "FCL comment '(*' is never closed", (14, 1)),
+    (X_Y.replace("TERM a := (0, 0) (5, 1) (10, 0);", "TERM a := (0, 0) (e5, 1) (10, 0);"),
+     "FCL term 'a': 'e5' is not a number", (6, 23)),
     (X_Y.replace("TERM a := (0, 0) (5, 1) (10, 0);", "TERM a := 5;"),
      "FCL term 'a' of input 'x' is a point (5: 1 there and 0 elsewhere", (6, 10)),
     (X_Y.replace("METHOD : COG;", "METHOD : COGS;"), "FCL METHOD COGS (the weighted average of singletons) needs "

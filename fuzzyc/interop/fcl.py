@@ -649,6 +649,11 @@ class _Parser(TokenCursor):
             shape = [t.kind if t.kind != "op" else t.text for t in group]
             if shape != ["(", "num", ",", "num", ")"]:
                 where = group[0].where if group else tokens[-1].where
+                odd = next((t for t in group[1:4:2] if t.kind == "name"), None)
+                if shape[:1] == ["("] and odd is not None:  # e.g. (e5, 0.5): a name where a number goes
+                    self.error(f"{what}: '{odd.text}' is not a number (a point list is (x, degree) pairs of "
+                               "numbers; a variable there is jFuzzyLogic's membership with variables, which "
+                               "fuzzyc's fixed terms cannot hold)", odd.where)
                 self.error(f"{what}: a point list is (x, degree) pairs", where)
             points.append((float(group[1].text), float(group[3].text)))
             i += 5
