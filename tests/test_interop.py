@@ -327,6 +327,12 @@ RuleBlock:
     (X_Y.replace("TERM a := (0, 0) (5, 1) (10, 0);", "TERM a := Triangle -5 5 10;"),
      "FCL term 'a' rises across the range bound 0", (6, 10)),
     (X_Y.replace("(* ", "") + "(* never closed", "FCL comment '(*' is never closed", (14, 1)),
+    (X_Y.replace("TERM a := (0, 0) (5, 1) (10, 0);", "TERM a := (0, 0) (e5, 1) (10, 0);"),
+     "FCL term 'a': 'e5' is not a number", (6, 23)),
+    (X_Y.replace("TERM a := (0, 0) (5, 1) (10, 0);", "TERM a := 5;"),
+     "FCL term 'a' of input 'x' is a point (5: 1 there and 0 elsewhere", (6, 10)),
+    (X_Y.replace("METHOD : COG;", "METHOD : COGS;"), "FCL METHOD COGS (the weighted average of singletons) needs "
+     "singleton terms, but output 'y' has area terms (b)", (11, 14)),
 ])
 def test_fcl_errors(body, message, where):
     got, at, rendered = error_of(import_fcl, fcl(body), "t.fcl")
@@ -435,12 +441,36 @@ RuleBlock:
     ("a Triangle 0 5 10", "a Triangle 0 5 10 0.5", "FLL term 'a' has height 0.5", (5, 27)),
     ("  term: a Triangle 0 5 10", "  term: a Triangle 0 5 10\n  what is this",
      "FLL: expected 'key: value', found 'what is this'", (6, 3)),
+    # fuzzylite 6's WeightedAverage TakagiSugeno evaluates an area term's membership at the degree
+    ("Centroid 100", "WeightedAverage TakagiSugeno",
+     "FLL WeightedAverage TakagiSugeno over the area terms of 'y' (b): fuzzylite evaluates", (10, 16)),
 ])
 def test_fll_errors(old, new, message, where):
     assert old in FLL
     got, at, rendered = error_of(import_fll, FLL.replace(old, new, 1), "e.fll")
     assert got.startswith(message), got
     assert at == where, rendered
+
+
+def test_fll_fuzzylite_5_names_read_as_fuzzylite_6_reads_them():
+    # fuzzylite 6's FllImporter: accumulation -> aggregation, RuleBlock activation: TNorm -> implication,
+    # lock-valid -> lock-previous
+    old = FLL.replace("aggregation: Maximum", "accumulation: Maximum").replace(
+        "implication: Minimum\n  activation: General", "activation: AlgebraicProduct").replace(
+        "default: 0", "default: 0\n  lock-valid: false")
+    fuzzy, warnings = import_fll_with_warnings(old, "e.fll")
+    new = FLL.replace("implication: Minimum", "implication: AlgebraicProduct")
+    assert semantic(fuzzyc.loads(fuzzy)) == semantic(fuzzyc.loads(import_fll(new, "e.fll")))
+    assert [(w.span.line, w.message.split(" is ")[0]) for w in warnings] == [
+        (9, "FLL 'accumulation'"), (18, "FLL 'activation: AlgebraicProduct'")]
+
+
+def test_fll_without_an_engine_line_is_named_after_the_file():
+    # fuzzylite 6's FllImporter::fromString reads a file with no `Engine:` line (the engine unnamed)
+    fuzzy, warnings = import_fll_with_warnings(FLL.replace("Engine: e\n", ""), "dir/plant.fll")
+    assert rb_of(fuzzy).name == "plant" and warnings[0].message.startswith("FLL: no 'Engine:' line")
+    got, at, rendered = error_of(import_fll, "# nothing\n", "e.fll")
+    assert got.startswith("FLL: no 'Engine:' line and no variables") and rendered.startswith("e.fll:1:1: error: ")
 
 
 def test_fll_default_nan_and_lock_previous_warn():
@@ -646,7 +676,7 @@ def test_fcl_fuzzylite_dialect_reads_in_fuzzylite_6_as_the_fll_export_does(fuzzy
 # what fuzzylite 6's FclExporter writes that fuzzyc's FCL import does not read, and why
 FUZZYLITE6_FCL_NOT_READ = {
     "function": "a membership degree",  # its Function terms go below 0 (the FLL import refuses them too)
-    "tsukamoto": "weighted_average needs singleton terms",  # FCL has no Tsukamoto: fuzzylite writes COGS
+    "tsukamoto": "COGS (the weighted average of singletons) needs singleton terms",  # FCL has no Tsukamoto
 }
 
 
@@ -796,3 +826,97 @@ def test_mutated_files_fail_only_with_compile_errors(name):
             load("".join(chars), "mutated")
         except fuzzyc.CompileError:
             pass
+
+
+# ---------------------------------------------------------------- FCL as other tools write it
+
+
+def test_fcl_names_of_several_words_as_ridderwares_jfuzzy_writes_them():
+    # its RuleBase.readFCL takes a name as the text up to ':', ':=', IS or the line's end
+    text, _ = import_fcl_with_warnings("""FUNCTION_BLOCK
+VAR_INPUT
+    Angle of Attack : REAL;
+END_VAR
+VAR_OUTPUT
+    Roll Angle : REAL;
+END_VAR
+FUZZIFY Angle of Attack
+    TERM Far Left := (-90, 1) (0, 0);
+    TERM Far Right := (0, 0) (90, 1);
+END_FUZZIFY
+DEFUZZIFY Roll Angle
+    TERM Hard Left := (-30, 1) (0, 0);
+    TERM Hard Right := (0, 0) (30, 1);
+    METHOD : COG;
+    DEFAULT := 0.0;
+END_DEFUZZIFY
+RULEBLOCK
+    AND : MIN;
+    RULE 1 : IF Angle of Attack IS Far Left THEN Roll Angle IS Hard Left WITH 0.5;
+    RULE 2 : IF Angle of Attack IS NOT Far Left THEN Roll Angle IS Hard Right;
+END_RULEBLOCK
+END_FUNCTION_BLOCK
+""", "fly.fcl")
+    rb = rb_of(text)
+    assert [v.name for v in rb.inputs] == ["Angle_of_Attack"] and [v.name for v in rb.outputs] == ["Roll_Angle"]
+    assert [t.name for t in rb.input("Angle_of_Attack").terms] == ["Far_Left", "Far_Right"]
+    assert [fuzzyc.model.expr_text(r.antecedent) for r in rb.rules] == [
+        "Angle_of_Attack is Far_Left", "Angle_of_Attack is not Far_Left"]
+    assert [r.weight for r in rb.rules] == [0.5, 1]
+    assert "variable 'Roll Angle' -> 'Roll_Angle'" in text  # the header lists the renames
+    # words that spell no declared name stay apart, so a missing IS is still reported as one
+    got, at, _ = error_of(import_fcl, fcl(X_Y, rules="RULE 1 : IF x a THEN y IS b;"), "t.fcl")
+    assert got == "FCL RULE 1: expected 'IS' after 'x', found 'a'" and at == (17, 19)
+
+
+def test_fcl_default_outside_the_span_of_the_terms_widens_the_universe():
+    # jFuzzyLogic's Variable.reset() sets an output to its DEFAULT, whatever its terms
+    body = X_Y.replace("    RANGE := (0 .. 1);\n    TERM b := (0, 0) (0.5, 1) (1, 0);",
+                       "    TERM b := 5;\n    TERM c := 25;").replace("METHOD : COG;", "METHOD : COGS;")
+    text, warnings = import_fcl_with_warnings(fcl(body, rules="RULE 1 : IF x IS a THEN y IS b;\n"
+                                                  "    RULE 2 : IF x IS NOT a THEN y IS c;"), "t.fcl")
+    y = rb_of(text).output("y")
+    assert (y.lo, y.hi, y.default) == (0, 25, 0)
+    assert any(w.message == "FCL DEFAULT 0 of 'y' lies outside the span of its terms, 5 .. 25; its universe "
+               "is widened to 0 .. 25 to hold it" and (w.span.line, w.span.column) == (12, 16) for w in warnings)
+    # with a RANGE the default must lie in it, as before
+    got, at, _ = error_of(import_fcl, fcl(X_Y.replace("DEFAULT := 0;", "DEFAULT := 3;")), "t.fcl")
+    assert got.startswith("default 3 of 'y' is outside the universe 0 .. 1") and at == (12, 16)
+
+
+def test_fcl_statements_without_semicolon_end_at_the_next_statement():
+    # jfuzzyqt's FCLParser and ridderware's JFuzzy read FCL line by line: no ';' after METHOD, ACCU, AND, ACT
+    body = X_Y.replace("METHOD : COG;", "METHOD : COG").replace("DEFAULT := 0;", "DEFAULT := 0.5")
+    text, warnings = import_fcl_with_warnings(fcl(body, extra="    ACT : PROD\n"), "t.fcl")
+    rb = rb_of(text)
+    assert rb.output("y").default == 0.5 and rb.inference.implication == "product" and len(rb.rules) == 1
+    assert sorted((w.span.line, w.message) for w in warnings if "';'" in w.message) == [
+        (11, "FCL: METHOD is not closed with ';'; read up to the end of its line"),
+        (12, "FCL: DEFAULT is not closed with ';'; read up to the end of its line"),
+        (17, "FCL: ACT is not closed with ';'; read up to the end of its line")]
+
+
+def test_fcl_as_fuzzylites_exporter_writes_defaults_and_locks_and_iec_declaration_lists():
+    # fuzzylite's FclExporter: `DEFAULT := value | NC;` (lock-previous) and `LOCK : RANGE;` (lock-range)
+    body = X_Y.replace("DEFAULT := 0;", "DEFAULT := 0.25 | NC;\n    LOCK : RANGE;")
+    text, warnings = import_fcl_with_warnings(fcl(body, inputs="x, z"), "t.fcl")
+    assert rb_of(text).output("y").default == 0.25
+    assert any(w.message.startswith("FCL DEFAULT := 0.25 | NC of 'y': NC (keep the last value") for w in warnings)
+    assert any(w.message == "FCL input 'z' has no terms and no rule names it; left out" for w in warnings)
+    # LOCK : RANGE forbids widening the range to hold a term beyond it
+    singleton = body.replace("TERM b := (0, 0) (0.5, 1) (1, 0);", "TERM b := 2;").replace("COG", "COGS")
+    got, _, _ = error_of(import_fcl, fcl(singleton), "t.fcl")
+    assert got.startswith("FCL output 'y' locks its range 0 .. 1, but its terms reach 2 .. 2")
+    got, at, _ = error_of(import_fcl, fcl(X_Y.replace("DEFAULT := 0;", "LOCK : TIGHT;")), "t.fcl")
+    assert got == "FCL LOCK TIGHT is unknown (RANGE or VALID)" and at == (12, 12)
+
+
+def test_fcl_without_accu_warns_that_jfuzzylogic_sums():
+    # jFuzzyLogic's RuleBlock.fclTree and jfuzzyqt's FCLParser take SUM when no ACCU is given; fuzzyc, MAX
+    text, warnings = import_fcl_with_warnings(fcl(X_Y), "t.fcl")
+    assert rb_of(text).inference.aggregation == "max"
+    assert [w.message for w in warnings if "ACCU" in w.message] == [
+        "FCL: no ACCU for output 'y'; fuzzyc takes MAX, where jFuzzyLogic and jfuzzyqt take SUM when none is "
+        "given: write ACCU to choose"]
+    _, warnings = import_fcl_with_warnings(fcl(X_Y, extra="    ACCU : MAX;\n"), "t.fcl")
+    assert not [w for w in warnings if "ACCU" in w.message]

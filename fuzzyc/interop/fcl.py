@@ -62,11 +62,12 @@ from .. import expression
 from .. import format as fmt
 from .. import model
 from ..diagnostics import Diagnostic
+from ..terms import POINT_SHAPES
 from ._common import (IRule, ITerm, IVar, Source, Where, build, check_term_shape, clip, finite, merge_settings,
                       points_shape, ramp, require_choice, widen_to_points)
 from ._export import conclusion_words, export_error, exported_rules, expr_words, resolve_rulebase
 from . import fll, jfuzzylogic
-from ._rules import RuleParser, Token, TokenCursor, describe, tokenize
+from ._rules import HEDGES, KEYWORDS, RuleParser, Token, TokenCursor, describe, tokenize
 
 # FCL operator names -> fuzzyc's (names fuzzyc has no choice for are reported as unsupported)
 AND = {"MIN": "min", "PROD": "product", "BDIF": "bounded_difference", "DPROD": "drastic_product",
@@ -137,6 +138,46 @@ def _blank_comments(text: str, src: Source) -> str:
     return "".join(out)
 
 
+# keywords that end any statement, and those that begin one (a statement without its ';' ends there)
+_ENDS = {"end_var", "end_fuzzify", "end_defuzzify", "end_ruleblock", "end_function_block"}
+_STATEMENTS = {"term", "range", "method", "accu", "default", "lock", "rule", "and", "or", "act", "var_input",
+               "var_output", "fuzzify", "defuzzify", "ruleblock", "function_block"}
+
+# the words that end a name of several words (FCL's structure and rule keywords)
+_STRUCTURE = {"term", "range", "method", "accu", "default", "lock", "end_fuzzify", "end_defuzzify", "end_var",
+              "var_input", "var_output", "fuzzify", "defuzzify", "ruleblock", "end_ruleblock",
+              "end_function_block", "rule", "act"} | KEYWORDS | HEDGES
+
+
+def _joined(parts: list[Token]) -> Token:
+    """One name token of several on a line: their words joined by single spaces."""
+    if len(parts) == 1:
+        return parts[0]
+    first, last = parts[0].where, parts[-1].where
+    return Token("name", " ".join(p.text for p in parts), Where(first.line, first.column,
+                                                                last.column + last.length - first.column))
+
+
+def _join_names(tokens: list[Token], known: set[str]) -> list[Token]:
+    """A rule's tokens with each run of names on one line that spells a declared
+    name of several words joined: ridderware's JFuzzy writes names with spaces (`IF
+    AoA IS Front Left THEN Roll Angle IS Hard Right`; its RuleBase.readFCL takes a
+    name as the text up to IS, AND, THEN or WITH).  Other runs stay as they are (a
+    missing IS is reported as before)."""
+    out: list[Token] = []
+    run: list[Token] = []
+    for t in tokens + [Token("eof", "", Where(0, 0))]:
+        if t.kind == "name" and not t.is_(*_STRUCTURE) and (not run or t.where.line == run[-1].where.line):
+            run.append(t)
+            continue
+        joined = _joined(run) if run else None
+        out += [joined] if joined is not None and joined.text in known else run
+        run = [t] if t.kind == "name" and not t.is_(*_STRUCTURE) else []
+        if not run:
+            out.append(t)
+    return out[:-1]
+
+
 class _Parser(TokenCursor):
     def __init__(self, text: str, path: str):
         self.src = Source(text, path, "FCL")
@@ -160,6 +201,7 @@ class _Parser(TokenCursor):
         self.block: dict[str, tuple[str, Where]] = {}
         self.rule_slices: list[tuple[str, list[Token]]] = []
         self.degrees: dict[tuple[str, str], float] = {}  # SINGLETONS points of degree below 1 (ACT PROD)
+        self.locked: set[str] = set()  # outputs with LOCK : RANGE
         self.name = None
         self.where = None
 
@@ -178,16 +220,59 @@ class _Parser(TokenCursor):
             self.error(f"FCL: expected a name {context}, found {describe(self.tok)}", self.tok.where)
         return self.next()
 
+    def expect_names(self, context: str, then: str | None = None) -> Token:
+        """A name, of several words when they follow on its line and then comes `then`
+        (':' or ':='), or, with no `then`, when they spell a declared variable:
+        ridderware's JFuzzy writes `Amplitude Slope : REAL;`, `FUZZIFY Amplitude Slope`
+        and `TERM Rear Left := ...` (its RuleBase.readFCL takes the text up to ':', to
+        ':=' or to the line's end).  The words are joined by single spaces (and renamed
+        like any invalid name); otherwise only the first is taken, as before."""
+        first = self.expect_name(context)
+        k = self.pos
+        while self.tokens[k].kind == "name" and self.tokens[k].where.line == first.where.line \
+                and not self.tokens[k].is_(*_STRUCTURE):
+            k += 1
+        if k == self.pos:
+            return first
+        joined = _joined([first] + self.tokens[self.pos:k])
+        after = self.tokens[k]
+        if (after.kind == "op" and after.text == then) if then else joined.text in self.vars:
+            self.pos = k
+            return joined
+        return first
+
     def expect_num(self, context: str) -> float:
         if self.tok.kind != "num":
             self.error(f"FCL: expected a number {context}, found {describe(self.tok)}", self.tok.where)
         return float(self.next().text)
 
+    def _starts_statement(self, k: int, line: int) -> bool:
+        """tokens[k] cannot belong to a statement begun on `line`: an END_ keyword, or,
+        on a later line, a statement's keyword (AND / OR / ACT / ACCU / METHOD with
+        their ':') or a declaration `name :`."""
+        t = self.tokens[k]
+        if t.is_(*_ENDS):
+            return True
+        if t.kind != "name" or t.where.line == line:
+            return False
+        after = self.tokens[k + 1] if k + 1 < len(self.tokens) else t
+        colon = after.kind == "op" and after.text in (":", ":=")
+        return t.is_(*_STATEMENTS) or colon
+
     def until_semicolon(self, context: str) -> list[Token]:
+        """A statement's tokens up to its ';'.  Without the ';' (jfuzzyqt's FCLParser
+        and ridderware's JFuzzy read FCL line by line and need none after METHOD, ACCU,
+        AND, ACT or a declaration) it ends where the next statement or an END_ keyword
+        begins, with a warning, instead of taking that statement in."""
         found = []
+        before = self.tokens[self.pos - 1] if self.pos else self.tok  # the statement's line: its keyword's
         while not (self.tok.kind == "op" and self.tok.text == ";"):
             if self.tok.kind == "eof":
                 self.error(f"FCL: {context} is not closed with ';'", found[0].where if found else self.tok.where)
+            if self._starts_statement(self.pos, before.where.line):
+                self.src.warn(f"FCL: {context} is not closed with ';'; read up to the end of its line",
+                              (found[-1] if found else before).where)
+                return found
             found.append(self.next())
         self.next()
         return found
@@ -272,9 +357,11 @@ class _Parser(TokenCursor):
         while not self.tok.is_("end_var"):
             if self.tok.kind == "eof":
                 self.error("FCL: VAR_INPUT/VAR_OUTPUT is not closed with END_VAR", self.tok.where)
-            name = self.expect_name("(a variable declaration)")
-            if name.text in self.vars:
-                self.error(f"FCL variable '{name.text}' is declared twice", name.where)
+            names = [self.expect_names("(a variable declaration)", ":")]
+            while self.tok.kind == "op" and self.tok.text == "," and self.tokens[self.pos + 1].kind == "name":
+                self.next()  # IEC 61131-3 declares a list of names at once: `x, y : REAL;`
+                names.append(self.expect_names("(a variable declaration)", ":"))
+            name = names[-1]
             self.expect_op(":", f"after '{name.text}'")
             rest = self.until_semicolon(f"the declaration of '{name.text}'")
             if not rest or rest[0].kind != "name":
@@ -282,16 +369,22 @@ class _Parser(TokenCursor):
             if not rest[0].is_("real", "lreal", "int", "dint", "sint", "uint"):
                 self.error(f"FCL variable '{name.text}' has type {rest[0].text}; fuzzyc reads REAL variables",
                            rest[0].where)
-            self.vars[name.text] = IVar(name.text, kind, name.where)
-            self.raw_terms[name.text] = []
+            declared = None
             # jFuzzyLogic: name : REAL; with RANGE(lo .. hi) before the ';'
             texts = [t.text.upper() for t in rest]
             if "RANGE" in texts:
                 i = texts.index("RANGE")
-                self.declared_range[name.text] = self._range(rest[i + 1:], rest[i].where)
+                declared = self._range(rest[i + 1:], rest[i].where)
             if self.tok.is_("range"):  # jFuzzyLogic: `x : REAL; RANGE := (lo .. hi);`
                 where = self.next().where
-                self.declared_range[name.text] = self._range(self.until_semicolon("RANGE"), where)
+                declared = self._range(self.until_semicolon("RANGE"), where)
+            for n in names:
+                if n.text in self.vars:
+                    self.error(f"FCL variable '{n.text}' is declared twice", n.where)
+                self.vars[n.text] = IVar(n.text, kind, n.where)
+                self.raw_terms[n.text] = []
+                if declared is not None:
+                    self.declared_range[n.text] = declared
         self.next()
 
     def _range(self, tokens: list[Token], where: Where) -> tuple[float, float, Where]:
@@ -306,7 +399,7 @@ class _Parser(TokenCursor):
     def fuzzify(self) -> None:
         block = self.next()
         is_output = block.is_("defuzzify")
-        name = self.expect_name(f"after {block.text}")
+        name = self.expect_names(f"after {block.text}")
         var = self.vars.get(name.text)
         kind = "VAR_OUTPUT" if is_output else "VAR_INPUT"
         if var is None or var.kind != ("output" if is_output else "input"):
@@ -317,7 +410,7 @@ class _Parser(TokenCursor):
             if t.kind == "eof":
                 self.error(f"FCL: {block.text.upper()} '{name.text}' is not closed with {end.upper()}", block.where)
             if t.is_("term"):
-                tname = self.expect_name("after TERM")
+                tname = self.expect_names("after TERM", ":=")
                 self.expect_op(":=", f"after TERM {tname.text}")
                 definition = self.until_semicolon(f"TERM {tname.text}")
                 self.raw_terms[name.text].append((tname, definition))
@@ -340,6 +433,11 @@ class _Parser(TokenCursor):
                 var.settings["aggregation"] = (self._accu(), t.where)
             elif is_output and t.is_("default"):
                 value = self._default_value()
+                if len(value) == 3 and value[0].kind == "num" and value[1].text == "|" and value[2].is_("nc"):
+                    # fuzzylite's FclExporter: `DEFAULT := value | NC;` for a default with lock-previous
+                    self.src.warn(f"FCL DEFAULT := {value[0].text} | NC of '{name.text}': NC (keep the last value "
+                                  "when no rule fires) is not supported; fuzzyc uses the default", value[2].where)
+                    value = value[:1]
                 if len(value) == 1 and value[0].kind == "num":
                     var.default = float(value[0].text)
                     var.default_where = value[0].where
@@ -351,10 +449,28 @@ class _Parser(TokenCursor):
                 else:
                     self.error("FCL DEFAULT takes a number or NC", value[0].where if value else t.where)
             elif is_output and t.is_("lock"):
-                self.error("FCL LOCK is not supported by fuzzyc", t.where)
+                self._lock(var, t)
             else:
                 self.error(f"FCL: unexpected {describe(t)} in {block.text.upper()} '{name.text}'", t.where)
         self.next()
+
+    def _lock(self, var: IVar, lock: Token) -> None:
+        """fuzzylite's FclExporter writes `LOCK : RANGE;` (lock-range), `LOCK : VALID;`
+        (lock-previous, fuzzylite 5) or both joined by '|': RANGE keeps the output in its
+        RANGE (fuzzyc's results always are; its terms may not be widened beyond it),
+        VALID has no equivalent (a warning, as FLL's lock-previous)."""
+        self.expect_op(":", "after LOCK")
+        words = [w for w in self.until_semicolon("LOCK") if not (w.kind == "op" and w.text == "|")]
+        for w in words:
+            if w.is_("range"):
+                self.locked.add(var.name)
+            elif w.is_("valid", "previous"):
+                self.src.warn(f"FCL LOCK : {w.text} of '{var.name}' (keep the last value when no rule fires) is not "
+                              "supported; fuzzyc uses the output's default", w.where)
+            else:
+                self.error(f"FCL LOCK {w.text} is unknown (RANGE or VALID)", w.where)
+        if not words:
+            self.error("FCL LOCK needs RANGE or VALID", lock.where)
 
     def _accu(self) -> str:
         self.expect_op(":", "after ACCU")
@@ -393,7 +509,8 @@ class _Parser(TokenCursor):
                 if number.kind not in ("num", "name"):
                     self.error(f"FCL: expected a rule number after RULE, found {describe(number)}", number.where)
                 self.expect_op(":", f"after RULE {number.text}")
-                self.rule_slices.append((number.text, self._rule_body(f"RULE {number.text}")))
+                known = set(self.vars) | {n.text for terms in self.raw_terms.values() for n, _ in terms}
+                self.rule_slices.append((number.text, _join_names(self._rule_body(f"RULE {number.text}"), known)))
             else:
                 self.error(f"FCL: unexpected {describe(t)} in the RULEBLOCK", t.where,
                            "expected AND, OR, ACT, ACCU or RULE")
@@ -532,6 +649,11 @@ class _Parser(TokenCursor):
             shape = [t.kind if t.kind != "op" else t.text for t in group]
             if shape != ["(", "num", ",", "num", ")"]:
                 where = group[0].where if group else tokens[-1].where
+                odd = next((t for t in group[1:4:2] if t.kind == "name"), None)
+                if shape[:1] == ["("] and odd is not None:  # e.g. (e5, 0.5): a name where a number goes
+                    self.error(f"{what}: '{odd.text}' is not a number (a point list is (x, degree) pairs of "
+                               "numbers; a variable there is jFuzzyLogic's membership with variables, which "
+                               "fuzzyc's fixed terms cannot hold)", odd.where)
                 self.error(f"{what}: a point list is (x, degree) pairs", where)
             points.append((float(group[1].text), float(group[3].text)))
             i += 5
@@ -563,6 +685,25 @@ class _Parser(TokenCursor):
         if lo == hi:
             return jfuzzylogic.degenerate_universe(self.src, var.name, lo, hi, var.where)
         return lo, hi
+
+    def _widen_to_default(self, var: IVar) -> None:
+        """An output with no RANGE whose DEFAULT lies outside the span of its terms
+        (`TERM cheap := 5; ... DEFAULT := 0;` over singletons 5 .. 25) is widened to
+        hold it, with a warning: jFuzzyLogic takes the default as it is, whatever the
+        terms (rule/Variable.java: reset() sets the value to the default, defuzzify()
+        keeps it when the defuzzifier gives NaN, no rule fired; jfuzzyqt's
+        FCLParser::loadDefuzzify reads it so too); the terms, and so every output
+        where a rule fires, stay the same.  With a
+        RANGE the default must lie in it (an error in the check)."""
+        if var.kind != "output" or var.default is None or var.name in self.declared_range:
+            return
+        if var.lo <= var.default <= var.hi:
+            return
+        lo, hi = min(var.lo, var.default), max(var.hi, var.default)
+        self.src.warn(f"FCL DEFAULT {var.default:g} of '{var.name}' lies outside the span of its terms, "
+                      f"{var.lo:g} .. {var.hi:g}; its universe is widened to {lo:g} .. {hi:g} to hold it",
+                      var.default_where or var.where)
+        var.lo, var.hi = lo, hi
 
     def _formula_span(self, definition: list[Token]) -> tuple[float, float]:
         """The values a FUNCTION term takes over its inputs' universes (sampled on a grid)."""
@@ -627,6 +768,11 @@ class _Parser(TokenCursor):
         for var in list(self.vars.values()):
             if var.kind != "input":
                 continue
+            for t in [t for t in var.terms if t.shape == "singleton" and t.name in named]:
+                self.error(f"FCL term '{t.name}' of input '{var.name}' is a point ({t.params[0]:g}: 1 there and 0 "
+                           "elsewhere, as jFuzzyLogic reads a number as a term), which fuzzyc's inputs cannot "
+                           "hold, and a rule names it", t.where,
+                           "give the term width (for a category, a triangle from the value before to the one after)")
             for t in [t for t in var.terms if t.shape == "singleton" and t.name not in named]:
                 self.src.warn(f"FCL term '{t.name}' of input '{var.name}' is a point ({t.params[0]:g}: 1 there "
                               "and 0 elsewhere), which fuzzyc's inputs cannot hold; no rule names it, so it is "
@@ -635,6 +781,23 @@ class _Parser(TokenCursor):
             if not var.terms and var.name not in named:
                 self.src.warn(f"FCL input '{var.name}' has no terms left; left out", var.where)
                 del self.vars[var.name]
+
+    def _weighted_over_areas(self) -> None:
+        """METHOD COGS (COGSS) over an output of area terms only: jFuzzyLogic's COGS is the
+        weighted average of singletons (DefuzzifierCenterOfGravitySingletons), jfuzzyqt's
+        the same (defuzzifiercenterofgravitysingletons.cpp); IEC 61131-7 has no Tsukamoto
+        inference (fuzzylite's FclExporter writes its Tsukamoto outputs as COGS over their
+        terms).  A located error at METHOD instead of the model check's."""
+        for var in self.vars.values():
+            method = var.settings.get("defuzzify")
+            if var.kind != "output" or not method or method[0] not in ("weighted_average", "weighted_sum") \
+                    or not var.terms or any(t.shape in POINT_SHAPES for t in var.terms):
+                continue
+            written = {"weighted_average": "COGS", "weighted_sum": "COGSS"}[method[0]]
+            self.error(f"FCL METHOD {written} (the weighted average of singletons) needs singleton terms, but "
+                       f"output '{var.name}' has area terms ({', '.join(t.name for t in var.terms)})", method[1],
+                       "COG takes the centroid of area terms; FCL has no Tsukamoto inference (fuzzylite's "
+                       "FclExporter writes its Tsukamoto outputs as COGS over their terms)")
 
     def _empty_terms(self, var: IVar) -> set[str]:
         """Terms that are 0 everywhere: a point list of zero degrees (jFuzzyLogic files
@@ -657,6 +820,7 @@ class _Parser(TokenCursor):
         empty = {}
         for var in sorted(self.vars.values(), key=lambda v: v.kind != "input"):  # FUNCTION outputs read inputs
             var.lo, var.hi = self._universe(var)
+            self._widen_to_default(var)
             for name, definition in self.raw_terms[var.name]:
                 term = self._term(var, name, definition, var.lo, var.hi)
                 if term is None:  # left out, with a warning
@@ -671,9 +835,11 @@ class _Parser(TokenCursor):
                 else:
                     var.terms.append(term)
             if var.kind == "output":
-                widen_to_points(self.src, var, [v for v in self.vars.values() if v.kind == "input"], False)
+                widen_to_points(self.src, var, [v for v in self.vars.values() if v.kind == "input"],
+                                var.name in self.locked)
             empty[var.name] = self._empty_terms(var)
         self._drop_point_inputs()
+        self._weighted_over_areas()
         rules = []
         for number, body in self.rule_slices:
             end = Token("eof", "", body[-1].where if body else self.tok.where)
@@ -687,6 +853,11 @@ class _Parser(TokenCursor):
                 if var.kind == "output" and "aggregation" not in var.settings and \
                         var.settings.get("defuzzify", ("",))[0] in ("weighted_average", "weighted_sum"):
                     var.settings["aggregation"] = ("sum", var.settings["defuzzify"][1])
+                elif var.kind == "output" and "aggregation" not in var.settings and var.terms:
+                    # jFuzzyLogic's rule/RuleBlock.java fclTree starts from ruleAccumulationMethodType = "SUM",
+                    # jfuzzyqt's FCLParser::loadRuleBlock from "sum": a file written for them means SUM
+                    self.src.warn(f"FCL: no ACCU for output '{var.name}'; fuzzyc takes MAX, where jFuzzyLogic and "
+                                  "jfuzzyqt take SUM when none is given: write ACCU to choose", var.where)
         inference = merge_settings(self.src, [v for v in self.vars.values() if v.kind == "output"], self.block)
         if "and" in inference and "or" not in inference and inference["and"] in DUAL:
             inference["or"] = DUAL[inference["and"]]
