@@ -20,7 +20,7 @@ from . import ir, model
 from .lower_maxima import LINEAR, MAX_SUMMED_RULES, TRAPEZOID_SHAPES
 from .reference import discrete_resolution
 
-AGGREGATIONS = ("max", "sum")  # the reference integrates these exactly (norms.LINEAR_AGGREGATIONS)
+AGGREGATIONS = ("max", "sum")  # of the linear aggregations (norms), all but the capped sums, whose cap the kinks here do not cut
 
 
 def applies(rb: model.RuleBase, var: model.Variable) -> bool:

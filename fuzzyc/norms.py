@@ -4,9 +4,9 @@ The names are fuzzyc's (the .fuzzy `inference` settings); the formulas are
 fuzzylite's, read from pyfuzzylite 8 (``fuzzylite/norm.py``), so that imported
 engines mean the same here.  Each takes two arrays of degrees in 0 .. 1.
 
-As implications only min/product, and as aggregations max/sum, keep the
-output set piecewise linear; the reference engine integrates the others by the
-midpoint rule (see `reference.discrete_resolution`).  As the AND of the
+As implications only min/product, and as aggregations max, sum and the capped
+sums (bounded and normalized: min(1, sum)), keep the output set piecewise linear;
+the reference engine integrates the others by the midpoint rule (see `reference.discrete_resolution`).  As the AND of the
 antecedents every t-norm here compiles to the rules strategy, folded in
 integers (`ir`, strength), as these formulas are.
 """
@@ -70,7 +70,10 @@ AGGREGATIONS = {**S_NORMS, "sum": np.add}
 
 # operators under which implied and aggregated sets of linear pieces stay linear
 LINEAR_IMPLICATIONS = ("min", "product")
-LINEAR_AGGREGATIONS = ("max", "sum")
+# the sums capped at 1: a bounded sum, and a normalized sum folded rule by rule, whose
+# (a + b) / max(1, a + b) is min(1, a + b) too: linear between the sum's kinks and where it crosses 1
+CAPPED_SUMS = ("bounded_sum", "normalized_sum")
+LINEAR_AGGREGATIONS = ("max", "sum") + CAPPED_SUMS
 
 
 def fold(operator, values):

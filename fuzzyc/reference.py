@@ -2,10 +2,11 @@
 
 It is the oracle that the fixed-point backends are measured against, so it
 takes no shortcuts.  Every output set is piecewise linear (clipped or scaled
-triangles and trapezoids, aggregated by max or sum), so instead of sampling it
-the engine finds every kink of the aggregated set -- term corners, the points
-where a clip level cuts a term, and where two clipped terms cross under max --
-and integrates exactly between consecutive kinks, where the set is linear.
+triangles and trapezoids, aggregated by max, sum or a sum capped at 1), so
+instead of sampling it the engine finds every kink of the aggregated set -- term
+corners, the points where a clip level cuts a term, where two clipped terms cross
+under max, and where a capped sum reaches 1 -- and integrates exactly between
+consecutive kinks, where the set is linear.
 Centroid, bisector and mean of maxima are therefore exact up to float rounding
 (about 1e-12 of the output range).
 
@@ -652,7 +653,10 @@ def _implied(term: model.Term, level: np.ndarray, y: np.ndarray, side: str, impl
 
 def _aggregate(pieces, y, side, inference) -> np.ndarray:
     values = [_implied(t, lv, y, side, inference.implication) for t, lv in pieces]
-    return np.maximum.reduce(values) if inference.aggregation == "max" else np.add.reduce(values)
+    if inference.aggregation == "max":
+        return np.maximum.reduce(values)
+    total = np.add.reduce(values)
+    return np.minimum(total, 1.0) if inference.aggregation in norms.CAPPED_SUMS else total
 
 
 def _highest(pieces, y, inference) -> np.ndarray:
@@ -678,6 +682,8 @@ def _kinks(pieces, lo: float, hi: float, inference) -> np.ndarray:
                 cuts.append(np.where(ok, xs[j] + t * (xs[j + 1] - xs[j]), lo))
     points = np.concatenate([np.tile(np.clip(static, lo, hi), (n, 1))] + [c[:, None] for c in cuts], axis=1)
     points = np.sort(points, axis=1)
+    if inference.aggregation in norms.CAPPED_SUMS:
+        return _where_sum_reaches_one(pieces, points, inference)
     if inference.aggregation != "max" or len(pieces) < 2:
         return points
     # under max, two implied sets may cross inside an interval: add each crossing
@@ -692,6 +698,18 @@ def _kinks(pieces, lo: float, hi: float, inference) -> np.ndarray:
             at = a + (b - a) * da / np.where(ok, da - db, 1.0)
         crossings.append(np.where(ok, at, lo))
     return np.sort(np.concatenate([points] + crossings, axis=1), axis=1)
+
+
+def _where_sum_reaches_one(pieces, points: np.ndarray, inference) -> np.ndarray:
+    """points (the sum's kinks) with each point between two of them where the sum
+    of the implied sets, linear there, crosses 1: the kinks of min(1, sum)."""
+    a, b = points[:, :-1], points[:, 1:]
+    ua = np.add.reduce([_implied(t, lv, a, "right", inference.implication) for t, lv in pieces]) - 1.0
+    ub = np.add.reduce([_implied(t, lv, b, "left", inference.implication) for t, lv in pieces]) - 1.0
+    ok = ua * ub < 0
+    with np.errstate(invalid="ignore", divide="ignore"):
+        at = a + (b - a) * ua / np.where(ok, ua - ub, 1.0)
+    return np.sort(np.concatenate([points, np.where(ok, at, points[:, :1])], axis=1), axis=1)
 
 
 def _overlapping(pieces):
