@@ -5,9 +5,9 @@ overlap, nest and touch freely, every inference setting of the rules strategy.  
 compiles table-driven (the rules strategy), and each well-posed one is within 0.5% of the
 exact reference, measured as `compile` measures it (verify.measure, its own points: what
 --max-error checks).  The mean of maxima under a
-curved or saturating aggregation (probabilistic or bounded sum) is ill-posed: the highest
-point of such a set moves by the output's width for a change of strengths below any degree
-resolution.  A sample is built in C (C == Python on every point) and on the CPU32 under qemu.
+curved aggregation (a probabilistic sum) is ill-posed: where several rules fire near 1 the
+highest point of such a set moves by the output's width for a change of strengths below any
+degree resolution.  A sample is built in C (C == Python on every point) and on the CPU32 under qemu.
 """
 
 from __future__ import annotations
@@ -23,7 +23,7 @@ from fuzzyc import build, m68k, verify
 from random_bases import random_base
 
 SEEDS = range(100)
-ILL_POSED = {("probabilistic_sum", "mean_of_maxima"), ("bounded_sum", "mean_of_maxima")}
+ILL_POSED = {("probabilistic_sum", "mean_of_maxima")}
 # of that class, within 0.5% all the same: 36, a probabilistic sum whose top is a triangle's
 # apex between two midpoints, which the sampled maxima see at the reference's grid points
 # beside the corners (60.8% of the range when they sampled the midpoints alone)
@@ -76,10 +76,10 @@ def test_every_well_posed_random_base_is_within_half_a_percent(part):
 
 
 def test_an_ill_posed_mean_of_maxima_is_refused_with_its_cause(run_cli, tmp_path):
-    # product implication, bounded sum, mean of maxima: its maxima are exact at the summed
-    # set's kinks, but at one point two peaks 0.0008 apart (0.8321 at B0_2's apex, 0.8313 at
-    # B0_1's) swap on the reference's own midpoint grid, which misses the narrow apex
-    text = random_base(7)
+    # min implication, probabilistic sum, mean of maxima: at one point B1_2's apex (0.99985 on
+    # the reference's midpoints) and B1_3's, concluded twice (1 - (1 - 0.99964)(1 - 0.545) =
+    # 0.99984), are within a Q15 step of each other, 21% of the range apart
+    text = random_base(3)
     inf = fuzzyc.loads(text, "r.fuzzy").rulebases[0].inference
     assert (inf.aggregation, inf.defuzzify) in ILL_POSED
     path = tmp_path / "r.fuzzy"
@@ -87,7 +87,7 @@ def test_an_ill_posed_mean_of_maxima_is_refused_with_its_cause(run_cli, tmp_path
     out = tmp_path / "out"
     result = run_cli("compile", path, "-o", out)
     assert result.returncode == 1 and not out.exists()
-    assert "more than --max-error 0.5%" in result.stderr and "exact maxima of the summed sets" in result.stderr
+    assert "more than --max-error 0.5%" in result.stderr and "ill-posed in fixed point" in result.stderr
     assert run_cli("compile", path, "-o", out, "--max-error", "100").returncode == 0
 
 

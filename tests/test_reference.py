@@ -446,6 +446,9 @@ def trapezoid_mu(y: np.ndarray, a, b, c, d) -> np.ndarray:
     return mu
 
 
+# the aggregations whose sets stay linear (norms.LINEAR_AGGREGATIONS), integrated kink by kink:
+# the capped sums' kinks include where the sum reaches 1
+AGGREGATIONS = ["max", "sum", "bounded_sum", "normalized_sum"]
 N_GRID = 10**6
 LO, HI = 0.0, 10.0
 H_STEP = (HI - LO) / N_GRID
@@ -460,14 +463,16 @@ def brute_force(strengths, implication: str, aggregation: str) -> tuple[np.ndarr
         mu = MU[target]
         sets.append(np.minimum(mu, s) if implication == "min" else mu * s)
     agg = np.maximum.reduce(sets) if aggregation == "max" else np.add.reduce(sets)
+    if aggregation in ("bounded_sum", "normalized_sum"):  # min(1, sum), folded rule by rule or not
+        agg = np.minimum(agg, 1.0)
     return agg, agg.sum() * H_STEP
 
 
 @pytest.mark.parametrize("implication", ["min", "product"])
-@pytest.mark.parametrize("aggregation", ["max", "sum"])
+@pytest.mark.parametrize("aggregation", AGGREGATIONS)
 def test_centroid_matches_brute_force_integration(implication, aggregation):
     e = brute_engine(implication, aggregation)
-    rng = np.random.default_rng(["min", "product"].index(implication) * 2 + ["max", "sum"].index(aggregation))
+    rng = np.random.default_rng(["min", "product"].index(implication) * 4 + AGGREGATIONS.index(aggregation))
     for _ in range(8):
         # a random firing situation: u_i = mu_H(u_i) is rule i's strength; some rules silent
         u = rng.uniform(0, 1, len(TARGETS)) * (rng.uniform(0, 1, len(TARGETS)) < 0.7)
@@ -486,7 +491,7 @@ def test_centroid_matches_brute_force_integration(implication, aggregation):
 
 
 @pytest.mark.parametrize("implication", ["min", "product"])
-@pytest.mark.parametrize("aggregation", ["max", "sum"])
+@pytest.mark.parametrize("aggregation", AGGREGATIONS)
 def test_bisector_matches_brute_force_integration(implication, aggregation):
     e = brute_engine(implication, aggregation, "bisector")
     rng = np.random.default_rng(7 + len(implication) + 3 * len(aggregation))
@@ -499,3 +504,17 @@ def test_bisector_matches_brute_force_integration(implication, aggregation):
         expected = GRID[k]
         got = e.evaluate(u[None, :])[0, 0]
         assert abs(got - expected) <= H_STEP + 1e-9, (u, got, expected)
+
+
+@pytest.mark.parametrize("implication", ["min", "product"])
+@pytest.mark.parametrize("aggregation", ["bounded_sum", "normalized_sum"])
+def test_maxima_of_a_capped_sum_match_brute_force(implication, aggregation):
+    # T2 concluded twice at 0.6 and 0.7 (and its neighbours): the sum crosses 1 on T2's
+    # edges, and min(1, sum) is 1 between the crossings, which are the plateau's ends
+    u = np.array([0.3, 0.6, 0.5, 0.2, 0.4, 0.7])
+    agg, _ = brute_force(u, implication, aggregation)
+    top = agg >= 1.0 - 1e-12
+    for defuzzify, expected in [("mean_of_maxima", GRID[top].mean()), ("smallest_of_maxima", GRID[top][0]),
+                                ("largest_of_maxima", GRID[top][-1])]:
+        got = brute_engine(implication, aggregation, defuzzify).evaluate(u[None, :])[0, 0]
+        assert abs(got - expected) <= H_STEP + 1e-9, (defuzzify, got, expected)
