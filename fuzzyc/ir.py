@@ -372,6 +372,12 @@ floors for negative numbers too, written portably in C):
               together while d >= 2^16.  The pieces with r > l: smallest = the first l,
               largest = the last r, mean (M + L) / 2L; none: the first / last / rounded mean
               of the kinks with v >= ONE (V < ONE: as the sum above)
+              Probabilistic (sample_aggregation = "probabilistic_sum"): the value at a kink is
+              2^30 - P, P the product of the rules' ONE - v (v as the sum's term above) in
+              Q30 from P = 2^30, each factor c applied as ((P >> 15) c) + (((P & 0x7FFF) c)
+              >> 15) (at most P, so within 2^30); between kinks the product of linear
+              factors is log-concave, so least at a kink: V and the kinks at V as the sum's,
+              a segment being at V only if its midpoint (x_i + x_i+1) >> 1 is at V too
               Bisector (defuzzify = "bisector", max or sum aggregation, min or product
               implication; `lower_bisector`): each firing term (max: its level h, the true one
               times 2^lift) or rule (sum) implies a trapezoid a <= l <= r <= d of height H:

@@ -31,9 +31,10 @@ MAXIMA = ("mean_of_maxima", "smallest_of_maxima", "largest_of_maxima")
 TRAPEZOID_SHAPES = ("triangle", "trapezoid", "rectangle")
 MAX_SUMMED_RULES = 64  # summed maxima: the firing rules an evaluation keeps (on the stack) and sums at each kink
 LINEAR = ("min", "product")  # the implications whose sets the reference integrates by their kinks
-# aggregations folded rule by rule whose set is linear between kinks: the sum, and min(1, sum)
-# (a bounded sum, and a normalized sum folded rule by rule: (a + b) / max(1, a + b))
-SUMMED = ("sum", "bounded_sum", "normalized_sum")
+# aggregations folded rule by rule whose maxima lie at the sets' kinks: the sum and min(1, sum)
+# (a bounded sum, and a normalized sum folded rule by rule: (a + b) / max(1, a + b)), linear
+# between kinks, and the probabilistic sum 1 - prod(1 - v), least product at a kink (norms.KINKED_MAXIMA)
+SUMMED = ("sum", "bounded_sum", "normalized_sum", "probabilistic_sum")
 
 
 def applies(rb: model.RuleBase, var: model.Variable) -> bool:
@@ -51,7 +52,7 @@ def applies(rb: model.RuleBase, var: model.Variable) -> bool:
 
 # s-norms that are 1 only where an operand is 1: near where several rules fire at nearly 1, their
 # set is within a Q15 step of 1 over a wide stretch, where the reference's float64 still ranks it
-STRICT_SUMS = ("probabilistic_sum", "einstein_sum", "hamacher_sum")
+STRICT_SUMS = ("einstein_sum", "hamacher_sum")
 
 
 def why_not(rb: model.RuleBase, var: model.Variable) -> str:
@@ -84,7 +85,10 @@ def maxima_output(rb: model.RuleBase, var: model.Variable, common: dict,
     why = "exact maxima of the clipped terms' plateaus"
     if summed:
         why = "exact maxima of the summed sets, evaluated at their kinks" + (
-            "" if inf.aggregation == "sum" else f" ({inf.aggregation}: min(1, sum), to where the sum crosses 1)")
+            "" if inf.aggregation == "sum" else
+            " (probabilistic_sum: 1 - prod(1 - v) in Q30, its product least at a kink)"
+            if inf.aggregation == "probabilistic_sum" else
+            f" ({inf.aggregation}: min(1, sum), to where the sum crosses 1)")
     peaks = ()
     if inf.implication not in LINEAR:
         peaks = grid_peaks(var, discrete_resolution(var, inf))

@@ -74,6 +74,10 @@ LINEAR_IMPLICATIONS = ("min", "product")
 # (a + b) / max(1, a + b) is min(1, a + b) too: linear between the sum's kinks and where it crosses 1
 CAPPED_SUMS = ("bounded_sum", "normalized_sum")
 LINEAR_AGGREGATIONS = ("max", "sum") + CAPPED_SUMS
+# a probabilistic sum 1 - prod(1 - v) of linear sets curves between their kinks, but its maxima
+# lie on them: there prod(1 - v) is a product of linear factors >= 0, log-concave, so it is least
+# at an end of each interval (and constant on it where it is so at both ends and the middle)
+KINKED_MAXIMA = LINEAR_AGGREGATIONS + ("probabilistic_sum",)
 
 
 def fold(operator, values):

@@ -17,7 +17,8 @@ pyfuzzylite 8's fuzzylite/defuzzifier.py): a rule base with `resolution = N`
 outputs with curved terms (gaussian, bell, ...), and implication or aggregation
 operators that curve the set (einstein_product, probabilistic_sum, ...: see
 `norms`), which leave no kinks to integrate between: they take
-DEFAULT_RESOLUTION points.
+DEFAULT_RESOLUTION points.  The maxima of a probabilistic sum of linear sets are
+exact all the same: they lie at the set's kinks (norms.KINKED_MAXIMA).
 
 Inputs outside a universe are clamped to it, as the compiled controllers do.
 Everything is vectorised over a batch of input rows.
@@ -389,9 +390,13 @@ def discrete_resolution(var: model.Variable, inference: model.Inference) -> int 
         return inference.resolution
     if any(not terms.is_piecewise_linear(t.shape) for t in var.terms):
         return DEFAULT_RESOLUTION
-    if inference.implication not in norms.LINEAR_IMPLICATIONS or inference.aggregation not in norms.LINEAR_AGGREGATIONS:
-        return DEFAULT_RESOLUTION  # the implied or aggregated set is curved
-    return None
+    if inference.implication not in norms.LINEAR_IMPLICATIONS:
+        return DEFAULT_RESOLUTION  # the implied set is curved
+    if inference.aggregation in norms.LINEAR_AGGREGATIONS:
+        return None
+    if inference.defuzzify in _MAXIMA and inference.aggregation in norms.KINKED_MAXIMA:
+        return None  # the aggregated set is curved, but its maxima lie at its kinks
+    return DEFAULT_RESOLUTION
 
 
 # ---------------------------------------------------------------- discrete rule
@@ -513,6 +518,7 @@ def _discrete_rule(x: np.ndarray, y: np.ndarray, method: str) -> np.ndarray:
 # the maxima's reduction other than their mean: fuzzylite's SmallestOfMaximum and
 # LargestOfMaximum (FCL's LM and RM)
 _OF_MAXIMA = {"smallest_of_maxima": np.nanmin, "largest_of_maxima": np.nanmax}
+_MAXIMA = ("mean_of_maxima", *_OF_MAXIMA)
 
 
 # ---------------------------------------------------------------- singletons
@@ -652,11 +658,8 @@ def _implied(term: model.Term, level: np.ndarray, y: np.ndarray, side: str, impl
 
 
 def _aggregate(pieces, y, side, inference) -> np.ndarray:
-    values = [_implied(t, lv, y, side, inference.implication) for t, lv in pieces]
-    if inference.aggregation == "max":
-        return np.maximum.reduce(values)
-    total = np.add.reduce(values)
-    return np.minimum(total, 1.0) if inference.aggregation in norms.CAPPED_SUMS else total
+    return norms.fold(norms.AGGREGATIONS[inference.aggregation],
+                      [_implied(t, lv, y, side, inference.implication) for t, lv in pieces])
 
 
 def _highest(pieces, y, inference) -> np.ndarray:
@@ -764,10 +767,14 @@ def _bisector(a, width, ua, ub, area, total) -> np.ndarray:
 
 
 def _mean_of_maxima(points, a, b, ua, ub, pieces, inference) -> np.ndarray:
-    """Mean of the points where the set is highest: plateaus by length, else points."""
+    """Mean of the points where the set is highest: plateaus by length, else points.  A
+    plateau is at the top at both ends and in the middle (norms.KINKED_MAXIMA: a curved
+    set equal there is constant between)."""
     at_points = _highest(pieces, points, inference)
     top = at_points.max(axis=1)
     plateau = (np.abs(ua - top[:, None]) < _TOL) & (np.abs(ub - top[:, None]) < _TOL) & (b > a)
+    if inference.aggregation not in norms.LINEAR_AGGREGATIONS:
+        plateau &= np.abs(_aggregate(pieces, (a + b) / 2, "left", inference) - top[:, None]) < _TOL
     length = np.where(plateau, b - a, 0.0).sum(axis=1)
     middle = np.where(plateau, (b - a) * (a + b) / 2, 0.0).sum(axis=1)
     fresh = np.ones_like(points, dtype=bool)

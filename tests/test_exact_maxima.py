@@ -182,6 +182,38 @@ def test_the_maxima_of_a_bounded_sum_are_exact(implication, aggregation):
     assert ReferenceEngine(rb).evaluate(np.array([[0.5, 1.0]]))[0] == pytest.approx([5, 3, 7], abs=1e-3)
 
 
+@pytest.mark.parametrize("implication", ["min", "product"])
+def test_the_maxima_of_a_probabilistic_sum_are_exact(implication):
+    # 1 - prod(1 - v) curves between the kinks, but its product is log-concave there, so its
+    # maxima are kinks (a plateau where a segment's middle is at the top too); the product in Q30
+    # ranks sets that Q15 would tie within a step of 1
+    text = bounded_text(implication, "probabilistic_sum")
+    controller, report = compiled_and_verified(text, samples=200)
+    assert [(o.method, o.sample_aggregation) for o in controller.outputs] == [("maxima", "probabilistic_sum")] * 3
+    assert report.mismatch_count == 0
+    for error in report.errors:  # the worst: two kinks whose sets tie to 1e-5 (a third of a Q15 step)
+        assert error.max_percent < 0.25, error
+    program = fuzzyc.loads(text, "s.fuzzy")
+    [(rb, controller)] = build.controllers(program, None)
+    from fuzzyc.verify import load_python_module, render
+
+    python = load_python_module(render(controller, "python")[f"{controller.name}.py"], controller.name)
+    steps = [float(i.step_num / i.step_den) for i in controller.inputs]
+    out_steps = np.array([float(o.step_num) / o.step_den for o in controller.outputs])
+    # x = 0.5, z = 1: medium twice at 1: 1 - (1 - mu)^2 is 1 on medium's plateau 4 .. 6;
+    # x = 0.49, z = 0.99: medium at 0.98 and 0.99, small at 0.02 and large at 0.01: on the
+    # plateau 1 - 0.02 0.01 (1 - small) or (1 - large), 2e-6 apart, a tie in Q15; under min
+    # small's clipped stretch (to 4.94) is the top: mean 4.46, not the plateau's 5
+    engine = ReferenceEngine(rb)
+    for x, z in [(0.5, 1.0), (0.49, 0.99)]:
+        raw = np.array([[round(x / steps[0]), round(z / steps[1])]])
+        got, exact = python.eval_raw(raw)[0] * out_steps, engine.evaluate(np.array([[x, z]]))[0]
+        assert got == pytest.approx(exact, abs=0.011), (x, z)
+    assert engine.evaluate(np.array([[0.5, 1.0]]))[0] == pytest.approx([5, 4, 6], abs=1e-9)
+    if implication == "min":
+        assert got[0] == pytest.approx(4.46, abs=0.011)
+
+
 def test_the_maxima_of_a_hamacher_sum_are_refused_with_their_cause(run_cli, write, tmp_path):
     """A Hamacher sum is 1 only where an implied set is 1, but where several rules fire near 1
     it is within a Q15 step of 1 over a wide stretch: compile's check refuses, saying so.  (With

@@ -578,23 +578,26 @@ def _random_program(seed: int):
     return fuzzyc.loads(text, f"random{seed}.fuzzy")
 
 
+# means of maxima whose sets, sampled at `resolution` midpoints, tie between far samples to the
+# last bit, where float rounding picks one in fuzzylite and another in the reference
+TIED_MAXIMA = {("probabilistic_sum", "mean_of_maxima"), ("bounded_sum", "mean_of_maxima")}
+
+
 @needs_fuzzylite
 def test_pyfuzzylite_matches_the_reference_engine_on_random_rule_bases():
     """Rule bases as users write them (tests/random_bases.py: 2-5 inputs, terms overlapping
     and nested freely, every inference setting of the corpus), not the paper's: with
     `resolution = 1000` the reference integrates by fuzzylite's midpoint rule, so
     fuzzylite 8 on the FLL export must give the same numbers to float rounding.  The
-    mean of maxima of a probabilistic or bounded sum is left out: its maxima are a
-    plateau whose samples tie to the last bit (test_random_bases.ILL_POSED); seeds
+    mean of maxima of a probabilistic or bounded sum is left out: on the midpoints its
+    maxima are a plateau whose samples tie to the last bit (TIED_MAXIMA); seeds
     0-99 and 100-399 were run, and the only other difference found was seed 275, where
     a triangle's peak falls on a midpoint and ties with a plateau (0.2% of range)."""
-    from test_random_bases import ILL_POSED
-
     checked = set()
     for seed in range(60):
         program = _random_program(seed)
         rb = program.rulebases[0]
-        if (rb.inference.aggregation, rb.inference.defuzzify) in ILL_POSED:
+        if (rb.inference.aggregation, rb.inference.defuzzify) in TIED_MAXIMA:
             continue
         x = np.random.default_rng(seed).uniform(-10, 10, (200, len(rb.inputs)))
         expected = _fuzzylite_outputs(export_fll(program), rb, x)

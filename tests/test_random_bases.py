@@ -2,12 +2,10 @@
 
 100 random bases from seeds: 2-5 inputs, 2-7 triangles or trapezoids per variable that
 overlap, nest and touch freely, every inference setting of the rules strategy.  Every one
-compiles table-driven (the rules strategy), and each well-posed one is within 0.5% of the
-exact reference, measured as `compile` measures it (verify.measure, its own points: what
---max-error checks).  The mean of maxima under a
-curved aggregation (a probabilistic sum) is ill-posed: where several rules fire near 1 the
-highest point of such a set moves by the output's width for a change of strengths below any
-degree resolution.  A sample is built in C (C == Python on every point) and on the CPU32 under qemu.
+compiles table-driven (the rules strategy), and each is within 0.5% of the exact reference,
+measured as `compile` measures it (verify.measure, its own points: what --max-error checks),
+but for THIN_FIRING, which compile refuses, saying why.  A sample is built in C (C == Python
+on every point) and on the CPU32 under qemu.
 """
 
 from __future__ import annotations
@@ -23,11 +21,9 @@ from fuzzyc import build, m68k, verify
 from random_bases import random_base
 
 SEEDS = range(100)
-ILL_POSED = {("probabilistic_sum", "mean_of_maxima")}
-# of that class, within 0.5% all the same: 36, a probabilistic sum whose top is a triangle's
-# apex between two midpoints, which the sampled maxima see at the reference's grid points
-# beside the corners (60.8% of the range when they sampled the midpoints alone)
-WELL_POSED_ALL_THE_SAME = {36}
+# refused: at their worst points every rule fires below two Q15 steps (4.8e-5, 2.7e-5) at the
+# edge of the rules' cover, where the output is a ratio of strengths that Q15 degrees round away
+THIN_FIRING = {4, 13}
 
 
 @functools.lru_cache(maxsize=None)
@@ -59,35 +55,29 @@ def test_every_random_base_compiles_table_driven(corpus):
 
 
 @pytest.mark.parametrize("part", range(4))
-def test_every_well_posed_random_base_is_within_half_a_percent(part):
-    """Compile's own check on every well-posed base, a quarter of the seeds a test (the
-    corpus is compiled once: _compiled keeps it)."""
-    errors, refused = {}, []
+def test_every_random_base_but_thin_firing_is_within_half_a_percent(part):
+    """Compile's own check on every base, a quarter of the seeds a test (the corpus is
+    compiled once: _compiled keeps it); THIN_FIRING's are beyond, as compile says."""
+    errors = {}
     for seed in SEEDS[part::4]:
         _, rb, controller = _compiled(seed)
-        inf = rb.inference
-        if (inf.aggregation, inf.defuzzify) in ILL_POSED and seed not in WELL_POSED_ALL_THE_SAME:
-            refused.append(seed)
-        else:
-            errors[seed] = _error(rb, controller)
+        errors[seed] = _error(rb, controller)
     beyond = {s: round(e, 2) for s, e in errors.items() if e > 0.5}
-    print(f"{len(errors) - len(beyond)} of {len(errors)} within 0.5%; beyond: {beyond}; refused class: {refused}")
-    assert not beyond, beyond
+    print(f"{len(errors) - len(beyond)} of {len(errors)} within 0.5%; beyond: {beyond}")
+    assert set(beyond) == THIN_FIRING & set(SEEDS[part::4]), beyond
 
 
-def test_an_ill_posed_mean_of_maxima_is_refused_with_its_cause(run_cli, tmp_path):
-    # min implication, probabilistic sum, mean of maxima: at one point B1_2's apex (0.99985 on
-    # the reference's midpoints) and B1_3's, concluded twice (1 - (1 - 0.99964)(1 - 0.545) =
-    # 0.99984), are within a Q15 step of each other, 21% of the range apart
-    text = random_base(3)
-    inf = fuzzyc.loads(text, "r.fuzzy").rulebases[0].inference
-    assert (inf.aggregation, inf.defuzzify) in ILL_POSED
+def test_thin_firing_is_refused_with_its_cause(run_cli, tmp_path):
+    # min implication, probabilistic sum, mean of maxima: at its worst point two rules fire at
+    # 2.7e-5 and 1.8e-5, both one Q15 step
+    text = random_base(13)
     path = tmp_path / "r.fuzzy"
     path.write_text(text)
     out = tmp_path / "out"
     result = run_cli("compile", path, "-o", out)
     assert result.returncode == 1 and not out.exists()
-    assert "more than --max-error 0.5%" in result.stderr and "ill-posed in fixed point" in result.stderr
+    assert "more than --max-error 0.5%" in result.stderr and "exact maxima of the summed sets" in result.stderr
+    assert "every rule fires below 2.7e-05 there, at the edge of the rules' cover" in result.stderr
     assert run_cli("compile", path, "-o", out, "--max-error", "100").returncode == 0
 
 

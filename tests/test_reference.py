@@ -465,6 +465,8 @@ def brute_force(strengths, implication: str, aggregation: str) -> tuple[np.ndarr
     agg = np.maximum.reduce(sets) if aggregation == "max" else np.add.reduce(sets)
     if aggregation in ("bounded_sum", "normalized_sum"):  # min(1, sum), folded rule by rule or not
         agg = np.minimum(agg, 1.0)
+    if aggregation == "probabilistic_sum":
+        agg = 1.0 - np.multiply.reduce([1.0 - v for v in sets])
     return agg, agg.sum() * H_STEP
 
 
@@ -518,3 +520,19 @@ def test_maxima_of_a_capped_sum_match_brute_force(implication, aggregation):
                                 ("largest_of_maxima", GRID[top][-1])]:
         got = brute_engine(implication, aggregation, defuzzify).evaluate(u[None, :])[0, 0]
         assert abs(got - expected) <= H_STEP + 1e-9, (defuzzify, got, expected)
+
+
+@pytest.mark.parametrize("implication", ["min", "product"])
+def test_maxima_of_a_probabilistic_sum_lie_at_its_kinks(implication):
+    # 1 - prod(1 - v) curves between the kinks, but prod(1 - v) is log-concave there, so the
+    # maxima are kinks: the reference takes them exactly (no midpoint rule), as a 10^6-cell grid
+    # finds them to a cell; at 0.6 / 0.7 no plateau, at 1 / 1 T2's apex alone is highest
+    for u in ([0.3, 0.6, 0.5, 0.2, 0.4, 0.7], [0.9, 1.0, 0.2, 0.6, 0.5, 1.0], [0.2, 0.35, 0.9, 0.9, 0.8, 0.3]):
+        u = np.array(u)
+        agg, _ = brute_force(u, implication, "probabilistic_sum")
+        top = agg >= agg.max() - 1e-14  # (a peak of 1 - (1 - mu)^2 is flat to 1e-9 over 1e-4)
+        for defuzzify, expected in [("mean_of_maxima", GRID[top].mean()), ("smallest_of_maxima", GRID[top][0]),
+                                    ("largest_of_maxima", GRID[top][-1])]:
+            e = brute_engine(implication, "probabilistic_sum", defuzzify)
+            got = e.evaluate(u[None, :])[0, 0]
+            assert abs(got - expected) <= 2 * H_STEP + 1e-9, (u, defuzzify, got, expected)

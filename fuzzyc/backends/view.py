@@ -106,7 +106,9 @@ def sampled_norms(c: ir.Controller) -> dict:
     (sampled_s_norms): their Q15 folds are emitted only then (ir: sampled); whether
     some maxima output tops its terms by such a t-norm (maxima_t_norms, ir: maxima),
     and then every output term's grid peak (0 for the other outputs' terms); whether
-    some sampled output reads its maxima at its samples' points (sampled_maxima)."""
+    some sampled output reads its maxima at its samples' points (sampled_maxima); whether
+    some maxima output is of a bounded (saturated_maxima) or probabilistic sum
+    (probabilistic_maxima, ir: maxima)."""
     sampled = [o for o in c.outputs if o.method == "sampled"]
     peaked = any(o.peaks for o in c.outputs if o.method == "maxima")
     return dict(sampled_t_norms=any(ir.SAMPLED_IMPLICATIONS[o.implication] >= 3 for o in sampled),
@@ -115,6 +117,8 @@ def sampled_norms(c: ir.Controller) -> dict:
                 sampled_maxima=any(o.sample_positions for o in sampled),  # their points (ir: sampled, maxima)
                 saturated_maxima=any(o.method == "maxima" and ir.SAMPLED_AGGREGATIONS[o.sample_aggregation] == 2
                                      for o in c.outputs),
+                probabilistic_maxima=any(o.method == "maxima" and o.sample_aggregation == "probabilistic_sum"
+                                         for o in c.outputs),
                 maxima_peaks=[p for o in c.outputs for p in (o.peaks or (0,) * len(o.terms))] if peaked else [])
 
 
