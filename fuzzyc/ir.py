@@ -372,19 +372,28 @@ floors for negative numbers too, written portably in C):
               together while d >= 2^16.  The pieces with r > l: smallest = the first l,
               largest = the last r, mean (M + L) / 2L; none: the first / last / rounded mean
               of the kinks with v >= ONE (V < ONE: as the sum above)
-              Bisector (defuzzify = "bisector", max or sum aggregation, min or product
-              implication; `lower_bisector`): each firing term (max: its level h, the true one
-              times 2^lift) or rule (sum) implies a trapezoid a <= l <= r <= d of height H:
-              max: H = h, (min) l = a + ((((h (b - a)) >> lift) + 2^14) >> 15), r = d - ((((h
-              (d - c)) >> lift) + 2^14) >> 15) (as the maxima's), (product) l = b, r = c;  sum:
-              from the rules' wide strengths w (Q30), k the least with (max w) >> k <= ONE,
-              H = w >> k, (min) l, r as under max at h = (w + 2^14) >> 15, lift 0 (product:
-              b, c), and the sum shift S the least with (sum of H) >> S <= ONE (max: none).
+              Bisector (defuzzify = "bisector", max, sum, bounded_sum or normalized_sum
+              aggregation, min or product implication; `lower_bisector`): each firing term
+              (max: its level h, the true one times 2^lift) or rule (the sums) implies a
+              trapezoid a <= l <= r <= d of height H: max: H = h, (min) l = a + ((((h (b - a))
+              >> lift) + 2^14) >> 15), r = d - ((((h (d - c)) >> lift) + 2^14) >> 15) (as the
+              maxima's), (product) l = b, r = c;  the sums: from the rules' wide strengths w
+              (Q30), k the least with (max w) >> k <= ONE, H = w >> k, (min) l, r as under max
+              at h = (w + 2^14) >> 15, lift 0 (product: b, c), the cap C = the sum of H (sum),
+              or min(that, (ONE << 15) >> k) (bounded_sum, normalized_sum: min(1, sum) folded
+              rule by rule; the true 1 in the heights' scale 2^-k Q30), and the sum shift S
+              the least with C >> S <= ONE (max: none).
               Kinks: every trapezoid's a, l, r, d, sorted without repeats; on each interval
               [x0, x1] of width W between neighbouring kinks each trapezoid with a < x1 and
               x0 < d is linear from u to v: rising (x1 <= l) u = (H (x0 - a) + ((l - a) >> 1))
               / (l - a), v likewise at x1; flat (x1 <= r) H, H; falling (H (d - x) + ((d - r)
-              >> 1)) / (d - r); the set there is (sum) one line (sum u) >> S to (sum v) >> S,
+              >> 1)) / (d - r); the set there is (sum) one line (sum u) >> S to (sum v) >> S
+              (capped: U = sum u, V = sum v both <= C, as always under sum: that line; both
+              >= C: C >> S to C >> S; else, the sum crossing C at the offset (the crossing
+              rounded to a Q14 step, the set C there) t = (E W + (D >> 1)) / D, D = |V - U|,
+              E = C - U (rising) or U - C (falling), both shifted right together while D >=
+              2^16, two pieces, min(U, C) >> S to C >> S over [0, t] and C >> S to min(V, C)
+              >> S over [t, W], the point of the first or second as below);
               or (max) their upper envelope: from the line highest at x0 (ties: the higher at
               x1), each next line the one ending higher (v_j > v) that overtakes it first, at
               t = (W (u - u_j) + (D >> 1)) / D, D = (v_j - v) + (u - u_j) (t = the current

@@ -1,12 +1,14 @@
 """The bisector of piecewise-linear sets, exact (ir: maxima, bisector).
 
 Where the reference engine integrates the aggregated set exactly (triangles,
-trapezoids and rectangles, min or product implication, max or sum aggregation,
-no `resolution = N`), the set is linear between kinks, and so is the compiled
-one: each firing term (max) or rule (sum) implies a trapezoid a <= l <= r <= d of
-height h (min: l and r where the term's edges meet h; product: b and c), the set
-is their upper envelope (max: its kinks are the corners and the crossings of the
-lines active between two corners) or their sum, and the bisector is solved in
+trapezoids and rectangles, min or product implication, max, sum, bounded_sum or
+normalized_sum aggregation, no `resolution = N`), the set is linear between kinks,
+and so is the compiled one: each firing term (max) or rule (the sums) implies a
+trapezoid a <= l <= r <= d of height h (min: l and r where the term's edges meet h;
+product: b and c), the set is their upper envelope (max: its kinks are the corners
+and the crossings of the lines active between two corners) or their sum (a bounded
+or normalized sum: min(1, sum), each interval between corners where the sum crosses
+1 split there, at the Q14 step nearest), and the bisector is solved in
 integers in the linear piece where the running area reaches half.  It takes the
 exact maxima method's IR (method "maxima", defuzzify "bisector"), which carries
 the terms' corners in Q14 and reads the levels (max) or the firing rules (sum).
@@ -16,17 +18,18 @@ below a midpoint rule's: `lower_sampled` keeps the other bisectors.
 
 from __future__ import annotations
 
-from . import ir, model
+from . import ir, model, norms
 from .lower_maxima import LINEAR, MAX_SUMMED_RULES, TRAPEZOID_SHAPES
 from .reference import discrete_resolution
 
-AGGREGATIONS = ("max", "sum")  # of the linear aggregations (norms), all but the capped sums, whose cap the kinks here do not cut
+AGGREGATIONS = norms.LINEAR_AGGREGATIONS  # max, sum and the capped sums: linear between kinks (and where a sum crosses 1)
 
 
 def applies(rb: model.RuleBase, var: model.Variable) -> bool:
     """Whether the exact bisector takes this output: a bisector of trapezoid terms under min
-    or product implication and max or sum aggregation (at most MAX_SUMMED_RULES rules
-    concluding it under sum), integrated exactly by the reference (no `resolution = N`)."""
+    or product implication and max, sum or a capped sum (bounded, normalized) aggregation
+    (at most MAX_SUMMED_RULES rules concluding it under the sums), integrated exactly by
+    the reference (no `resolution = N`)."""
     inf = rb.inference_for(var)
     if inf.defuzzify != "bisector" or not all(t.shape in TRAPEZOID_SHAPES for t in var.terms):
         return False
@@ -57,7 +60,8 @@ def bisector_output(rb: model.RuleBase, var: model.Variable, common: dict,
     inf = rb.inference_for(var)
     corners = tuple(tuple(round(p * (1 << ir.COORD_BITS)) for p in shape) for shape in shapes)
     why = ("exact bisector of the clipped terms' upper envelope, integrated kink by kink" if inf.aggregation == "max"
-           else "exact bisector of the summed sets, integrated kink by kink")
+           else "exact bisector of the summed sets, integrated kink by kink" + (
+               "" if inf.aggregation == "sum" else f" ({inf.aggregation}: min(1, sum), split where the sum crosses 1)"))
     if inf.implication == "product":
         why = why.replace("clipped", "scaled")
     return ir.Output(**common, method="maxima", corners=corners, implication=inf.implication,

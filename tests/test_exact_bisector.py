@@ -1,7 +1,8 @@
 """The exact bisector of piecewise-linear sets (ir: maxima, bisector; lower_bisector):
 hand-made outputs whose terms nest, overlap three deep, touch at one point and lie far
 apart, under max and sum aggregation, min and product implication, against the reference
-engine, C against Python; and the random bases whose sampled bisector compile refused."""
+engine, C against Python; sums capped at 1 (bounded, normalized) where they cross 1; and the
+random bases whose sampled bisector compile refused."""
 
 from __future__ import annotations
 
@@ -113,8 +114,12 @@ def test_the_report_says_which_bisector_is_exact_and_why_the_others_are_sampled(
     assert controller.outputs[1].why == "exact bisector of the summed sets, integrated kink by kink"
     bounded = text.replace("aggregation = sum", "aggregation = bounded_sum")
     [(_, controller)] = build.controllers(fuzzyc.loads(bounded, "b.fuzzy"), None)
+    assert controller.outputs[1].why == ("exact bisector of the summed sets, integrated kink by kink "
+                                         "(bounded_sum: min(1, sum), split where the sum crosses 1)")
+    probabilistic = text.replace("aggregation = sum", "aggregation = probabilistic_sum")
+    [(_, controller)] = build.controllers(fuzzyc.loads(probabilistic, "b.fuzzy"), None)
     assert controller.outputs[1].method == "sampled"
-    assert "no exact bisector under bounded_sum aggregation" in controller.outputs[1].why
+    assert "no exact bisector under probabilistic_sum aggregation" in controller.outputs[1].why
 
 
 def test_bisectors_beside_maxima_agree_c_and_python():
@@ -132,3 +137,83 @@ def test_the_random_bisectors_that_sampling_failed_pass_compiles_check(seed):
     assert all((o.method, o.defuzzify) == ("maxima", "bisector") for o in controller.outputs)
     _, errors = verify.measure(rb, controller)
     assert max(e.max_percent for e in errors) < 0.2, errors
+
+
+# capped sums (bounded_sum, normalized_sum: min(1, sum)): overlap, two terms whose sum crosses 1
+# on both sides of [4.5, 6.5] once p and q fire high; far, t0 and t2 overlapping on 0 .. 2.5
+# (their sum capped there) and t1 far off on 7.76 .. 10
+CAPPED = """rulebase c {{
+    inference {{ and = min  implication = {implication} }}
+    input p 0 .. 1 {{ term on = triangle(0, 1, 1) }}
+    input q 0 .. 1 {{ term on = triangle(0, 1, 1) }}
+    input r 0 .. 1 {{ term on = triangle(0, 1, 1) }}
+{outputs}
+    if p is on then {first}
+    if q is on then {second}
+    if r is on then {third}
+}}
+"""
+CAPPED_SHAPES = {
+    "overlap": ("trapezoid(1, 3, 6, 8)", "triangle(3, 6, 9)", "triangle(0, 1, 4)"),
+    "far": ("triangle(0, 1, 2)", "trapezoid(7.76, 7.8, 9, 10)", "trapezoid(0.5, 1, 1.5, 2.5)"),
+}
+
+
+def capped_text(implication: str, aggregations=("bounded_sum", "normalized_sum")) -> str:
+    names = [(name, aggregation) for name in CAPPED_SHAPES for aggregation in aggregations]
+    outputs = [OUTPUT.format(*CAPPED_SHAPES[name], name=f"{name}_{aggregation}", aggregation=aggregation)
+               for name, aggregation in names]
+    conclusions = {key: ", ".join(f"{n}_{a} is t{k}" for n, a in names)
+                   for key, k in (("first", 0), ("second", 1), ("third", 2))}
+    return CAPPED.format(implication=implication, outputs="\n".join(outputs), **conclusions)
+
+
+@pytest.mark.parametrize("implication", ["min", "product"])
+def test_the_bisector_of_a_bounded_sum_that_crosses_one_is_exact(implication):
+    """Overlapping terms at high strengths, so that their sum crosses 1 inside intervals between
+    corners: C == Python (with a plain sum beside the capped ones), and within 0.1% of the
+    range of the reference (verify's rule for far pieces whose areas tie), where the uncapped
+    sum's bisector lies further off."""
+    text = capped_text(implication, ("bounded_sum", "normalized_sum", "sum"))  # and a plain sum beside them
+    controller, report = compiled_and_verified(text, samples=200)
+    assert [(o.method, o.defuzzify) for o in controller.outputs] == [("maxima", "bisector")] * 6
+    assert report.mismatch_count == 0  # C == Python, batch and one row
+    assert max(e.max_percent for e in report.errors) < 0.1, report.errors
+    [(rb, controller)] = build.controllers(fuzzyc.loads(text, "c.fuzzy"), None)
+    python = verify.load_python_module(verify.render(controller, "python")[f"{controller.name}.py"], controller.name)
+    rng = np.random.default_rng(2)
+    raw = np.round((0.6 + 0.4 * rng.random((300, 3))) * 1000).astype(np.int64)  # every rule at 0.6 .. 1
+    errors = verify.accuracy(rb, raw, python.eval_raw(raw))
+    assert max(e.max_percent for e in errors) < 0.1, errors
+    # the cap matters there: the plain sum's bisector of overlap is off by more than 1% somewhere
+    summed = capped_text(implication, ("sum",))
+    [(rb_sum, _)] = build.controllers(fuzzyc.loads(summed, "c.fuzzy"), None)
+    capped = ReferenceEngine(rb).evaluate(raw * 0.001)[:, 0]
+    plain = ReferenceEngine(rb_sum).evaluate(raw * 0.001)[:, 0]
+    assert np.max(np.abs(capped - plain)) > 0.1
+
+
+@pytest.mark.parametrize("implication, firing", [("min", (800, 950, 800)), ("product", (800, 900, 850))])
+def test_a_bounded_sum_bisector_between_two_far_pieces_splits_the_exact_area(implication, firing, tmp_path):
+    """far: t0 and t2 fire at 0.8 or more on 0 .. 2.5, their sum capped at 1, against t1 on
+    7.76 .. 10: the half lies on t1's steep rising edge (7.76 .. 7.8), where the uncapped
+    sum's lies on the near piece (below 2.5); C == Python there."""
+    text = capped_text(implication)
+    [(rb, controller)] = build.controllers(fuzzyc.loads(text, "c.fuzzy"), None)
+    python = verify.load_python_module(verify.render(controller, "python")[f"{controller.name}.py"], controller.name)
+    raw = np.array([firing])
+    got = python.eval_raw(raw)[0] * 0.01
+    engine = ReferenceEngine(rb)
+    exact = engine.evaluate(raw * 0.001)[0]
+    [(rb_sum, _)] = build.controllers(fuzzyc.loads(capped_text(implication, ("sum",)), "c.fuzzy"), None)
+    assert ReferenceEngine(rb_sum).evaluate(raw * 0.001)[0][1] < 2.5
+    for j in (2, 3):  # far_bounded_sum, far_normalized_sum
+        assert 7.76 < exact[j] < 7.8
+        # half an output step (0.005) and a Q14 step (0.0006): on this steep edge an output
+        # step holds 0.2% of the area, so the point is held by its place, not its area share
+        assert got[j] == pytest.approx(exact[j], abs=0.0057)
+        share = engine.area_fraction(raw * 0.001, j, np.array([got[j] - 0.01, got[j] + 0.01]))
+        assert share[0] < 0.5 < share[1]
+    files = verify.render(controller, "c")
+    c_eval = verify.build_c(files, controller.name, len(controller.outputs), tmp_path)
+    assert (np.asarray(c_eval(raw)) == python.eval_raw(raw)).all()

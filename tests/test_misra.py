@@ -24,7 +24,7 @@ from conftest import ROOT, RULES
 from random_bases import random_base
 from test_centre_of_sums import SLIVERS, capped_slivers
 from test_compound_conditions import compound
-from test_exact_bisector import bisector_text, mixed_text
+from test_exact_bisector import bisector_text, capped_text, mixed_text
 from test_exact_maxima import bounded_text, maxima_text
 from test_hedged_conditions import TWICE
 from test_level_folds import HYBRID
@@ -60,9 +60,11 @@ EXTRA_BASES = {
     # the maxima of the other t-norms' tops (their grid peaks) and of a bounded sum (ir: maxima)
     "maxima_t_norm": maxima_text("nilpotent_minimum"),
     "maxima_bounded": bounded_text("min", "bounded_sum"),
-    # the exact bisectors of max and of summed sets (ir: maxima, bisector), alone and beside the maxima
+    # the exact bisectors of max and of summed sets (ir: maxima, bisector), alone and beside the maxima;
     "bisector_min": bisector_text("min"),
     "bisector_mixed": mixed_text("product"),
+    # and of sums capped at 1 where they cross it (bounded, normalized), beside a plain sum
+    "bisector_capped": capped_text("product", ("bounded_sum", "sum")),
     # the centre of sums of bounded differences: lifted under a Q15 AND, each power after its multiply
     "centre_bounded": SLIVERS,
     # sampled beside that centre of sums, taken where the strengths sum to at most 1 (ir: sampled, below one)

@@ -113,8 +113,8 @@ def sampled_norms(c: ir.Controller) -> dict:
                 sampled_s_norms=any(ir.SAMPLED_AGGREGATIONS[o.sample_aggregation] >= 4 for o in sampled),
                 maxima_t_norms=peaked,
                 sampled_maxima=any(o.sample_positions for o in sampled),  # their points (ir: sampled, maxima)
-                saturated_maxima=any(o.method == "maxima" and ir.SAMPLED_AGGREGATIONS[o.sample_aggregation] == 2
-                                     for o in c.outputs),
+                saturated_maxima=any(o.method == "maxima" and o.defuzzify != "bisector"
+                                     and ir.SAMPLED_AGGREGATIONS[o.sample_aggregation] == 2 for o in c.outputs),
                 maxima_peaks=[p for o in c.outputs for p in (o.peaks or (0,) * len(o.terms))] if peaked else [])
 
 
@@ -166,10 +166,11 @@ def below_one(c: ir.Controller) -> bool:
 
 def bisector_view(c: ir.Controller) -> dict:
     """Whether some output takes the exact bisector (ir: maxima, bisector), under max or under
-    sum aggregation."""
+    a sum, and whether some sum is capped at 1 (capped_bisectors: bounded or normalized)."""
     bisectors = [o for o in c.outputs if o.method == "maxima" and o.defuzzify == "bisector"]
     return dict(bisectors=bool(bisectors), max_bisectors=any(o.sample_aggregation == "max" for o in bisectors),
-                sum_bisectors=any(o.sample_aggregation != "max" for o in bisectors))
+                sum_bisectors=any(o.sample_aggregation != "max" for o in bisectors),
+                capped_bisectors=any(ir.SAMPLED_AGGREGATIONS[o.sample_aggregation] == 2 for o in bisectors))
 
 
 def lifted_sets(c: ir.Controller) -> dict:
