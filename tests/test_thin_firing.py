@@ -28,8 +28,8 @@ CASES = {
     # (inference, output terms, method)
     "product, probabilistic sum, centroid": (
         "and = product implication = product aggregation = probabilistic_sum defuzzify = centroid", NESTED, "sampled"),
-    "product, bounded sum, bisector": (
-        "and = product implication = product aggregation = bounded_sum defuzzify = bisector", NESTED, "sampled"),
+    "product, bounded sum, bisector": (  # the exact bisector of min(1, sum), from the wide strengths too
+        "and = product implication = product aggregation = bounded_sum defuzzify = bisector", NESTED, "maxima"),
     "product, sum, bisector": (  # the exact bisector, which reads the rules' wide strengths itself
         "and = product implication = product aggregation = sum defuzzify = bisector", NESTED, "maxima"),
     "min, probabilistic sum, centroid": (
