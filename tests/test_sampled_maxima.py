@@ -61,7 +61,7 @@ def test_an_apex_between_midpoints_is_the_maximum(aggregation, method):
 # corners put twelve more sample points into the plateau's left half, which weigh only their
 # cells: the mean of maxima stays the plateau's middle (a mean of the points alone: 49.0)
 PLATEAU = """rulebase plateau {
-    inference { implication = min  aggregation = probabilistic_sum  defuzzify = mean_of_maxima }
+    inference { implication = min  aggregation = einstein_sum  defuzzify = mean_of_maxima }
     input u 0 .. 1000 { term on = trapezoid(0, 999, 1000, 1000) }
     input v 0 .. 1000 { term on = trapezoid(0, 999, 1000, 1000) }
     output y 0 .. 100 {
