@@ -2,10 +2,11 @@
 
 It is the oracle that the fixed-point backends are measured against, so it
 takes no shortcuts.  Every output set is piecewise linear (clipped or scaled
-triangles and trapezoids, aggregated by max or sum), so instead of sampling it
-the engine finds every kink of the aggregated set -- term corners, the points
-where a clip level cuts a term, and where two clipped terms cross under max --
-and integrates exactly between consecutive kinks, where the set is linear.
+triangles and trapezoids, aggregated by max, sum or a sum capped at 1), so
+instead of sampling it the engine finds every kink of the aggregated set -- term
+corners, the points where a clip level cuts a term, where two clipped terms cross
+under max, and where a capped sum reaches 1 -- and integrates exactly between
+consecutive kinks, where the set is linear.
 Centroid, bisector and mean of maxima are therefore exact up to float rounding
 (about 1e-12 of the output range).
 
@@ -16,7 +17,8 @@ pyfuzzylite 8's fuzzylite/defuzzifier.py): a rule base with `resolution = N`
 outputs with curved terms (gaussian, bell, ...), and implication or aggregation
 operators that curve the set (einstein_product, probabilistic_sum, ...: see
 `norms`), which leave no kinks to integrate between: they take
-DEFAULT_RESOLUTION points.
+DEFAULT_RESOLUTION points.  The maxima of a probabilistic sum of linear sets are
+exact all the same: they lie at the set's kinks (norms.KINKED_MAXIMA).
 
 Inputs outside a universe are clamped to it, as the compiled controllers do.
 Everything is vectorised over a batch of input rows.
@@ -388,9 +390,13 @@ def discrete_resolution(var: model.Variable, inference: model.Inference) -> int 
         return inference.resolution
     if any(not terms.is_piecewise_linear(t.shape) for t in var.terms):
         return DEFAULT_RESOLUTION
-    if inference.implication not in norms.LINEAR_IMPLICATIONS or inference.aggregation not in norms.LINEAR_AGGREGATIONS:
-        return DEFAULT_RESOLUTION  # the implied or aggregated set is curved
-    return None
+    if inference.implication not in norms.LINEAR_IMPLICATIONS:
+        return DEFAULT_RESOLUTION  # the implied set is curved
+    if inference.aggregation in norms.LINEAR_AGGREGATIONS:
+        return None
+    if inference.defuzzify in _MAXIMA and inference.aggregation in norms.KINKED_MAXIMA:
+        return None  # the aggregated set is curved, but its maxima lie at its kinks
+    return DEFAULT_RESOLUTION
 
 
 # ---------------------------------------------------------------- discrete rule
@@ -512,6 +518,7 @@ def _discrete_rule(x: np.ndarray, y: np.ndarray, method: str) -> np.ndarray:
 # the maxima's reduction other than their mean: fuzzylite's SmallestOfMaximum and
 # LargestOfMaximum (FCL's LM and RM)
 _OF_MAXIMA = {"smallest_of_maxima": np.nanmin, "largest_of_maxima": np.nanmax}
+_MAXIMA = ("mean_of_maxima", *_OF_MAXIMA)
 
 
 # ---------------------------------------------------------------- singletons
@@ -651,8 +658,8 @@ def _implied(term: model.Term, level: np.ndarray, y: np.ndarray, side: str, impl
 
 
 def _aggregate(pieces, y, side, inference) -> np.ndarray:
-    values = [_implied(t, lv, y, side, inference.implication) for t, lv in pieces]
-    return np.maximum.reduce(values) if inference.aggregation == "max" else np.add.reduce(values)
+    return norms.fold(norms.AGGREGATIONS[inference.aggregation],
+                      [_implied(t, lv, y, side, inference.implication) for t, lv in pieces])
 
 
 def _highest(pieces, y, inference) -> np.ndarray:
@@ -678,6 +685,8 @@ def _kinks(pieces, lo: float, hi: float, inference) -> np.ndarray:
                 cuts.append(np.where(ok, xs[j] + t * (xs[j + 1] - xs[j]), lo))
     points = np.concatenate([np.tile(np.clip(static, lo, hi), (n, 1))] + [c[:, None] for c in cuts], axis=1)
     points = np.sort(points, axis=1)
+    if inference.aggregation in norms.CAPPED_SUMS:
+        return _where_sum_reaches_one(pieces, points, inference)
     if inference.aggregation != "max" or len(pieces) < 2:
         return points
     # under max, two implied sets may cross inside an interval: add each crossing
@@ -692,6 +701,18 @@ def _kinks(pieces, lo: float, hi: float, inference) -> np.ndarray:
             at = a + (b - a) * da / np.where(ok, da - db, 1.0)
         crossings.append(np.where(ok, at, lo))
     return np.sort(np.concatenate([points] + crossings, axis=1), axis=1)
+
+
+def _where_sum_reaches_one(pieces, points: np.ndarray, inference) -> np.ndarray:
+    """points (the sum's kinks) with each point between two of them where the sum
+    of the implied sets, linear there, crosses 1: the kinks of min(1, sum)."""
+    a, b = points[:, :-1], points[:, 1:]
+    ua = np.add.reduce([_implied(t, lv, a, "right", inference.implication) for t, lv in pieces]) - 1.0
+    ub = np.add.reduce([_implied(t, lv, b, "left", inference.implication) for t, lv in pieces]) - 1.0
+    ok = ua * ub < 0
+    with np.errstate(invalid="ignore", divide="ignore"):
+        at = a + (b - a) * ua / np.where(ok, ua - ub, 1.0)
+    return np.sort(np.concatenate([points, np.where(ok, at, points[:, :1])], axis=1), axis=1)
 
 
 def _overlapping(pieces):
@@ -746,10 +767,14 @@ def _bisector(a, width, ua, ub, area, total) -> np.ndarray:
 
 
 def _mean_of_maxima(points, a, b, ua, ub, pieces, inference) -> np.ndarray:
-    """Mean of the points where the set is highest: plateaus by length, else points."""
+    """Mean of the points where the set is highest: plateaus by length, else points.  A
+    plateau is at the top at both ends and in the middle (norms.KINKED_MAXIMA: a curved
+    set equal there is constant between)."""
     at_points = _highest(pieces, points, inference)
     top = at_points.max(axis=1)
     plateau = (np.abs(ua - top[:, None]) < _TOL) & (np.abs(ub - top[:, None]) < _TOL) & (b > a)
+    if inference.aggregation not in norms.LINEAR_AGGREGATIONS:
+        plateau &= np.abs(_aggregate(pieces, (a + b) / 2, "left", inference) - top[:, None]) < _TOL
     length = np.where(plateau, b - a, 0.0).sum(axis=1)
     middle = np.where(plateau, (b - a) * (a + b) / 2, 0.0).sum(axis=1)
     fresh = np.ones_like(points, dtype=bool)
