@@ -313,6 +313,18 @@ RuleBlock:
 # ---------------------------------------------------------------- errors, with their positions
 
 
+@pytest.mark.parametrize("term, points", [
+    ("Triangle -5 5 10", (0, 0.5, 5, 1, 10, 0)),  # rises across the lower bound
+    ("Triangle 0 15 20", (0, 0, 10, 2 / 3)),  # rises across the upper bound (no longer cut to a peak at 10)
+    ("Trapezoid -8 -6 -2 4", (0, 2 / 3, 4, 0, 10, 0)),  # falls across the lower bound
+])
+def test_a_term_crossing_a_bound_at_a_degree_between_0_and_1_imports_as_its_points_inside(term, points):
+    text, warnings = import_fcl_with_warnings(fcl(X_Y.replace("TERM a := (0, 0) (5, 1) (10, 0);", f"TERM a := {term};")), "t.fcl")
+    a = next(t for v in rb_of(text).inputs for t in v.terms if t.name == "a")
+    assert a.shape == "discrete" and a.params == pytest.approx(points)
+    assert any("crosses a bound of the range 0 .. 10" in w.message and w.span.line == 6 for w in warnings)
+
+
 @pytest.mark.parametrize("body, message, where", [
     (X_Y.replace("TERM a := (0, 0) (5, 1) (10, 0);", "TERM a := psigm 1 2 3 4;"),
      "FCL term 'a' uses psigm, which fuzzyc does not support yet", (6, 15)),
@@ -324,8 +336,6 @@ RuleBlock:
      "FCL term 'a': the points of a point list must not decrease in x", (6, 10)),
     (X_Y.replace("TERM a := (0, 0) (5, 1) (10, 0);", "TERM a := Triangle 0 5 10 0.5;"),
      "FCL term 'a' has height 0.5", (6, 31)),
-    (X_Y.replace("TERM a := (0, 0) (5, 1) (10, 0);", "TERM a := Triangle -5 5 10;"),
-     "FCL term 'a' rises across the range bound 0", (6, 10)),
     (X_Y.replace("(* ", "") + "(* never closed", "FCL comment '(*' is never closed", (14, 1)),
     (X_Y.replace("TERM a := (0, 0) (5, 1) (10, 0);", "TERM a := (0, 0) (e5, 1) (10, 0);"),
      "FCL term 'a': 'e5' is not a number", (6, 23)),

@@ -209,9 +209,12 @@ def points_shape(points: list[tuple[float, float]], lo: float, hi: float, src: S
 
 
 def clip(term: ITerm, lo: float, hi: float, src: Source, what: str) -> ITerm:
-    """A triangle or trapezoid that reaches beyond the universe, cut at its bounds
-    where that is exact: where the term is 0 or 1 at the bound (fuzzyc clamps
-    inputs, and output sets are integrated over the universe only)."""
+    """A triangle or trapezoid that reaches beyond the universe, cut at its bounds: to a
+    trapezoid where the term is 0 or 1 at each bound it crosses, else (an edge crossing a
+    bound at a degree strictly between 0 and 1: MATLAB and jFuzzyLogic allow any corners,
+    ANFIS writes such terms) to the point list of its corners inside the range and its
+    degrees at the bounds.  Either is the same function inside the range, which is all
+    that counts: fuzzyc clamps inputs, and output sets are integrated over the universe."""
     if term.shape not in ("triangle", "trapezoid"):
         return term
     p = term.params
@@ -220,16 +223,25 @@ def clip(term: ITerm, lo: float, hi: float, src: Source, what: str) -> ITerm:
         return term
     if d <= lo or a >= hi:
         src.error(f"{what} lies outside the range {lo:g} .. {hi:g}", term.where)
+
+    def degree(x: float) -> float:
+        if b <= x <= c:
+            return 1.0
+        if x <= a or x >= d:
+            return 0.0
+        return (x - a) / (b - a) if x < b else (d - x) / (d - c)
+
+    if 0.0 < degree(lo) < 1.0 or 0.0 < degree(hi) < 1.0:
+        # the corners inside the range (a vertical edge, a == b or c == d, keeps both of its points)
+        inner = [(x, m) for x, m in dict.fromkeys([(a, 0.0), (b, 1.0), (c, 1.0), (d, 0.0)]) if lo < x < hi]
+        points = [(lo, degree(lo)), *inner, (hi, degree(hi))]  # (a triangle's apex once)
+        src.warn(f"{what} crosses a bound of the range {lo:g} .. {hi:g} at a degree between 0 and 1; imported "
+                 "as the point list of its corners inside the range (the same function there)", term.where)
+        return ITerm(term.name, "discrete", tuple(v for point in points for v in point), term.where)
     if a < lo:
-        if b > lo:
-            src.error(f"{what} rises across the range bound {lo:g} (its degree there is between 0 and 1), "
-                      "which a triangle or trapezoid inside the range cannot represent", term.where)
         a = b = lo
         c = max(c, lo)
     if d > hi:
-        if c < hi:
-            src.error(f"{what} falls across the range bound {hi:g} (its degree there is between 0 and 1), "
-                      "which a triangle or trapezoid inside the range cannot represent", term.where)
         c = d = hi
         b = min(b, hi)
     src.warn(f"{what} reaches beyond the range {lo:g} .. {hi:g}; cut to trapezoid({a:g}, {b:g}, {c:g}, {d:g}), "

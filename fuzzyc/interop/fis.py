@@ -174,8 +174,7 @@ def import_fis_with_warnings(text: str, path: str = "<input>") -> tuple[str, lis
     rules = [_rule(src, line, number, inputs, outputs) for line, number in (rules_section[3] if rules_section else [])]
     name = _text(settings.get("Name", ("'imported'", 1))[0]) or "imported"
     for var in variables:
-        var.terms = [clip(_polyline_inside(src, t, var.lo, var.hi), var.lo, var.hi, src, f"FIS term '{t.name}'")
-                     for t in var.terms]
+        var.terms = [clip(t, var.lo, var.hi, src, f"FIS term '{t.name}'") for t in var.terms]
     return build(src, name, None, variables, [r for r in rules if r is not None], inference,
                  Where(system[2].get("Name", ("", 1))[1], 1)), src.warnings
 
@@ -260,38 +259,6 @@ def _variable(src: Source, kind: str, index: int, values, padded: list[Where]) -
             src.error(f"FIS term '{tname}': {mtype} takes {len(order)} parameters, not {len(numbers)}", where)
         var.terms.append(ITerm(tname, shape, tuple(numbers[i] for i in order), where))
     return var
-
-
-def _polyline_inside(src: Source, term: ITerm, lo: float, hi: float) -> ITerm:
-    """A trimf or trapmf that crosses a range bound where its degree is strictly between 0
-    and 1 (MATLAB allows any corners; ANFIS and the Fuzzy Logic Designer write such MFs) as
-    the point list of its corners inside the range and its degrees at the bounds: the
-    same function inside the range, which is all MATLAB evaluates (evalfis samples an
-    output from lo to hi; fuzzyc clamps inputs).  Other terms are returned as they are
-    (`clip` cuts the exact cases to a trapezoid)."""
-    if term.shape not in ("triangle", "trapezoid"):
-        return term
-    p = term.params
-    a, b, c, d = p if term.shape == "trapezoid" else (p[0], p[1], p[1], p[2])
-    if d <= lo or a >= hi or not a <= b <= c <= d:
-        return term
-
-    def degree(x: float) -> float:
-        if b <= x <= c:
-            return 1.0
-        if x <= a or x >= d:
-            return 0.0
-        return (x - a) / (b - a) if x < b else (d - x) / (d - c)
-
-    if not (0.0 < degree(lo) < 1.0 or 0.0 < degree(hi) < 1.0):  # also an edge crossing the far bound
-        return term
-
-    # the corners inside the range (a vertical edge, a == b or c == d, keeps both of its points)
-    inner = [(x, m) for x, m in ((a, 0.0), (b, 1.0), (c, 1.0), (d, 0.0)) if lo < x < hi]
-    points = [(lo, degree(lo)), *inner, (hi, degree(hi))]
-    src.warn(f"FIS term '{term.name}' crosses a bound of the range {lo:g} .. {hi:g} at a degree between 0 and 1; "
-             f"imported as the point list of its corners inside the range (the same function there)", term.where)
-    return ITerm(term.name, "discrete", tuple(v for point in points for v in point), term.where)
 
 
 def _linear(src: Source, term: ITerm, inputs: list[IVar]) -> ITerm:
