@@ -924,12 +924,12 @@ def test_fcl_as_fuzzylites_exporter_writes_defaults_and_locks_and_iec_declaratio
     assert got == "FCL LOCK TIGHT is unknown (RANGE or VALID)" and at == (12, 12)
 
 
-def test_fcl_without_accu_warns_that_jfuzzylogic_sums():
-    # jFuzzyLogic's RuleBlock.fclTree and jfuzzyqt's FCLParser take SUM when no ACCU is given; fuzzyc, MAX
+def test_fcl_without_accu_sums_as_jfuzzylogic_does():
+    # jFuzzyLogic's RuleBlock.fclTree and jfuzzyqt's FCLParser take SUM when no ACCU is given
     text, warnings = import_fcl_with_warnings(fcl(X_Y), "t.fcl")
-    assert rb_of(text).inference.aggregation == "max"
+    assert rb_of(text).inference.aggregation == "sum"
     assert [w.message for w in warnings if "ACCU" in w.message] == [
-        "FCL: no ACCU for output 'y'; fuzzyc takes MAX, where jFuzzyLogic and jfuzzyqt take SUM when none is "
+        "FCL: no ACCU for output 'y'; summed (ACCU SUM), as jFuzzyLogic and jfuzzyqt take it when none is "
         "given: write ACCU to choose"]
-    _, warnings = import_fcl_with_warnings(fcl(X_Y, extra="    ACCU : MAX;\n"), "t.fcl")
-    assert not [w for w in warnings if "ACCU" in w.message]
+    text, warnings = import_fcl_with_warnings(fcl(X_Y, extra="    ACCU : MAX;\n"), "t.fcl")
+    assert rb_of(text).inference.aggregation == "max" and not [w for w in warnings if "ACCU" in w.message]

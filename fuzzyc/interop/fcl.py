@@ -856,8 +856,9 @@ class _Parser(TokenCursor):
                 elif var.kind == "output" and "aggregation" not in var.settings and var.terms:
                     # jFuzzyLogic's rule/RuleBlock.java fclTree starts from ruleAccumulationMethodType = "SUM",
                     # jfuzzyqt's FCLParser::loadRuleBlock from "sum": a file written for them means SUM
-                    self.src.warn(f"FCL: no ACCU for output '{var.name}'; fuzzyc takes MAX, where jFuzzyLogic and "
-                                  "jfuzzyqt take SUM when none is given: write ACCU to choose", var.where)
+                    var.settings["aggregation"] = ("sum", var.where)
+                    self.src.warn(f"FCL: no ACCU for output '{var.name}'; summed (ACCU SUM), as jFuzzyLogic and "
+                                  "jfuzzyqt take it when none is given: write ACCU to choose", var.where)
         inference = merge_settings(self.src, [v for v in self.vars.values() if v.kind == "output"], self.block)
         if "and" in inference and "or" not in inference and inference["and"] in DUAL:
             inference["or"] = DUAL[inference["and"]]
