@@ -27,7 +27,7 @@ sys.path.insert(0, str(ROOT))
 import fuzzyc  # noqa: E402
 from fuzzyc import build, m68k  # noqa: E402
 from fuzzyc.backends.view import environment  # noqa: E402
-from fuzzyc.lower import _step  # noqa: E402
+from fuzzyc.lower_grid import _step  # noqa: E402
 from fuzzyc.reference import ReferenceEngine  # noqa: E402
 
 MARKS = [("zeroing", "zeroed store"), ("fuzzify", "/* fuzzify"), ("fire rules", "/* fire the candidate"),

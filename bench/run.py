@@ -89,7 +89,7 @@ sys.path.insert(0, str(ROOT))
 
 import fuzzyc  # noqa: E402
 from fuzzyc import build, m68k, verify  # noqa: E402
-from fuzzyc.lower import _raw_bounds  # noqa: E402
+from fuzzyc.lower_grid import _raw_bounds  # noqa: E402
 from fuzzyc.progress import Stages  # noqa: E402
 
 PLUGIN_SOURCE = Path("/work/shared/tools/qemu-insncount.c")

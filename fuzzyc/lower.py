@@ -36,6 +36,7 @@ import numpy as np
 from . import expression, ir, model, norms, reference, terms
 from .diagnostics import CompileError, Diagnostic, ERROR, Span
 from .lower_log import cell_rows, log_table, log_values
+from .lower_grid import _clamped_raw, _degrees_at_every_offset, _physical, _raw_bounds, _step
 from .lower_centroid import PolynomialUnsupported, area_scale, centroid_output, fits_int32, term_polynomial
 from .lower_bisector import applies as bisector_applies
 from .lower_bisector import bisector_output
@@ -106,32 +107,6 @@ def _check_names(rb: model.RuleBase, span: Span) -> None:
 
 
 # ---------------------------------------------------------------- raw units
-
-
-def _step(var: model.Variable) -> Fraction:
-    return Fraction(repr(var.resolution)).limit_denominator(10 ** 9)
-
-
-def _raw_bounds(var: model.Variable) -> tuple[int, int]:
-    step = _step(var)
-    return round(Fraction(repr(var.lo)) / step), round(Fraction(repr(var.hi)) / step)
-
-
-def _clamped_raw(var: model.Variable) -> np.ndarray:
-    lo, hi = _raw_bounds(var)
-    return np.arange(lo, hi + 1)
-
-
-def _physical(var: model.Variable, raw) -> np.ndarray:
-    """Physical value of raw units, clamped to the universe (as the engine clamps)."""
-    return np.clip(np.asarray(raw, dtype=float) * float(_step(var)), var.lo, var.hi)
-
-
-def _degrees_at_every_offset(var: model.Variable) -> np.ndarray:
-    """Each term's exact degree (terms x raw offsets) over the input's raw grid."""
-    lo, hi = _raw_bounds(var)
-    x = _physical(var, np.arange(lo, hi + 1))
-    return np.stack([t.membership(x) for t in var.terms])
 
 
 def _input_common(var: model.Variable, index: int) -> dict:

@@ -24,7 +24,8 @@ import numpy as np
 
 from . import ir, model, terms
 from .build import render
-from .lower import TABLE_TOLERANCE, _raw_bounds, _step
+from .lower import TABLE_TOLERANCE
+from .lower_grid import _raw_bounds, _step
 from .lower_maxima import MAXIMA
 from .reference import ControllerEngine, ReferenceEngine, discrete_resolution
 

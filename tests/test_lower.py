@@ -7,7 +7,8 @@ import pytest
 
 import fuzzyc
 from fuzzyc import build, ir
-from fuzzyc.lower import _physical, _raw_bounds, lower
+from fuzzyc.lower import lower
+from fuzzyc.lower_grid import _physical, _raw_bounds
 from fuzzyc.reference import _clipped, _corners
 
 from conftest import RULEBASE_FILES, compiled_and_verified
