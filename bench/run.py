@@ -227,7 +227,7 @@ def overlap_probes(controller, limit: int) -> tuple[np.ndarray, int]:
         ch = inp.chain
         g = np.arange(inp.raw_hi - inp.raw_lo + 1)
         if ch is None:  # a degree table (e.g. a B-spline) or corners: where two neighbours are most alike
-            from fuzzyc.lower import _table_degrees, trapezoid_degrees
+            from fuzzyc.lower_fuzzify import _table_degrees, trapezoid_degrees
 
             degrees = (trapezoid_degrees(inp.trapezoids, g) if inp.trapezoids is not None
                        else _table_degrees(inp.table, g, len(inp.terms)))

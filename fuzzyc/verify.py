@@ -24,7 +24,7 @@ import numpy as np
 
 from . import ir, model, terms
 from .build import render
-from .lower import TABLE_TOLERANCE
+from .lower_fuzzify import TABLE_TOLERANCE
 from .lower_grid import _raw_bounds, _step
 from .lower_maxima import MAXIMA
 from .reference import ControllerEngine, ReferenceEngine, discrete_resolution
@@ -208,7 +208,7 @@ def accuracy(rb: model.RuleBase, raw_in: np.ndarray, raw_out: np.ndarray) -> lis
     far = np.nonzero((error > steps_out).any(axis=1))[0]
     if isinstance(rb, model.RuleBase) and len(far):
         # where the exact answer hangs on a difference of strengths below the degree
-        # tables' resolution (lower.TABLE_TOLERANCE, 2^-11: a rule firing at 1e-4
+        # tables' resolution (lower_fuzzify.TABLE_TOLERANCE, 2^-11: a rule firing at 1e-4
         # instead of not at all, two maxima of a mean of maxima 1e-4 apart), no
         # compiled degree can resolve it: there the error is taken against the
         # reference with its strengths rounded to that resolution, and counted

@@ -108,7 +108,7 @@ def test_paper_rule_bases_take_the_rules_strategy():
 
 
 def test_bspline_inputs_get_a_degree_table_within_tolerance():
-    from fuzzyc.lower import TABLE_TOLERANCE, _table_degrees
+    from fuzzyc.lower_fuzzify import TABLE_TOLERANCE, _table_degrees
 
     rb, controller = _load(next(p for p in RULEBASE_FILES if p.stem == "contour_tracking_bspline"),
                            "contour_tracking_bspline")
@@ -165,7 +165,7 @@ def _curved_input(sigma: float):
 
 
 def test_a_curved_input_gets_an_interpolated_degree_table():
-    from fuzzyc.lower import TABLE_TOLERANCE, _table_degrees
+    from fuzzyc.lower_fuzzify import TABLE_TOLERANCE, _table_degrees
 
     table, g, exact = _curved_input(4)  # no term below 0.04: Q15 degrees
     assert not table.log
