@@ -381,8 +381,8 @@ def _size_report(controller) -> str:
     elif controller.strategy == "rules":
         for output in controller.outputs:
             lines.append(f"  {output.name}: {_method(controller, output)}")
-        if controller.wide_degrees:  # (ir: fuzzify, wide; lower._needs_wide_degrees)
-            from .lower import THIN_STEPS
+        if controller.wide_degrees:  # (ir: fuzzify, wide; lower_wide._needs_wide_degrees)
+            from .lower_wide import THIN_STEPS
 
             logs = [i.name for i in controller.inputs if i.table is not None and i.table.log]
             lines.append(f"  fuzzifiers: Q30 degrees, since some rule fires below {THIN_STEPS} Q15 steps where the rules "

@@ -32,7 +32,7 @@ floors for negative numbers too, written portably in C):
               (wide, Controller.wide_degrees: under AND = min or product where the rules leave some
               combination of one term per input uncovered, the rules beside it conclude
               different terms (or, with log tables, every term of an input is thin somewhere)
-              and some rule fires as thin as 16 Q15 steps, see lower._needs_wide_degrees; no
+              and some rule fires as thin as 16 Q15 steps, see lower_wide._needs_wide_degrees; no
               hedged or combined terms, no condition programs)
               every degree is Q30
               (0 .. 2^30) instead, ONE << 15 its 1 and 'is not' (ONE << 15) - degree:
@@ -60,7 +60,7 @@ floors for negative numbers too, written portably in C):
               above 55 << 10 beyond), and the degree within 2^-10 of the exact one plus a unit
               (2^-30) down to 2^-28 (below, within 1 + 2^-8 units)
               (scaled, Controller.log_scaled: AND = min or product, every input with terms on a log table,
-              every output normalised, no OR-ed rows or hedged conclusions; lower._log_scaled)
+              every output normalised, no OR-ed rows or hedged conclusions; lower_wide._log_scaled)
               each term's interpolated l first (LOG_ZERO for the terms off its row); then
               scale = the min over the rules of the max over their literals (not DONT_CARE) of
               l, at most LOG_ZERO: the strongest rule's -log2 strength before its weight; then
@@ -76,7 +76,7 @@ floors for negative numbers too, written portably in C):
               weight) is 2^30 if S = sum of its literals' l - scale is 0, else
               wide_from_log(min(S, LOG_ZERO)) (S >= 0): the product of the true degrees
               times one power of two for every rule, whichever inputs it tests.  A literal
-              'is not T' (log_not; beside complete covers only, see lower._log_tables)
+              'is not T' (log_not; beside complete covers only, see lower_wide._log_tables)
               takes l' = log_from_wide(2^30 - wide_from_log(l)) for T's l, in the scale and
               in S (a candidate with some l' = LOG_ZERO fires 0): log_from_wide(v) =
               LOG_ZERO if v <= 0, else v shifted left n times to 2^29 <= x <= 2^30,
@@ -270,7 +270,7 @@ floors for negative numbers too, written portably in C):
               implied v = min(h, mu) (wide levels: min(h, mu << 15)) or (mu * h + 2^14) >> 15
               (log samples, Output.sample_logs: a set clipped by min on wide levels under max,
               centroid or bisector, of a controller with scaled degrees, see fuzzify, scaled;
-              lower._log_samples: mu[t][k] is -log2 of the degree in Q10, below LOG_ZERO, and
+              lower_wide._log_samples: mu[t][k] is -log2 of the degree in Q10, below LOG_ZERO, and
               v = min(h, m), m = 2^30 if mu <= scale, else wide_from_log(min(mu - scale,
               LOG_ZERO)): the degree times 2^(scale / 2^10), 1 at most, so that v is the true
               implied sample times the strengths' power of two);  max aggregation: per term,

@@ -1,5 +1,5 @@
 """Wide (Q30) degrees from the fuzzifiers where the rules leave term combinations uncovered
-(ir: fuzzify, wide; lower._needs_wide_degrees).
+(ir: fuzzify, wide; lower_wide._needs_wide_degrees).
 
 Under `and = min` (or a product) a rule base whose rules do not cover every combination of one term per
 input fires, near an uncovered combination's peaks, only rules through the other terms'
@@ -184,7 +184,7 @@ COVER = """rulebase cover {
 
 def test_a_complete_cover_of_gaussians_thin_at_the_edges_takes_log_tables():
     """Every combination covered, but beyond the outer centres every term of a gaussian input
-    is thin (at x = -4 both below 3.4e-4), so every rule is (lower._thin_cover): compile's
+    is thin (at x = -4 both below 3.4e-4), so every rule is (lower_wide._thin_cover): compile's
     check 2.723% with Q15 tables, 0.056% with scaled log tables."""
     controller, report = compiled_and_verified(COVER, samples=200)
     assert controller.wide_degrees and controller.log_scaled
