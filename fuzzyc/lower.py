@@ -20,7 +20,13 @@ arithmetic):
 
 ``auto`` takes ``rules`` where it applies (and fits a given ROM budget), else
 ``surface``.  Every bound that keeps the integer arithmetic from overflowing
-is checked here, on the actual tables, not assumed.
+is checked here or in the modules this one asks, on the actual tables, not assumed.
+
+This module is the driver; each part with a job of its own lives beside it: the raw grid
+(`lower_grid`), the inputs' Q15 tables (`lower_fuzzify`), the conditions' rows and programs
+(`lower_conditions`), the decision on wide degrees (`lower_wide`, with `lower_log`'s -log2
+tables), one module per exact output method (`lower_centroid`, `lower_bisector`,
+`lower_maxima`) and the sampled one (`lower_sampled`), and the sizes (`lower_sizes`).
 """
 
 from __future__ import annotations

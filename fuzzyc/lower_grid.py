@@ -2,9 +2,10 @@
 and each term's exact degree at every raw offset.
 
 Every stage that turns a variable into integers reads its grid the same way: the driver
-(`lower`), the fuzzifiers' tables (`lower_fuzzify`), the controllers' bindings
-(`lower_compose`) and the verifier.  Kept apart from `lower` so that the modules `lower`
-imports can read the grid too without an import cycle.
+(`lower`), the fuzzifiers' tables (`lower_fuzzify`), the decision on wide degrees
+(`lower_wide`), the controllers' bindings (`lower_compose`) and the verifier.  Kept apart
+from `lower` so that the modules `lower` imports can read the grid too without an import
+cycle.
 """
 
 from __future__ import annotations

@@ -6,7 +6,7 @@ error in the log, that is, to a relative error of the degree however deep in the
 `log_table` builds such a table on the coarsest grid that keeps the degrees within
 tolerance; `wide_from_log`, `log_table_logs` and `log_table_degrees` are the integer
 arithmetic of `ir` in numpy, which lower's checks and the tests read the tables with.
-`cell_rows` lays out the rows of a degree table (this one and lower's Q15 tables).
+`cell_rows` lays out the rows of a degree table (this one and `lower_fuzzify`'s Q15 tables).
 """
 
 from __future__ import annotations
