@@ -8,8 +8,9 @@ move the output's ratio of strengths (`_needs_wide_degrees`, with `_thinnest`,
 (`_widened`), and curved inputs their -log2 tables (`_log_tables`; their arithmetic is
 `lower_log`'s), which may further be scaled by a common power of two (`_log_scaled`), the
 clipped sampled outputs taking -log2 samples to match (`_clipped_wide`, `_log_samples`).
-One decision with its reasons, kept apart from the driver (`lower._lower_rules`), which
-asks it in that order.
+One decision with its reasons, kept apart from the driver (`lower._lower_rules`), which asks
+for the log tables first (the decision reads them), then whether the degrees widen and, once
+the outputs are built, whether they are scaled.
 """
 
 from __future__ import annotations
