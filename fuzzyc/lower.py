@@ -26,7 +26,8 @@ This module is the driver; each part with a job of its own lives beside it: the 
 (`lower_grid`), the inputs' Q15 tables (`lower_fuzzify`), the conditions' rows and programs
 (`lower_conditions`), the decision on wide degrees (`lower_wide`, with `lower_log`'s -log2
 tables), one module per exact output method (`lower_centroid`, `lower_bisector`,
-`lower_maxima`) and the sampled one (`lower_sampled`), and the sizes (`lower_sizes`).
+`lower_maxima`) and the sampled one (`lower_sampled`), the sizes (`lower_sizes`), and the
+surface strategy (`lower_surface`).
 """
 
 from __future__ import annotations
@@ -35,13 +36,12 @@ import hashlib
 import math
 from dataclasses import replace
 from fractions import Fraction
-from itertools import product
 
 import numpy as np
 
 from . import expression, ir, model, terms
 from .diagnostics import CompileError, Diagnostic, ERROR, Span
-from .lower_grid import _clamped_raw, _physical, _raw_bounds, _step
+from .lower_grid import _clamped_raw, _input_common, _physical, _raw_bounds, _step
 from .lower_conditions import _combined_name, _combined_terms, _flattened, _program
 from .lower_centroid import INT31, PolynomialUnsupported, area_scale, centroid_output, fits_int32, term_polynomial
 from .lower_fuzzify import ChainUnsupported, _chain, _table, _trapezoid_corners, _trapezoids
@@ -53,11 +53,9 @@ from .lower_maxima import applies as maxima_applies
 from .lower_maxima import why_not as maxima_why_not
 from .lower_sampled import SamplingUnsupported, sampled_output
 from .lower_sizes import _with_sizes
+from .lower_surface import DEFAULT_SURFACE_BUDGET, _lower_surface
 from .lower_wide import (_clipped_wide, _log_samples, _log_scaled, _log_tables, _needs_wide_degrees, _negated_on,
                          _thin_ratios, _widened)
-from .reference import ReferenceEngine
-
-DEFAULT_SURFACE_BUDGET = 8192  # bytes of grid when the surface strategy has no budget given
 
 C_KEYWORDS = frozenset(
     "auto break case char const continue default do double else enum extern float for goto if inline "
@@ -108,16 +106,6 @@ def _check_names(rb: model.RuleBase, span: Span) -> None:
         upper[key] = var.name
     if problems:
         raise CompileError([Diagnostic(ERROR, p, span) for p in problems])
-
-
-# ---------------------------------------------------------------- raw units
-
-
-def _input_common(var: model.Variable, index: int) -> dict:
-    lo, hi = _raw_bounds(var)
-    step = _step(var)
-    return dict(name=var.name, index=index, raw_lo=lo, raw_hi=hi, step_num=step.numerator,
-                step_den=step.denominator, unit=var.unit, terms=tuple(t.name for t in var.terms))
 
 
 # ---------------------------------------------------------------- rules strategy
@@ -706,48 +694,3 @@ def _linear(rb: model.RuleBase, var: model.Variable, unit: str) -> tuple[tuple[i
             raise Unsupported(f"linear term '{t.name}' of '{var.name}' overflows the int32 sum of its "
                               "position; narrow the inputs' universes or coarsen their steps")
     return tuple(rows)
-
-
-# ---------------------------------------------------------------- surface strategy
-
-
-def _lower_surface(rb: model.RuleBase, path: str, sha: str, budget: int, span: Span) -> ir.Controller:
-    n_out = len(rb.outputs)
-    spans = [hi - lo for lo, hi in map(_raw_bounds, rb.inputs)]
-    points = 2
-    while True:
-        bigger = [min(points + 1, s + 1) for s in spans]
-        if bigger == [min(points, s + 1) for s in spans] or math.prod(bigger) * n_out * 2 > budget:
-            break
-        points += 1
-    counts = [min(points, s + 1) for s in spans]
-    if math.prod(counts) * n_out * 2 > budget:
-        raise CompileError([Diagnostic(
-            ERROR, f"a control surface of rule base '{rb.name}' needs at least "
-                   f"{math.prod(counts) * n_out * 2} bytes, more than the ROM budget of {budget}", span)])
-    axes = []
-    for var, count in zip(rb.inputs, counts):
-        lo, hi = _raw_bounds(var)
-        axes.append(_physical(var, lo + np.arange(count) * (hi - lo) / (count - 1)))
-    grid = np.array(list(product(*axes)))
-    values = ReferenceEngine(rb).evaluate(grid)
-    surface = []
-    for j, var in enumerate(rb.outputs):
-        lo, hi = _raw_bounds(var)
-        raw = np.clip(np.round(values[:, j] / float(_step(var))), lo, hi).astype(int)
-        surface.append(tuple(int(v) for v in raw))
-    inputs = tuple(ir.Input(**_input_common(v, i), chain=None, points=c)
-                   for i, (v, c) in enumerate(zip(rb.inputs, counts)))
-    outputs = []
-    for j, var in enumerate(rb.outputs):
-        lo, hi = _raw_bounds(var)
-        step = _step(var)
-        outputs.append(ir.Output(
-            name=var.name, index=j, raw_lo=lo, raw_hi=hi, step_num=step.numerator, step_den=step.denominator,
-            unit=var.unit, terms=tuple(t.name for t in var.terms),
-            default_raw=round(Fraction(repr(var.fallback)) / step), method="surface"))
-    controller = ir.Controller(
-        name=rb.name, source_path=path, source_sha256=sha, strategy="surface", and_op=rb.inference.and_,
-        inputs=inputs, outputs=tuple(outputs), surface=tuple(surface),
-    )
-    return _with_sizes(controller)

@@ -14,8 +14,8 @@ import math
 import numpy as np
 
 from . import ir, model
-from .lower import _check_names, _input_common, lower
-from .lower_grid import _raw_bounds, _step
+from .lower import _check_names, lower
+from .lower_grid import _input_common, _raw_bounds, _step
 from .diagnostics import Span
 
 STEER_SPACING = 2.5  # degrees between wheel-table points along Steer

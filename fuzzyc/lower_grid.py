@@ -1,11 +1,11 @@
 """An input's or output's raw grid: its step, its raw bounds, the physical value of raw units,
-and each term's exact degree at every raw offset.
+each term's exact degree at every raw offset, and an IR input's fields that say them.
 
 Every stage that turns a variable into integers reads its grid the same way: the driver
 (`lower`), the fuzzifiers' tables (`lower_fuzzify`), the decision on wide degrees
-(`lower_wide`), the controllers' bindings (`lower_compose`) and the verifier.  Kept apart
-from `lower` so that the modules `lower` imports can read the grid too without an import
-cycle.
+(`lower_wide`), the surface strategy (`lower_surface`), the controllers' bindings
+(`lower_compose`) and the verifier.  Kept apart from `lower` so that the modules `lower`
+imports can read the grid too without an import cycle.
 """
 
 from __future__ import annotations
@@ -41,3 +41,10 @@ def _degrees_at_every_offset(var: model.Variable) -> np.ndarray:
     lo, hi = _raw_bounds(var)
     x = _physical(var, np.arange(lo, hi + 1))
     return np.stack([t.membership(x) for t in var.terms])
+
+
+def _input_common(var: model.Variable, index: int) -> dict:
+    lo, hi = _raw_bounds(var)
+    step = _step(var)
+    return dict(name=var.name, index=index, raw_lo=lo, raw_hi=hi, step_num=step.numerator,
+                step_den=step.denominator, unit=var.unit, terms=tuple(t.name for t in var.terms))
