@@ -1,6 +1,6 @@
 """Area outputs of any shape and inference: the aggregated set sampled in fixed point.
 
-The rules strategy's polynomial centroid (`lower._output`) is exact, but only for
+The rules strategy's polynomial centroid (`lower_outputs._output`) is exact, but only for
 max-min (or max-product on disjoint terms) centroids of trapezoids overlapping at
 most pairwise.  Every other Mamdani output -- terms nested or overlapping three
 deep, curved terms, sum and the other aggregations, bisector and the maxima --
