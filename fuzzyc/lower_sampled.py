@@ -78,10 +78,10 @@ def sampled_output(rb: model.RuleBase, var: model.Variable, common: dict) -> ir.
     x = points(var, inf, count)
     positions = ()
     if inf.defuzzify in MAXIMA:
-        positions = tuple(int(p) for p in np.round((x - var.lo) / (var.hi - var.lo) * (1 << ir.COORD_BITS)))
-        ends = np.concatenate([[-positions[0]], positions, [2 * (1 << ir.COORD_BITS) - positions[-1]]])
-        if (ends[2:] - ends[:-2]).min() <= 0:  # (the points are 1e-4 of the universe apart at least: never)
-            raise SamplingUnsupported(f"output '{var.name}': three sample points share a Q14 position")
+        q14 = np.round((x - var.lo) / (var.hi - var.lo) * (1 << ir.COORD_BITS)).astype(np.int64)
+        # corners closer than a Q14 step (a point list's (5e-08, 0.999) beside 0): the first of each
+        _, first = np.unique(q14, return_index=True)
+        x, positions = x[first], tuple(int(p) for p in q14[first])
     starts, values = [], []
     for mu in _degrees(var, x):
         nonzero = np.nonzero(mu)[0]

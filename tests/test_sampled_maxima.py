@@ -87,3 +87,30 @@ def test_the_mean_of_maxima_weights_points_by_their_cells():
     assert abs(ReferenceEngine(rb).evaluate(row.astype(float))[0, 0] - 50.0) < 0.01
     assert abs(py.eval_raw(row)[0, 0] * step - 50.0) <= step
     assert abs(py.eval_raw(row[0])[0] * step - 50.0) <= step  # the scalar path
+
+
+# jFuzzyLogic's TORCS driver (zollinka/JFuzzyLogic-x-Torcs-driver) writes `nogas` as the point
+# list (5e-08, 0.999) (0.05, 0): its corner 5e-08 and the universe's end 0 share a Q14 position
+CLOSE_CORNERS = """rulebase close {
+    inference { defuzzify = largest_of_maxima }
+    input speed 0 .. 100 { partition slow@0 fast@100 }
+    output accelerate 0 .. 1 {
+        term nogas = discrete(5e-08, 0.999, 0.05, 0)
+        term fullgas = discrete(0.495, 0.00058, 0.5, 0.998, 1, 1)
+        default 0
+    }
+    if speed is fast then accelerate is nogas
+    if speed is slow then accelerate is fullgas
+}
+"""
+
+
+def test_corners_closer_than_a_q14_step_keep_one_sample():
+    rb, controller = _controller(CLOSE_CORNERS)
+    [out] = controller.outputs
+    assert controller.strategy == "rules" and out.method == "sampled"
+    assert len(set(out.sample_positions)) == len(out.sample_positions)
+    controller, report = compiled_and_verified(CLOSE_CORNERS, samples=200)  # C = Python
+    assert report.ok and report.mismatch_count == 0, report
+    # the worst (0.23%): the largest maximum where nogas's steep edge meets its clip level, between samples
+    assert report.errors[0].max_percent < 0.5, report.errors[0]
