@@ -306,7 +306,9 @@ floors for negative numbers too, written portably in C):
               times ONE < 2^31 (sum, as in Q15); mu << L <= 2^30 (min).  Either way,
               then b[k] = a[k] >> s, s the smallest shift with (max of a) >> s
               <= sample_limit = floor(2^30 / 2N^2) (no sum below can overflow), and
-                centroid   moment = sum (2k + 1) b[k], area = 2N sum b[k]
+                centroid   moment = sum (2k + 1) b[k], area = 2N sum b[k]; on MATLAB's grid
+                           (sample_grid = "ends": a[k] at lo + k (hi - lo) / (N - 1), evalfis's
+                           points) moment = sum k b[k], area = (N - 1) sum b[k]
                 bisector   k the first with 2 (b[0] + .. + b[k]) >= T, T = sum b[k], c = b[0] + .. + b[k-1]:
                            moment = 2k b[k] + T - 2c, area = 2N b[k]
                 maxima     H = max a[k] (0: no area), K the k with a[k] = H, w[k] = p[k + 1] - p[k - 1]
@@ -456,6 +458,13 @@ SAMPLED_AGGREGATIONS = {"max": 0, "sum": 1, "bounded_sum": 2, "probabilistic_sum
                         "drastic_sum": 4, "einstein_sum": 5, "hamacher_sum": 6, "nilpotent_maximum": 7}
 SAMPLED_DEFUZZIFIERS = {"centroid": 0, "bisector": 1, "mean_of_maxima": 2, "smallest_of_maxima": 3,
                         "largest_of_maxima": 4}
+ENDS_CENTROID = 5  # the sampled defuzzifier code of a centroid on MATLAB's grid (sample_grid = "ends")
+
+
+def sampled_defuzzifier(output: Output) -> int:
+    """The code the backends read a sampled output's defuzzifier by (SAMPLED_DEFUZZIFIERS, or
+    ENDS_CENTROID)."""
+    return ENDS_CENTROID if output.sample_grid == "ends" else SAMPLED_DEFUZZIFIERS[output.defuzzify]
 
 # the AND operators of the rules strategy (see strength): folded in Q15, exact or to a step
 # (never thinner than half the smaller degree, or exactly a multiple of a step), and folded
@@ -610,6 +619,7 @@ class Output:
     sample_values: tuple[tuple[int, ...], ...] = ()
     sample_logs: bool = False  # sampled, log samples: sample_values are -log2 degrees (Q10), see sampled
     sample_positions: tuple[int, ...] = ()  # sampled maxima: each sample's point p[k], Q14, ascending
+    sample_grid: str = "midpoints"  # sampled centroid: "midpoints", or "ends" (MATLAB's N points, lo .. hi)
     implication: str = "min"  # "min", "product"; "bounded_difference" (centre of sums); any t-norm (sampled, maxima)
     sample_aggregation: str = "max"  # "max" (per term), "sum", "bounded_sum", "probabilistic_sum" (per rule)
     defuzzify: str = "centroid"  # or bisector, mean_of_maxima, smallest_of_maxima, largest_of_maxima

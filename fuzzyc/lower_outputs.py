@@ -76,6 +76,12 @@ def _output(rb: model.RuleBase, var: model.Variable, index: int) -> ir.Output:
         return ir.Output(**common, method="singletons", positions=positions, weight_shift=k,
                          ratio_shift=2 + k, linear=_linear(rb, var, "coordinate"),
                          why="weighted average of the terms' points")
+    if inf.sampling == "matlab" and inf.defuzzify == "centroid":  # its N points define the set: sampled there
+        try:
+            return replace(sampled_output(rb, var, common), why=f"MATLAB's centroid on its {inf.resolution} points "
+                           "from lo to hi (sampling = matlab), as evalfis computes it")
+        except SamplingUnsupported:
+            pass  # (the exact centroid below, within the grid's own error of it)
     if (inf.aggregation, inf.defuzzify) == ("sum", "centroid") and inf.implication in ("min", "bounded_difference") \
             and all(t.shape in TRAPEZOID_SHAPES for t in var.terms):
         shapes = _shapes(var)

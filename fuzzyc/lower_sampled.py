@@ -65,7 +65,8 @@ def sampled_output(rb: model.RuleBase, var: model.Variable, common: dict) -> ir.
     if inf.sampling != "fuzzylite" and inf.defuzzify not in ("centroid", "mean_of_maxima"):
         raise SamplingUnsupported(f"output '{var.name}': the sampled method tabulates midpoints; MATLAB's "
                                   f"{inf.defuzzify} on its grid (sampling = {inf.sampling}) is left to the surface")
-    if inf.resolution is not None and inf.sampling == "fuzzylite":
+    ends = inf.sampling == "matlab" and inf.defuzzify == "centroid"  # evalfis's N points, lo .. hi
+    if inf.resolution is not None and (inf.sampling == "fuzzylite" or ends):
         count = inf.resolution
         if count > 4096:
             raise SamplingUnsupported(f"output '{var.name}': resolution = {count} is more than 4096 samples")
@@ -75,7 +76,7 @@ def sampled_output(rb: model.RuleBase, var: model.Variable, common: dict) -> ir.
     bound = ir.ONE * max(1, concluding) if inf.aggregation == "sum" else ir.ONE
     if bound >= 1 << 31:
         raise SamplingUnsupported(f"output '{var.name}': the sum of {concluding} rules' sets overflows int32")
-    x = points(var, inf, count)
+    x = sample_points(var.lo, var.hi, count, "matlab") if ends else points(var, inf, count)
     positions = ()
     if inf.defuzzify in MAXIMA:
         q14 = np.round((x - var.lo) / (var.hi - var.lo) * (1 << ir.COORD_BITS)).astype(np.int64)
@@ -93,6 +94,7 @@ def sampled_output(rb: model.RuleBase, var: model.Variable, common: dict) -> ir.
     return ir.Output(**common, method="sampled", samples=len(x),
                      sample_limit=(1 << 30) // (2 * count * count),
                      sample_starts=tuple(starts), sample_values=tuple(values), sample_positions=positions,
+                     sample_grid="ends" if ends else "midpoints",
                      implication=inf.implication, sample_aggregation=inf.aggregation, defuzzify=inf.defuzzify)
 
 

@@ -16,6 +16,8 @@ from fuzzyc import lower, verify
 from fuzzyc.interop import export_fis, import_fis, import_text
 from fuzzyc.reference import ReferenceEngine
 
+from conftest import compiled_and_verified
+
 HERE = Path(__file__).parent
 FILES = sorted((HERE / "data" / "fis").glob("*.fis"))
 RESOLUTION = 2000  # fuzzylite midpoints on both sides (10^4 measured too: the same to 1.4e-13)
@@ -170,8 +172,22 @@ def test_matlab_sampling_round_trips_through_fcl_and_fll_refuses_it():
         fuzzyc.interop.export_fll(rb)
 
 
+def test_a_matlab_centroid_compiles_to_evalfis_on_its_grid():
+    # the compiled centroid samples MATLAB's 101 points from lo to hi (sample_grid "ends"),
+    # not the exact centroid: evalfis's documented tips, to the output's step, in C as in Python
+    text = import_fis((HERE / "data" / "fis" / "tipper.fis").read_text(), "tipper.fis")
+    controller, report = compiled_and_verified(text, samples=300)
+    [out] = controller.outputs
+    assert (out.method, out.sample_grid, out.samples) == ("sampled", "ends", 101)
+    assert report.mismatch_count == 0 and report.errors[0].max_percent < 0.05, report.errors[0]
+    python = verify.load_python_module(verify.render(controller, "python")[f"{controller.name}.py"], controller.name)
+    step = out.step_num / out.step_den
+    for (service, food), tip in MATLAB_TIPPER.items():
+        assert python.evaluate(service=service, food=food)["tip"] == pytest.approx(tip, abs=step), (service, food)
+
+
 def test_matlab_grid_compiles_by_the_sampled_method_within_tolerance():
-    # the tipper with Gaussian tips: the sampled method's midpoints stand in for MATLAB's grid
+    # the tipper with Gaussian tips: its centroid on MATLAB's grid
     text = (HERE / "data" / "fis" / "tipper.fis").read_text()
     for old, new in (("'trimf',[0 5 10]", "'gaussmf',[2 5]"), ("'trimf',[10 15 20]", "'gaussmf',[2 15]"),
                      ("'trimf',[20 25 30]", "'gaussmf',[2 25]")):
@@ -180,8 +196,9 @@ def test_matlab_grid_compiles_by_the_sampled_method_within_tolerance():
     rb = fuzzyc.loads(source, "gauss_tipper.fuzzy").rulebase()
     compiled = lower.lower(rb, "gauss_tipper.fuzzy", source)
     assert compiled.strategy == "rules" and compiled.outputs[0].method == "sampled"
+    assert compiled.outputs[0].sample_grid == "ends"
     _, errors = verify.measure(rb, compiled, 300)
-    assert errors[0].max_percent < 0.5  # against the reference on MATLAB's 101 points (measured 0.098%)
+    assert errors[0].max_percent < 0.05  # against the reference on MATLAB's 101 points (Q15 rounding alone)
 
 
 # ---------------------------------------------------------------- .fis files as people write them
