@@ -82,9 +82,9 @@ def _grid_log_table(exact: np.ndarray, span: int, shift: int) -> ir.Table | None
         logs = -np.log2(exact[:, g])
     last = (span >> shift) << shift
     if last < span:  # the point past the top continues the last cell's line, so that g = span is exact
-        with np.errstate(divide="ignore"):
+        with np.errstate(divide="ignore", invalid="ignore"):  # (inf - inf where both degrees are 0: nan, 0)
             top = -np.log2(exact[:, span])
-        logs[:, -1] = logs[:, -2] + (top - logs[:, -2]) * (1 << shift) / (span - last)
+            logs[:, -1] = logs[:, -2] + (top - logs[:, -2]) * (1 << shift) / (span - last)
     values = log_values(logs)  # (terms, points)
     width, first = cell_rows(values < ir.LOG_ZERO)
     if first.max() > 255:
