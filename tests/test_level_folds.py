@@ -144,10 +144,11 @@ def _stack_usage(compiler: str, flags: list[str], files: dict[str, str], name: s
 
 
 # (compiler, flags, the most bytes it may spend beyond the figure on saved registers and
-# spills): the robot's CPU32 spent 4 to 60 on these bases; x86-64 spends 56 on its return
+# spills): the robot's CPU32 spent 4 to 68 on these bases (68: random52's summed maxima, whose
+# kinks' evaluation, summed_at, gcc inlines with 8 bytes more than the loop it was); x86-64 spends 56 on its return
 # address and six saved registers before any spill, and 8 per spilled pointer (32 to 128).
 # Without the red zone, which would hide the frame of an x86-64 leaf function.
-COMPILERS = {"cpu32": ("m68k-linux-gnu-gcc", ["-mcpu=cpu32"], 64), "host": ("gcc", ["-mno-red-zone"], 128)}
+COMPILERS = {"cpu32": ("m68k-linux-gnu-gcc", ["-mcpu=cpu32"], 72), "host": ("gcc", ["-mno-red-zone"], 128)}
 
 
 @pytest.fixture(scope="module")
