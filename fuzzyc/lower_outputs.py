@@ -5,8 +5,10 @@ average or the weighted sum; the centre of sums of trapezoids is exact (the clip
 polynomials rule by rule, or a weighted average of the terms' centroids under product
 implication); the maxima and bisector of trapezoids are exact where `lower_maxima` and
 `lower_bisector` apply; a max-min (or max-product, disjoint terms) centroid of trapezoids is
-exact (`lower_centroid`); every other area output is sampled (`lower_sampled`).  `_output`
-chooses in that order and says why (`Output.why`); where none applies, OutputUnsupported says
+exact (`lower_centroid`); every other area output is sampled (`lower_sampled`), and so, before
+all of them, is a centroid on MATLAB's grid (`sampling = matlab`: evalfis's N points define the
+set, of which the exact centroid is the grid's own error away).  `_output` chooses in that
+order and says why (`Output.why`); where none applies, OutputUnsupported says
 why, which the driver (`lower._lower_rules`) turns into its refusal of the rules strategy.
 The levels' formats and folds, which depend on the rules too, stay with the driver.
 """

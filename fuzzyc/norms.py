@@ -6,9 +6,10 @@ engines mean the same here.  Each takes two arrays of degrees in 0 .. 1.
 
 As implications only min/product, and as aggregations max, sum and the capped
 sums (bounded and normalized: min(1, sum)), keep the output set piecewise linear;
-the reference engine integrates the others by the midpoint rule (see `reference.discrete_resolution`).  As the AND of the
-antecedents every t-norm here compiles to the rules strategy, folded in
-integers (`ir`, strength), as these formulas are.
+the reference engine integrates the others by the midpoint rule (see
+`reference.discrete_resolution`).  As the AND of the antecedents every t-norm
+here compiles to the rules strategy, folded in integers (`ir`, strength), as
+these formulas are.
 """
 
 from __future__ import annotations
