@@ -51,7 +51,7 @@ def main(argv: list[str]) -> int:
         for filename, text in files.items():
             (d / filename).write_text(text)
         (d / "driver.c").write_text(environment().get_template("c/driver.c.j2").render(
-            name=name, n_in=len(rb.inputs), n_out=len(rb.outputs)))
+            name=name, function=f"{name}_eval", n_in=len(rb.inputs), n_out=len(rb.outputs)))
         binary = d / "prog"
         subprocess.run([m68k.GCC, "-std=c99", "-O2", "-mcpu=cpu32", "-g", "-static", "-I", str(d), "-o",
                         str(binary), str(d / "driver.c"), str(d / f"{name}.c")], check=True)
