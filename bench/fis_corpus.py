@@ -40,11 +40,7 @@ import fuzzyc  # noqa: E402
 from fuzzyc import CompileError  # noqa: E402
 from fuzzyc.interop import import_file  # noqa: E402
 
-
-def first_error(e: CompileError) -> str:
-    d = next((d for d in e.diagnostics if d.severity == "error"), e.diagnostics[0])
-    where = f"{d.span.line}:{d.span.column}" if d.span and d.span.line else ""
-    return f"{where}: {d.message}" if where else f" {d.message}"
+from corpus_check import compile_each, first_error  # noqa: E402
 
 
 def measure(folder: Path) -> list[tuple[Path, str]]:
@@ -72,28 +68,10 @@ def measure(folder: Path) -> list[tuple[Path, str]]:
 
 
 def compiled(folder: Path, imported: list[tuple[Path, str]]) -> None:
-    from fuzzyc import build, verify
-
     within = refused = 0
     for path, text in imported:
-        name = path.relative_to(folder)
-        program = fuzzyc.loads(text, path.stem + ".fuzzy")
-        for rb in program.rulebases:
-            if not rb.outputs:
-                continue
-            try:
-                [(rb, controller)] = build.controllers(program, [rb.name])
-            except CompileError as e:
-                print(f"compile  {name} {rb.name}: does not compile:{first_error(e)}")
-                refused += 1
-                continue
-            _, errors = verify.measure(rb, controller)
-            worst = max(e.max_percent for e in errors)
-            methods = ",".join(o.method for o in controller.outputs)
-            ok = worst <= 0.5  # compile's default --max-error, % of the range
-            within, refused = within + ok, refused + (not ok)
-            print(f"compile  {name} {rb.name}: {controller.strategy} ({methods}) "
-                  f"{worst:.3f}%{'' if ok else '  REFUSED by --max-error'}")
+        got = compile_each(str(path.relative_to(folder)), fuzzyc.loads(text, path.stem + ".fuzzy"))
+        within, refused = within + got[0], refused + got[1]
     print(f"{within} of {within + refused} rule bases with outputs compile within 0.5%; {refused} refused")
 
 

@@ -48,13 +48,9 @@ from fuzzyc import CompileError  # noqa: E402
 from fuzzyc.interop import import_file  # noqa: E402
 from fuzzyc.reference import ReferenceEngine  # noqa: E402
 
+from corpus_check import compile_each, first_error  # noqa: E402
+
 REPOSITORY = "https://github.com/pcingola/jFuzzyLogic.git"
-
-
-def first_error(e: CompileError) -> str:
-    d = next((d for d in e.diagnostics if d.severity == "error"), e.diagnostics[0])
-    where = f"{d.span.line}:{d.span.column}" if d.span and d.span.line else ""
-    return f"{where}: {d.message}" if where else f" {d.message}"
 
 
 def corpus(folder: Path) -> list[Path]:
@@ -79,8 +75,6 @@ def measure(folder: Path, each: bool = False) -> tuple[int, int]:
 
 
 def compiled(folder: Path) -> None:
-    from fuzzyc import build, verify
-
     within = refused = 0
     for path in corpus(folder):
         try:
@@ -88,31 +82,8 @@ def compiled(folder: Path) -> None:
             program = fuzzyc.loads(text, path.stem + ".fuzzy")
         except Exception:  # noqa: BLE001 - counted by measure()
             continue
-        for rb in program.rulebases:
-            if not rb.outputs:
-                continue
-            try:
-                [(rb, controller)] = build.controllers(program, [rb.name])
-            except Exception as e:  # noqa: BLE001 - CompileError, or a crash to report
-                if not isinstance(e, CompileError):
-                    print(f"compile {path.relative_to(folder)} {rb.name}: CRASH: {type(e).__name__}: {e}")
-                    refused += 1
-                    continue
-                print(f"compile {path.relative_to(folder)} {rb.name}: does not compile:{first_error(e)}")
-                refused += 1
-                continue
-            try:
-                _, errors = verify.measure(rb, controller)
-            except Exception as e:  # noqa: BLE001
-                print(f"compile {path.relative_to(folder)} {rb.name}: CRASH in the check: {type(e).__name__}: {e}")
-                refused += 1
-                continue
-            worst = max(e.max_percent for e in errors)
-            methods = ",".join(o.method for o in controller.outputs)
-            ok = worst <= 0.5  # compile's default --max-error, % of the range
-            within, refused = within + ok, refused + (not ok)
-            print(f"compile {path.relative_to(folder)} {rb.name}: {controller.strategy} ({methods}) "
-                  f"{worst:.3f}%{'' if ok else '  REFUSED by --max-error'}")
+        got = compile_each(str(path.relative_to(folder)), program)
+        within, refused = within + got[0], refused + got[1]
     print(f"{within} of {within + refused} rule bases with outputs compile within 0.5%; {refused} refused")
 
 
