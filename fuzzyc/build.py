@@ -1,21 +1,22 @@
 """The back half of the pipeline: model -> IR -> {filename: text}, and writing it.
 
-`generate` renders every requested file in memory; `write_atomically` writes
-them only once all of them exist, each through a temporary file renamed over
-the old one, so a failed compile never touches the output folder and a reader
-never sees half a file.
+`controllers` lowers the chosen rule bases and controllers, `render` renders every
+requested file in memory (`load_python_module` imports the generated Python from its
+text); `write_atomically` writes them only once all of them exist, each through a
+temporary file renamed over the old one, so a failed compile never touches the output
+folder and a reader never sees half a file.
 """
 
 from __future__ import annotations
 
 import os
 import tempfile
+import types
 from pathlib import Path
 
 from . import ir, model
-from .diagnostics import ERROR, CompileError, Diagnostic, Span
 from .backends import c as c_backend, composite as composite_backend, python as python_backend
-from .diagnostics import CompileError, Diagnostic, ERROR, Span
+from .diagnostics import ERROR, CompileError, Diagnostic, Span
 from .lower import lower
 from .lower_compose import lower_controller
 
@@ -47,6 +48,14 @@ def render(controller: ir.Controller | ir.Composite, target: str) -> dict[str, s
         files.update(composite_backend.render_python(controller) if composite
                      else python_backend.render(controller))
     return files
+
+
+def load_python_module(text: str, name: str) -> types.ModuleType:
+    """Import generated Python source text as a module (not added to sys.modules): what the
+    simulator runs and `verify` checks."""
+    module = types.ModuleType(name)
+    exec(compile(text, f"<generated {name}.py>", "exec"), module.__dict__)
+    return module
 
 
 def write_atomically(files: dict[str, str], directory: str | Path) -> list[Path]:

@@ -14,7 +14,6 @@ from __future__ import annotations
 import importlib.util
 import subprocess
 import tempfile
-import types
 from dataclasses import dataclass, field
 from itertools import product
 from pathlib import Path
@@ -23,7 +22,7 @@ from typing import Callable
 import numpy as np
 
 from . import ir, model, terms
-from .build import render
+from .build import load_python_module, render
 from .lower_fuzzify import TABLE_TOLERANCE
 from .lower_grid import _raw_bounds, _step
 from .lower_maxima import MAXIMA
@@ -69,13 +68,6 @@ class Report:
 
 
 # ---------------------------------------------------------------- building
-
-
-def load_python_module(text: str, name: str) -> types.ModuleType:
-    """Import generated Python source text as a module (not added to sys.modules)."""
-    module = types.ModuleType(name)
-    exec(compile(text, f"<generated {name}.py>", "exec"), module.__dict__)
-    return module
 
 
 def entry_point(files: dict[str, str], name: str) -> str:

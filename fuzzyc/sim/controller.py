@@ -2,7 +2,7 @@
 
 "What is simulated is what gets flashed": the module text comes out of fuzzyc's own pipeline
 (``build.controllers`` -> ``build.render(..., "python")``), byte-identical to ``fuzzyc compile``,
-and is imported with ``verify.load_python_module``.  The simulator talks to it only through the
+and is imported with ``build.load_python_module``.  The simulator talks to it only through the
 generated interface: ``INPUTS`` / ``OUTPUTS`` (name, index, raw_lo, raw_hi, step, unit) and
 ``eval_raw`` (raw ints -> int16 raw outputs).  Physical values become raw with round(value / step)
 (clipped to the raw range, which the module would clamp to anyway), outputs come back as raw * step.
@@ -20,7 +20,7 @@ import numpy as np
 
 from .. import build, load
 from ..diagnostics import CompileError, Diagnostic, ERROR, Span, did_you_mean
-from ..verify import load_python_module
+from ..build import load_python_module
 
 
 def generated_text(path: str | Path, name: str) -> str:
