@@ -84,6 +84,15 @@ floors for negative numbers too, written portably in C):
               LOG2_Q10[k] - (((LOG2_Q10[k] - LOG2_Q10[k + 1]) * r + 512) >> 10) (no
               correction at k = 64) plus n << 10, at most LOG_ZERO (-log2 of v / 2^30 to
               a unit; the differences < 2^5, times r < 2^10)
+              (not, Input.nots: wide degrees with log tables where some rule tests a curved
+              term with 'is not'; lower_wide._not_tables) each negated term of a log-tabled
+              input has its own table of n = -log2(1 - degree) in Q10 on the raw grid itself
+              (no interpolation: the peaks lie on raw points, where n is LOG_ZERO), read at g;
+              'is not T' then reads n instead of T's degree: unscaled, its wide degree is
+              wide_from_log(n) (0 for LOG_ZERO), not 2^30 - degree; scaled under AND = min, n
+              counts as a literal's l in the scale and its degree is 0 if n = LOG_ZERO, else
+              wide_from_log(n - scale if n > scale, else 0); scaled under a product, l' = n
+              (no log_not).  Every negated literal of such a base is on a log-tabled input
               (hedged: a condition `x is very far` tests a term of its own, after the
               fuzzified ones) degree = (hedged(d << 15) + 2^14) >> 15, d the base term's
               degree and hedged the hedges' arithmetic of a conclusion (see hedges; never
@@ -553,6 +562,10 @@ class Input:
     # combined terms, after the hedged ones: per term the literals (term | NEGATED) of one
     # conjunction that tests this input more than once (see fuzzify, combined)
     combined: tuple[tuple[int, ...], ...] = ()
+    # 'is not' of curved terms under wide degrees (see fuzzify, wide, not): per negated term
+    # (its index, -log2(1 - degree) in Q10 at every raw offset g = 0 .. raw_hi - raw_lo, uint16,
+    # LOG_ZERO where 1 - degree is 0 or below 2^-64)
+    nots: tuple[tuple[int, tuple[int, ...]], ...] = ()
 
     @property
     def base_terms(self) -> int:

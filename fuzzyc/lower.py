@@ -46,7 +46,7 @@ from .lower_outputs import OutputUnsupported, _output
 from .lower_sizes import _with_sizes
 from .lower_surface import DEFAULT_SURFACE_BUDGET, _lower_surface
 from .lower_wide import (_clipped_wide, _log_samples, _log_scaled, _log_tables, _needs_wide_degrees, _negated_on,
-                         _thin_ratios, _widened)
+                         _not_tables, _thin_ratios, _widened)
 
 C_KEYWORDS = frozenset(
     "auto break case char const continue default do double else enum extern float for goto if inline "
@@ -118,11 +118,13 @@ def _lower_rules(rb: model.RuleBase, path: str, sha: str) -> ir.Controller:
     _check_conditions(rb, rules)
     logs = _log_tables(rb, inputs, rules)
     uncovered = _thin_ratios(rb, inputs, rules) if logs else None  # (None: not looked for yet)
-    if uncovered and _negated_on(rules, logs):
-        logs = {}  # 'is not' beside an uncovered combination: see _log_tables
+    nots = _not_tables(rb, rules, logs) if _negated_on(rules, logs) else None
+    if uncovered and _negated_on(rules, logs) and nots is None:
+        logs = {}  # 'is not' beside an uncovered combination without its own tables: see _log_tables
     wide_degrees = _needs_wide_degrees(rb, inputs, rules, logs, uncovered)
     if wide_degrees:
-        widened = tuple(_widened(v, inp, logs.get(inp.index)) for v, inp in zip(rb.inputs, inputs))
+        widened = tuple(_widened(v, replace(inp, nots=nots.get(inp.index, ())) if nots else inp, logs.get(inp.index))
+                        for v, inp in zip(rb.inputs, inputs))
         wide_degrees = all(w is not None for w in widened)
         inputs = widened if wide_degrees else inputs
     # hedged conclusions make Q30 strengths of a Q15 AND's (ir: hedges), and so do wide degrees (ir:

@@ -49,6 +49,33 @@ def _negated_on(rules, logs: dict[int, ir.Table]) -> bool:
     return any(r.literals[i] != ir.DONT_CARE and r.literals[i] & ir.NEGATED for r in rules for i in logs)
 
 
+NOT_ENTRIES = 8192  # the most values the 'is not' tables of a base hold (16 KB; ir: fuzzify, wide, not)
+
+
+def _not_tables(rb: model.RuleBase, rules, logs: dict[int, ir.Table]) -> dict[int, tuple] | None:
+    """The 'is not' tables (ir: fuzzify, wide, not) of the negated terms of the log-tabled
+    inputs, by input index: per negated term, -log2(1 - degree) in Q10 at every raw offset.
+    Near a curved term's peak 1 - degree is far below a step of 2^30 - degree's exactness (the
+    log's rounding, 1e-3 of 1: jFuzzyLogic's trust bases fire their thin rules at 5e-5 there),
+    and on the raw grid itself, since the peak is a raw point where the log is infinite (any
+    interpolation across it is off by all of the complement).  None where some rule tests an
+    input without a log table with 'is not', or the tables would hold more than NOT_ENTRIES
+    values."""
+    negated = sorted({(i, lit & 0x7F) for r in rules for i, lit in enumerate(r.literals)
+                      if lit != ir.DONT_CARE and lit & ir.NEGATED})
+    if not negated or any(i not in logs for i, _ in negated):
+        return None
+    tables: dict[int, list] = {}
+    for i, t in negated:
+        mu = _degrees_at_every_offset(rb.inputs[i])[t]
+        with np.errstate(divide="ignore"):
+            values = log_values(-np.log2(1.0 - mu))
+        tables.setdefault(i, []).append((t, tuple(int(v) for v in values)))
+    if sum(len(v) for rows in tables.values() for _, v in rows) > NOT_ENTRIES:
+        return None
+    return {i: tuple(rows) for i, rows in tables.items()}
+
+
 def _thin_cover(rb: model.RuleBase, logs: dict[int, ir.Table]) -> bool:
     """Whether some input with a log table has every term below THIN_STEPS Q15 steps somewhere on
     its raw grid (gaussians beyond the outer centres): a complete cover then fires no rule
@@ -65,8 +92,8 @@ def _log_scaled(rb: model.RuleBase, inputs: tuple[ir.Input, ...], outputs, rules
     normalised (its value does not change when all its levels are scaled alike) or a set
     clipped by min on wide levels integrated by the discrete rule (_clipped_wide: its samples
     scaled alike too, _log_samples), with no
-    OR-ed rows, no hedged conclusions and no 'is not' (1 - degree is not scaled alike; a log
-    table is never tested so, _log_tables).  The min of degrees scaled alike, and clamped at 1,
+    OR-ed rows, no hedged conclusions and, under min, no 'is not' unless it reads its own
+    table (_not_tables: -log2(1 - degree) is then scaled as a degree's log).  The min of degrees scaled alike, and clamped at 1,
     is the min scaled, so every rule's strength is 2^(E) times the true one, E the -log2 of the
     strongest rule's: where every rule fires below 2^-30 (jFuzzyLogic's QoS bases at their
     worst points, 7e-10) the strengths keep their ratios, which Q30 degrees round to 0.  Under
@@ -87,7 +114,8 @@ def _log_scaled(rb: model.RuleBase, inputs: tuple[ir.Input, ...], outputs, rules
             and all(i.table is not None and i.table.log for i in inputs if i.terms)
             and all(o.levels == "normalised" or (_clipped_wide(o) and d) for o, d in zip(outputs, discrete))
             and not ir.hedged(rules)
-            and not any(r.or_next for r in rules) and not (negated and rb.inference.and_ == "min"))
+            and not any(r.or_next for r in rules)
+            and not (negated and rb.inference.and_ == "min" and not any(i.nots for i in inputs)))
 
 
 def _clipped_wide(output: ir.Output) -> bool:

@@ -55,11 +55,20 @@ def idle_integers(c: ir.Controller) -> list[int]:
 
 
 def log_view(c: ir.Controller) -> dict:
-    """The log tables' constants (ir: fuzzify, wide, table), where some input has one."""
+    """The log tables' constants (ir: fuzzify, wide, table), where some input has one, and the
+    'is not' tables (ir: fuzzify, wide, not) laid end to end: per negated term its slot in
+    degree[] (not_terms) and where its values start in not_values."""
+    not_terms, not_values = [], []
+    for inp, first in zip(c.inputs, offsets(len(i.terms) for i in c.inputs)):
+        for t, values in inp.nots:
+            not_terms.append(dict(slot=first + t, start=len(not_values), input=inp.index, raw_lo=inp.raw_lo,
+                                  raw_hi=inp.raw_hi, name=inp.name, term=inp.terms[t]))
+            not_values.extend(values)
     return dict(log_tables=any(i.table is not None and i.table.log for i in c.inputs), exp2=ir.EXP2_Q30, log2=ir.LOG2_Q10,
                 log_frac=ir.LOG_FRAC, log_zero=ir.LOG_ZERO,
-                # 'is not' on scaled log tables (ir: fuzzify, scaled, log_not)
-                log_not=c.log_scaled and ir.negated(c.rules))
+                # 'is not' on scaled log tables (ir: fuzzify, scaled, log_not), unless it has its own tables
+                log_not=c.log_scaled and ir.negated(c.rules) and not not_terms,
+                not_tables=bool(not_terms), not_terms=not_terms, not_values=not_values)
 
 
 def norm_view(c: ir.Controller) -> dict:
