@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 
 import fuzzyc
-from fuzzyc import build, lower_log, verify
+from fuzzyc import build, ir, lower_log, m68k, verify
 
 from conftest import compiled_and_verified
 
@@ -160,12 +160,37 @@ def test_gaussian_tails_take_log_tables(and_op, s):
     assert (np.abs(wide - exact)[deep] <= exact[deep] * 2.0 ** -10).all()
 
 
-def test_is_not_on_a_gaussian_keeps_its_q15_table():
-    """'is not T' is 2^30 - degree: a log table's degree is exact to 2^-10 of itself, so its
-    complement at T's peak would be coarser than the Q15 table's; the table stays Q15."""
-    text = GAUSSIAN.replace("AND", "min").replace("S)", "1.2)")
-    [(_, controller)] = build.controllers(fuzzyc.loads(text, "t.fuzzy"), None)
-    assert not any(i.table is not None and i.table.log for i in controller.inputs)
+@pytest.mark.parametrize("and_op", ["min", "product"])
+def test_is_not_on_a_gaussian_near_its_peak_reads_its_own_table(and_op):
+    """'is not T' beside the uncovered (x high, y high): at x = y = 10 the thin rule `y is not
+    high` fires near T's peak, where 1 - degree is 1e-5 and 2^30 - degree from a log table (to
+    2^-10 of itself) would be off by all of it; it reads its own table of -log2(1 - degree) on the
+    raw grid (ir: fuzzify, wide, not), scaled under min too.  Compile's check (s = 1.2): 25.2%
+    (min) and 49.8% (product) with the Q15 tables (and Q15 degrees) it kept before, 0.058% and
+    0.064% now; C == Python (and the CPU32 where qemu is installed)."""
+    text = GAUSSIAN.replace("AND", and_op).replace("S)", "1.2)")
+    program = fuzzyc.loads(text, "t.fuzzy")
+    [(rb, controller)] = build.controllers(program, None)
+    assert controller.wide_degrees and controller.log_scaled
+    assert all(i.table is not None and i.table.log for i in controller.inputs)
+    [(negated, values)] = controller.inputs[1].nots  # y is not high
+    assert negated == 1 and len(values) == controller.inputs[1].raw_hi - controller.inputs[1].raw_lo + 1
+    assert values[-1] == ir.LOG_ZERO and values[0] == 0  # (1 - degree: 0 at the peak, 1 far from it)
+    g = np.arange(len(values) - 1)
+    exact = -np.log2(1.0 - rb.inputs[1].terms[1].membership(g * 0.01)) * 1024
+    assert (np.abs(np.array(values[:-1]) - exact) <= 0.5).all()
+    report = verify.verify(program, rb, controller, samples=200, grid_limit=0, m68k=m68k.available())
+    assert report.mismatch_count == 0 and report.ok, verify.render_report(report)
+    assert report.m68k_points > 0 or not m68k.available()
+    _, [error] = verify.measure(rb, controller)
+    assert error.max_percent < 0.5, error
+    python = verify.load_python_module(build.render(controller, "python")["tails.py"], "tails")
+    corner = np.array([[1000 - k, 1000 - j] for k in range(0, 40, 3) for j in range(0, 40, 3)], dtype=np.int64)
+    batch = python.eval_raw(corner)  # the negated term near its peak, every rule thin
+    assert batch[:, 0].std() > 0
+    assert [python.eval_raw(row).tolist() for row in corner] == batch.tolist()
+    [error] = verify.accuracy(rb, corner, batch)
+    assert error.max_percent < 0.5, error
 
 
 COVER = """rulebase cover {
@@ -257,8 +282,9 @@ NOTTED = """rulebase notted {
 
 
 def test_is_not_on_a_scaled_product_takes_the_log_of_its_complement():
-    """'is not T' under a scaled product adds -log2(1 - degree), from the wide degree's
-    complement (ir: fuzzify, scaled, log_not): compile's check 4.198% unscaled, 0.122%; C == Python."""
+    """'is not T' under a scaled product adds -log2(1 - degree), from its own table (ir: fuzzify,
+    wide, not; before, from the wide degree's complement, log_not): compile's check 4.198%
+    unscaled, 0.122% with log_not; C == Python."""
     controller, report = compiled_and_verified(NOTTED, samples=200)
     assert controller.log_scaled and any(lit != 0xFF and lit & 0x80 for r in controller.rules for lit in r.literals)
     assert report.mismatch_count == 0, verify.render_report(report)
