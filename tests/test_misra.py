@@ -31,7 +31,8 @@ from test_level_folds import HYBRID
 from test_norms_rules import BASE as NORM_BASE
 from test_operators import BASE as OPERATOR_BASE
 from test_or_alternatives import ALTERNATIVES
-from test_wide_degrees import FUZZIFIERS, GAUSSIAN, GAUSSIAN_TERMS, LARSEN, NOTTED, _text as wide_text
+from test_wide_degrees import (FINE_NOTTED, FUZZIFIERS, GAUSSIAN, GAUSSIAN_TERMS, LARSEN, NOTTED, OR_ED,
+                               _text as wide_text)
 from test_takagi_sugeno import NO_TERMS, VARIANTS
 
 DEVIATIONS = ROOT / "docs" / "misra.md"
@@ -82,7 +83,12 @@ EXTRA_BASES = {
     "log_tables_scaled": GAUSSIAN.replace("AND", "min").replace("NOT ", "").replace("S)", "1.2)"),
     "log_tables_product": GAUSSIAN.replace("AND", "product").replace("NOT ", "").replace("S)", "1.8)"),
     # scaled under a product, a set clipped by min from log samples (ir: sampled, log samples)
-    "log_not": NOTTED,  # 'is not' on a scaled product (ir: fuzzify, scaled, log_not)
+    "log_not": FINE_NOTTED,  # 'is not' on a scaled product (ir: fuzzify, scaled, log_not)
+    # 'is not' from its own tables (ir: fuzzify, wide, not): scaled min and product, unscaled min
+    "not_tables_min": GAUSSIAN.replace("AND", "min").replace("S)", "1.2)"),
+    "not_tables_product": NOTTED,
+    "not_tables_unscaled": GAUSSIAN.replace("AND", "min" + OR_ED[0]).replace("S)", "1.8)").replace(
+        OR_ED[1], OR_ED[2]),
     "log_samples": LARSEN.replace("IMPLICATION", "min").replace("DEFUZZIFY", "centroid").replace("TERMS", GAUSSIAN_TERMS),
 }
 # the surface strategy's C is one template whatever the rule base: a two-input and a five-input

@@ -160,18 +160,25 @@ def test_gaussian_tails_take_log_tables(and_op, s):
     assert (np.abs(wide - exact)[deep] <= exact[deep] * 2.0 ** -10).all()
 
 
-@pytest.mark.parametrize("and_op", ["min", "product"])
-def test_is_not_on_a_gaussian_near_its_peak_reads_its_own_table(and_op):
+# OR-ed alternatives under a probabilistic sum: rows OR-ed into one strength, so not scaled
+OR_ED = ("  or = probabilistic_sum", "if x is high and y is low then z is b",
+                "if x is high and y is low or x is low and y is high then z is b")
+
+
+@pytest.mark.parametrize("and_op, s, scaled", [("min", "1.2", True), ("product", "1.2", True), ("min", "1.8", False)])
+def test_is_not_on_a_gaussian_near_its_peak_reads_its_own_table(and_op, s, scaled):
     """'is not T' beside the uncovered (x high, y high): at x = y = 10 the thin rule `y is not
     high` fires near T's peak, where 1 - degree is 1e-5 and 2^30 - degree from a log table (to
     2^-10 of itself) would be off by all of it; it reads its own table of -log2(1 - degree) on the
-    raw grid (ir: fuzzify, wide, not), scaled under min too.  Compile's check (s = 1.2): 25.2%
-    (min) and 49.8% (product) with the Q15 tables (and Q15 degrees) it kept before, 0.058% and
-    0.064% now; C == Python (and the CPU32 where qemu is installed)."""
-    text = GAUSSIAN.replace("AND", and_op).replace("S)", "1.2)")
+    raw grid (ir: fuzzify, wide, not), scaled under min too.  Compile's check with the Q15 tables
+    (and Q15 degrees) it kept before: 25.2% (min), 49.8% (product), 17.8% (unscaled: OR-ed
+    alternatives, s = 1.8); now 0.058%, 0.064%, 0.066%; C == Python (and the CPU32 where qemu
+    is installed)."""
+    text = GAUSSIAN.replace("AND", and_op + ("" if scaled else OR_ED[0])).replace("S)", s + ")")
+    text = text if scaled else text.replace(OR_ED[1], OR_ED[2])
     program = fuzzyc.loads(text, "t.fuzzy")
     [(rb, controller)] = build.controllers(program, None)
-    assert controller.wide_degrees and controller.log_scaled
+    assert controller.wide_degrees and controller.log_scaled == scaled
     assert all(i.table is not None and i.table.log for i in controller.inputs)
     [(negated, values)] = controller.inputs[1].nots  # y is not high
     assert negated == 1 and len(values) == controller.inputs[1].raw_hi - controller.inputs[1].raw_lo + 1
@@ -281,12 +288,19 @@ NOTTED = """rulebase notted {
 """
 
 
-def test_is_not_on_a_scaled_product_takes_the_log_of_its_complement():
+# NOTTED on 13,001 raw values: its 'is not' table would exceed lower_wide.NOT_ENTRIES
+FINE_NOTTED = NOTTED.replace("-4 .. 9 {", "-4 .. 9 { step 0.001")
+
+
+@pytest.mark.parametrize("text, own", [(NOTTED, True), (FINE_NOTTED, False)])
+def test_is_not_on_a_scaled_product_takes_the_log_of_its_complement(text, own):
     """'is not T' under a scaled product adds -log2(1 - degree), from its own table (ir: fuzzify,
-    wide, not; before, from the wide degree's complement, log_not): compile's check 4.198%
-    unscaled, 0.122% with log_not; C == Python."""
-    controller, report = compiled_and_verified(NOTTED, samples=200)
+    wide, not: 0.122%) or, where that would be too large, from the wide degree's complement (ir:
+    fuzzify, scaled, log_not: 0.091% on 13,001 raw values); compile's check 4.198% unscaled;
+    C == Python."""
+    controller, report = compiled_and_verified(text, samples=200)
     assert controller.log_scaled and any(lit != 0xFF and lit & 0x80 for r in controller.rules for lit in r.literals)
+    assert any(i.nots for i in controller.inputs) == own
     assert report.mismatch_count == 0, verify.render_report(report)
-    _, [error] = verify.measure(fuzzyc.loads(NOTTED, "t.fuzzy").rulebases[0], controller)
+    _, [error] = verify.measure(fuzzyc.loads(text, "t.fuzzy").rulebases[0], controller)
     assert error.max_percent < 0.5, error
