@@ -47,6 +47,9 @@ def _eval_ram(c: ir.Controller) -> int:
         # scaled log tables: lg (as degree), each table's cell, the scale (ir: fuzzify, scaled)
         + (sum(len(i.terms) for i in c.inputs) + any(not i.terms for i in c.inputs) + len(c.inputs) + 1
            if c.log_scaled else 0)
+        # 'is not' tables: nl, each negated curved term's -log2(1 - degree) (ir: fuzzify, wide, not)
+        + (sum(len(i.terms) for i in c.inputs) + any(not i.terms for i in c.inputs) if any(i.nots for i in c.inputs)
+           else 0)
         + sum(len(o.terms) for o in outs)  # level
         + len(outs) * any(o.method in ("centroid", "maxima") and o.levels == "normalised"
                           and o.implication == "min" for o in outs)  # lift
@@ -87,6 +90,9 @@ def _with_sizes(c: ir.Controller) -> ir.Controller:
                                len(fuzzifier.first) + 2 * len(fuzzifier.degrees)))
         if any(i.table is not None and i.table.log for i in c.inputs):
             tables.append(("exp2 of the log tables", 4 * len(ir.EXP2_Q30)))
+        nots = [(inp.name, inp.terms[t], len(v)) for inp in c.inputs for t, v in inp.nots]
+        for name, term, count in nots:  # C: the values, and a not_term row each (ir: fuzzify, wide, not)
+            tables.append((f"'is not' table of {name} {term}", 2 * count + 8))
         idle = len(c.inputs) if any(i.table or i.trapezoids for i in c.inputs) else 0  # C: with those fuzzifiers
         tables.append(("rule masks", 4 * c.mask_words * (sum(len(i.terms) for i in c.inputs) + idle)))
         tables.append(("rule literals", len(c.rules) * len(c.inputs)))

@@ -26,6 +26,7 @@ from conftest import compiled_and_verified
 from random_bases import random_base
 from test_compound_conditions import compound
 from test_takagi_sugeno import NO_TERMS
+from test_wide_degrees import GAUSSIAN, OR_ED
 
 HYBRID = """rulebase hybrid {
     inference { and = AND  implication = min  aggregation = max  defuzzify = centroid }
@@ -128,7 +129,10 @@ def test_a_centroid_under_max_beside_points_under_sum(case):
 # slot); and the two folds of a hybrid base
 STACK_BASES = {f"random{seed}": random_base(seed) for seed in (0, 1, 10, 52, 78, 47)}
 STACK_BASES.update(no_terms=NO_TERMS, hybrid=HYBRID.replace("AND", "product"),
-                   conditions=compound("min", "bounded_sum"))  # the condition programs' stack
+                   conditions=compound("min", "bounded_sum"),  # the condition programs' stack
+                   # 'is not' tables (nl, ir: fuzzify, wide, not): scaled (with lg) and unscaled
+                   not_scaled=GAUSSIAN.replace("AND", "min").replace("S)", "1.2)"),
+                   not_unscaled=GAUSSIAN.replace("AND", "min" + OR_ED[0]).replace("S)", "1.8)").replace(OR_ED[1], OR_ED[2]))
 
 
 def _stack_usage(compiler: str, flags: list[str], files: dict[str, str], name: str, directory: Path) -> int:
