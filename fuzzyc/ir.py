@@ -60,7 +60,8 @@ floors for negative numbers too, written portably in C):
               above 55 << 10 beyond), and the degree within 2^-10 of the exact one plus a unit
               (2^-30) down to 2^-28 (below, within 1 + 2^-8 units)
               (scaled, Controller.log_scaled: AND = min or product, every input with terms on a log table,
-              every output normalised, no OR-ed rows or hedged conclusions; lower_wide._log_scaled)
+              every output normalised, no OR-ed rows or hedged conclusions, under min no 'is not'
+              without its own table; lower_wide._log_scaled)
               each term's interpolated l first (LOG_ZERO for the terms off its row); then
               scale = the min over the rules of the max over their literals (not DONT_CARE) of
               l, at most LOG_ZERO: the strongest rule's -log2 strength before its weight; then
@@ -76,8 +77,8 @@ floors for negative numbers too, written portably in C):
               weight) is 2^30 if S = sum of its literals' l - scale is 0, else
               wide_from_log(min(S, LOG_ZERO)) (S >= 0): the product of the true degrees
               times one power of two for every rule, whichever inputs it tests.  A literal
-              'is not T' (log_not; beside complete covers only, see lower_wide._log_tables)
-              takes l' = log_from_wide(2^30 - wide_from_log(l)) for T's l, in the scale and
+              'is not T' (log_not: where it has no table of its own, see not, below; beside
+              complete covers only, see lower_wide._log_tables) takes l' = log_from_wide(2^30 - wide_from_log(l)) for T's l, in the scale and
               in S (a candidate with some l' = LOG_ZERO fires 0): log_from_wide(v) =
               LOG_ZERO if v <= 0, else v shifted left n times to 2^29 <= x <= 2^30,
               k = (x - 2^29) >> 23 (0 .. 64), r = ((x - 2^29) & (2^23 - 1)) >> 13,
@@ -87,12 +88,16 @@ floors for negative numbers too, written portably in C):
               (not, Input.nots: wide degrees with log tables where some rule tests a curved
               term with 'is not'; lower_wide._not_tables) each negated term of a log-tabled
               input has its own table of n = -log2(1 - degree) in Q10 on the raw grid itself
-              (no interpolation: the peaks lie on raw points, where n is LOG_ZERO), read at g;
-              'is not T' then reads n instead of T's degree: unscaled, its wide degree is
-              wide_from_log(n) (0 for LOG_ZERO), not 2^30 - degree; scaled under AND = min, n
-              counts as a literal's l in the scale and its degree is 0 if n = LOG_ZERO, else
-              wide_from_log(n - scale if n > scale, else 0); scaled under a product, l' = n
-              (no log_not).  Every negated literal of such a base is on a log-tabled input
+              (no interpolation: the peaks lie on raw points, where n is LOG_ZERO), read at g
+              (the raw value clamped to the input's range, less raw_lo); 'is not T' then reads
+              n instead of T's degree: unscaled, its wide degree is wide_from_log(n) (0 for
+              LOG_ZERO), not 2^30 - degree; scaled under AND = min, n counts as that literal's
+              l in the scale and its degree is 0 if n = LOG_ZERO, else wide_from_log(n - scale
+              if n > scale, else 0); scaled under a product, l' = n (no log_not).  Every
+              negated literal of such a base is on a log-tabled input, and the tables hold at
+              most NOT_ENTRIES (8192) values (else none: 2^30 - degree and log_not, or, beside
+              an uncovered combination, Q15 tables); lower checks nothing more (the values are
+              the exact ones rounded: the complement to 3.4e-4 of itself)
               (hedged: a condition `x is very far` tests a term of its own, after the
               fuzzified ones) degree = (hedged(d << 15) + 2^14) >> 15, d the base term's
               degree and hedged the hedges' arithmetic of a conclusion (see hedges; never

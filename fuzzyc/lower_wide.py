@@ -31,11 +31,11 @@ def _log_tables(rb: model.RuleBase, inputs: tuple[ir.Input, ...], rules) -> dict
     index, where wide degrees may be chosen (_wide_candidate) and every degree table has one
     (else none: their degrees are then the Q15 ones shifted).  Not for a weighted sum, whose
     bound takes the degrees of an input to sum to at most one (a log table's are relative), and
-    (lower._lower_rules) not where 'is not' tests one beside an uncovered combination: the thin rules
-    fire near the peaks of its terms there, where 2^30 - degree is as coarse as the -log2
-    degree's rounding (1e-3 of 1; Q15's tables are finer at a peak: jFuzzyLogic's trust
-    SingletonFewRules went from 16.3% to 75.9%), while beside a complete cover the thin
-    rules fire in the tails, where 'is not' is near 1."""
+    (lower._lower_rules) not where 'is not' tests one beside an uncovered combination without
+    its own tables (_not_tables): the thin rules fire near the peaks of its terms there, where
+    2^30 - degree is as coarse as the -log2 degree's rounding (1e-3 of 1; Q15's tables are
+    finer at a peak: jFuzzyLogic's trust SingletonFewRules went from 16.3% to 75.9%), while
+    beside a complete cover the thin rules fire in the tails, where 'is not' is near 1."""
     tabled = [i for i, inp in enumerate(inputs) if inp.table is not None]
     if not tabled or not _wide_candidate(rb, inputs, rules) or \
             any(rb.inference_for(v).defuzzify == "weighted_sum" for v in rb.outputs):
