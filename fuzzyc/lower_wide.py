@@ -31,11 +31,11 @@ def _log_tables(rb: model.RuleBase, inputs: tuple[ir.Input, ...], rules) -> dict
     index, where wide degrees may be chosen (_wide_candidate) and every degree table has one
     (else none: their degrees are then the Q15 ones shifted).  Not for a weighted sum, whose
     bound takes the degrees of an input to sum to at most one (a log table's are relative), and
-    (lower._lower_rules) not where 'is not' tests one beside an uncovered combination: the thin rules
-    fire near the peaks of its terms there, where 2^30 - degree is as coarse as the -log2
-    degree's rounding (1e-3 of 1; Q15's tables are finer at a peak: jFuzzyLogic's trust
-    SingletonFewRules went from 16.3% to 75.9%), while beside a complete cover the thin
-    rules fire in the tails, where 'is not' is near 1."""
+    (lower._lower_rules) not where 'is not' tests one beside an uncovered combination without
+    its own tables (_not_tables): the thin rules fire near the peaks of its terms there, where
+    2^30 - degree is as coarse as the -log2 degree's rounding (1e-3 of 1; Q15's tables are
+    finer at a peak: jFuzzyLogic's trust SingletonFewRules went from 16.3% to 75.9%), while
+    beside a complete cover the thin rules fire in the tails, where 'is not' is near 1."""
     tabled = [i for i, inp in enumerate(inputs) if inp.table is not None]
     if not tabled or not _wide_candidate(rb, inputs, rules) or \
             any(rb.inference_for(v).defuzzify == "weighted_sum" for v in rb.outputs):
@@ -47,6 +47,33 @@ def _log_tables(rb: model.RuleBase, inputs: tuple[ir.Input, ...], rules) -> dict
 def _negated_on(rules, logs: dict[int, ir.Table]) -> bool:
     """Whether some rule tests an input with a log table with 'is not'."""
     return any(r.literals[i] != ir.DONT_CARE and r.literals[i] & ir.NEGATED for r in rules for i in logs)
+
+
+NOT_ENTRIES = 8192  # the most values the 'is not' tables of a base hold (16 KB; ir: fuzzify, wide, not)
+
+
+def _not_tables(rb: model.RuleBase, rules, logs: dict[int, ir.Table]) -> dict[int, tuple] | None:
+    """The 'is not' tables (ir: fuzzify, wide, not) of the negated terms of the log-tabled
+    inputs, by input index: per negated term, -log2(1 - degree) in Q10 at every raw offset.
+    Near a curved term's peak 1 - degree is far below a step of 2^30 - degree's exactness (the
+    log's rounding, 1e-3 of 1: jFuzzyLogic's trust bases fire their thin rules at 5e-5 there),
+    and on the raw grid itself, since the peak is a raw point where the log is infinite (any
+    interpolation across it is off by all of the complement).  None where some rule tests an
+    input without a log table with 'is not', or the tables would hold more than NOT_ENTRIES
+    values."""
+    negated = sorted({(i, lit & 0x7F) for r in rules for i, lit in enumerate(r.literals)
+                      if lit != ir.DONT_CARE and lit & ir.NEGATED})
+    if not negated or any(i not in logs for i, _ in negated):
+        return None
+    tables: dict[int, list] = {}
+    for i, t in negated:
+        mu = _degrees_at_every_offset(rb.inputs[i])[t]
+        with np.errstate(divide="ignore"):
+            values = log_values(-np.log2(1.0 - mu))
+        tables.setdefault(i, []).append((t, tuple(int(v) for v in values)))
+    if sum(len(v) for rows in tables.values() for _, v in rows) > NOT_ENTRIES:
+        return None
+    return {i: tuple(rows) for i, rows in tables.items()}
 
 
 def _thin_cover(rb: model.RuleBase, logs: dict[int, ir.Table]) -> bool:
@@ -65,8 +92,8 @@ def _log_scaled(rb: model.RuleBase, inputs: tuple[ir.Input, ...], outputs, rules
     normalised (its value does not change when all its levels are scaled alike) or a set
     clipped by min on wide levels integrated by the discrete rule (_clipped_wide: its samples
     scaled alike too, _log_samples), with no
-    OR-ed rows, no hedged conclusions and no 'is not' (1 - degree is not scaled alike; a log
-    table is never tested so, _log_tables).  The min of degrees scaled alike, and clamped at 1,
+    OR-ed rows, no hedged conclusions and, under min, no 'is not' unless it reads its own
+    table (_not_tables: -log2(1 - degree) is then scaled as a degree's log).  The min of degrees scaled alike, and clamped at 1,
     is the min scaled, so every rule's strength is 2^(E) times the true one, E the -log2 of the
     strongest rule's: where every rule fires below 2^-30 (jFuzzyLogic's QoS bases at their
     worst points, 7e-10) the strengths keep their ratios, which Q30 degrees round to 0.  Under
@@ -87,7 +114,8 @@ def _log_scaled(rb: model.RuleBase, inputs: tuple[ir.Input, ...], outputs, rules
             and all(i.table is not None and i.table.log for i in inputs if i.terms)
             and all(o.levels == "normalised" or (_clipped_wide(o) and d) for o, d in zip(outputs, discrete))
             and not ir.hedged(rules)
-            and not any(r.or_next for r in rules) and not (negated and rb.inference.and_ == "min"))
+            and not any(r.or_next for r in rules)
+            and not (negated and rb.inference.and_ == "min" and not any(i.nots for i in inputs)))
 
 
 def _clipped_wide(output: ir.Output) -> bool:
