@@ -225,7 +225,9 @@ floors for negative numbers too, written portably in C):
               them wide too (levels = "wide"): it reads no levels, but lifts each rule's
               wide strength (see centroid); so do the sets folded rule by rule that are
               lifted (see sampled, lifted) and the summed maxima of product-scaled sets
-              (see maxima, summed).
+              (see maxima, summed), and, not lifted, those of a probabilistic sum under
+              product implication or under min implication on wide strengths (a wide AND,
+              hedged conclusions or wide degrees; see maxima, probabilistic).
   centroid    for every term with level h > 0:
                   area   += (G0 - ((G1 * h) >> 15)) * h
                   moment += (P0 + ASR((P1 + ASR(P2 * h, 15)) * h, 15)) * h
@@ -393,7 +395,20 @@ floors for negative numbers too, written portably in C):
               Q30 from P = 2^30, each factor c applied as ((P >> 15) c) + (((P & 0x7FFF) c)
               >> 15) (at most P, so within 2^30); between kinks the product of linear
               factors is log-concave, so least at a kink: V and the kinks at V as the sum's,
-              a segment being at V only if its midpoint (x_i + x_i+1) >> 1 is at V too
+              a segment being at V only if its midpoint (x_i + x_i+1) >> 1 is at V too.
+              Under product implication, and under min implication on wide strengths (levels
+              = "wide", not lifted: 1 - prod(1 - v) is no sum, its maxima move when the
+              strengths are scaled alike) the rules' wide strengths w (Q30, 0 < w <= 2^30;
+              s << 15 under a Q15 AND) are kept instead, and v is in Q30: min(mu << 15, w)
+              (min), or (mu w + 2^14) >> 15 (product), in int32 as mu (w >> 15) + ((mu
+              (w & 0x7FFF) + 2^14) >> 15), so that a rule a step or two above 0 keeps its
+              slope (Q15 rounds mu s to a flat 0, 1, 2) and thin rules their ratios; each
+              factor c = 2^30 - v applies as P = (P c) >> 30, in int32 by 15-bit halves:
+              ph ch + ((ph cl + pl ch + ((pl cl) >> 15)) >> 15), ph = P >> 15, pl = P & 0x7FFF,
+              ch = c >> 15, cl = c & 0x7FFF (each partial product < 2^30, the sum < 2^31; the
+              same floor), the value 2^30 - P; a min-implied rule's kinks are the sum's at
+              s = (w + 2^15 - 1) >> 15, the least degree with mu << 15 >= w (min implication
+              on w = s << 15 would be the Q15 arithmetic above to the bit: it keeps that)
               Bisector (defuzzify = "bisector", max, sum, bounded_sum or normalized_sum
               aggregation, min or product implication; `lower_bisector`): each firing term
               (max: its level h, the true one times 2^lift) or rule (the sums) implies a

@@ -268,7 +268,11 @@ def _with_level_format(inf: model.Inference, output: ir.Output, wide: bool) -> i
     whatever the AND) and under min implication on Q30 strengths, for the aggregations
     with a lifted form (LIFTED_AGGREGATIONS); and the summed maxima of product-scaled
     sets, whose maxima do not move when the strengths are scaled alike (ir: maxima; a
-    summed bisector reads the wide strengths themselves, ir: maxima, bisector)."""
+    summed bisector reads the wide strengths themselves, ir: maxima, bisector); and the
+    maxima of a probabilistic sum, which do move (1 - prod(1 - v) is no sum): it reads
+    the wide strengths themselves, in Q30, under product implication (mu w in Q30 keeps
+    a thin rule's slope where Q15 rounds it flat) and under min implication on Q30
+    strengths (ir: maxima, probabilistic)."""
     if output.method == "singletons" or (inf.implication == "product" and inf.aggregation == "max"
                                          and output.method in ("centroid", "maxima", "sampled")):
         return replace(output, levels="normalised")
@@ -285,6 +289,9 @@ def _with_level_format(inf: model.Inference, output: ir.Output, wide: bool) -> i
     if (output.method == "maxima" and output.defuzzify != "bisector" and output.sample_aggregation == "sum"
             and inf.implication == "product"):
         return replace(output, levels="wide")  # summed maxima of scaled sets: the strengths lifted alike (ir: maxima)
+    if (output.method == "maxima" and output.sample_aggregation == "probabilistic_sum"
+            and (inf.implication == "product" or (inf.implication == "min" and wide))):
+        return replace(output, levels="wide")  # a probabilistic sum's maxima: the wide strengths in Q30 (ir: maxima)
     return output
 
 

@@ -116,8 +116,8 @@ def sampled_norms(c: ir.Controller) -> dict:
     some maxima output tops its terms by such a t-norm (maxima_t_norms, ir: maxima),
     and then every output term's grid peak (0 for the other outputs' terms); whether
     some sampled output reads its maxima at its samples' points (sampled_maxima); whether
-    some maxima output is of a bounded (saturated_maxima) or probabilistic sum
-    (probabilistic_maxima, ir: maxima)."""
+    some maxima output is of a bounded (saturated_maxima) or probabilistic sum, on Q15
+    strengths (probabilistic_maxima) or wide ones (wide_probabilistic, levels "wide"; ir: maxima)."""
     sampled = [o for o in c.outputs if o.method == "sampled"]
     peaked = any(o.peaks for o in c.outputs if o.method == "maxima")
     return dict(sampled_t_norms=any(ir.SAMPLED_IMPLICATIONS[o.implication] >= 3 for o in sampled),
@@ -127,7 +127,9 @@ def sampled_norms(c: ir.Controller) -> dict:
                 saturated_maxima=any(o.method == "maxima" and o.defuzzify != "bisector"
                                      and ir.SAMPLED_AGGREGATIONS[o.sample_aggregation] == 2 for o in c.outputs),
                 probabilistic_maxima=any(o.method == "maxima" and o.sample_aggregation == "probabilistic_sum"
-                                         for o in c.outputs),
+                                         and o.levels != "wide" for o in c.outputs),
+                wide_probabilistic=any(o.method == "maxima" and o.sample_aggregation == "probabilistic_sum"
+                                       and o.levels == "wide" for o in c.outputs),
                 maxima_peaks=[p for o in c.outputs for p in (o.peaks or (0,) * len(o.terms))] if peaked else [])
 
 
@@ -189,10 +191,14 @@ def bisector_view(c: ir.Controller) -> dict:
 def lifted_sets(c: ir.Controller) -> dict:
     """Whether some sampled output folds its rules' sets lifted (lifted_sets, ir: sampled,
     lifted) and whether some summed maxima output lifts its rules' strengths alike
-    (lifted_maxima, ir: maxima): levels "wide" on an output that reads no levels."""
+    (lifted_maxima, ir: maxima): levels "wide" on an output that reads no levels; whether
+    some summed maxima output reads its rules' wide strengths (wide_maxima: the lifted ones,
+    and a probabilistic sum's, not lifted)."""
     per_rule = [o for o in c.outputs if o.sample_aggregation != "max" and o.levels == "wide"]
     return dict(lifted_sets=any(o.method == "sampled" for o in per_rule),
-                lifted_maxima=any(o.method == "maxima" for o in per_rule))
+                lifted_maxima=any(o.method == "maxima" and o.sample_aggregation != "probabilistic_sum"
+                                  for o in per_rule),
+                wide_maxima=any(o.method == "maxima" for o in per_rule))
 
 
 def level_folds(c: ir.Controller) -> dict:
