@@ -259,3 +259,60 @@ def test_a_mean_of_short_tied_plateaus_weighs_their_true_lengths():
     reference = ReferenceEngine(rb).evaluate(raw * steps)[:, 0]
     assert reference == pytest.approx(5.571, abs=0.01)  # (0.003 * 1.0005 + 0.004 * 8.999) / 0.007 at 0.999
     assert np.abs(got - reference).max() < 0.011  # an output step (0.01) and the Q15 level's rounding
+
+
+# Thin firing: at x = 0.006, z = 0.004, w = 0.003 the rules fire at 2.4e-5 (small), 1.8e-5
+# (large) and 1.2e-5 (medium), each a Q15 step or less.  A probabilistic sum ranks them by their
+# wide strengths (Q30): under min the top is where small's clipped set meets medium's, 2 .. 5
+# (mean 3.5; in Q15, all three one step, medium's meets large's as high: 2 .. 8, mean 5), under
+# product small's apex (2; in Q15 its slope rounds to a flat step).  y_sum beside it sums the
+# same sets (lifted alike under product implication), in one controller.
+THIN = """rulebase thin {{
+    inference {{ and = product implication = {implication} aggregation = probabilistic_sum }}
+    input x 0 .. 1 {{ partition lo@0 hi@1 }}
+    input z 0 .. 1 {{ partition lo@0 hi@1 }}
+    input w 0 .. 1 {{ partition lo@0 hi@1 }}
+{outputs}
+    if x is hi and z is hi then {small}
+    if x is hi and w is hi then {large}
+    if z is hi and w is hi then {medium}
+}}
+"""
+THIN_OUTPUT = """    output {name} 0 .. 10 {{
+        defuzzify = {method}{aggregation}
+        term small = triangle(0, 2, 5)
+        term medium = trapezoid(2, 4, 6, 8)
+        term large = triangle(5, 9, 10)
+        default 5
+    }}"""
+
+
+@pytest.mark.parametrize("implication", ["min", "product"])
+def test_a_thinly_fired_probabilistic_sum_keeps_its_wide_strengths(implication):
+    names = ["y_mean", "y_smallest", "y_sum"]
+    outputs = "\n".join(THIN_OUTPUT.format(name=n, method=m, aggregation=a) for n, m, a in zip(
+        names, ["mean_of_maxima", "smallest_of_maxima", "mean_of_maxima"], ["", "", "\n        aggregation = sum"]))
+    text = THIN.format(implication=implication, outputs=outputs,
+                       **{t: " and ".join(f"{n} is {t}" for n in names) for t in ("small", "medium", "large")})
+    controller, report = compiled_and_verified(text, samples=100)
+    assert [(o.sample_aggregation, o.levels) for o in controller.outputs] == [
+        ("probabilistic_sum", "wide"), ("probabilistic_sum", "wide"), ("sum", "wide" if implication == "product" else "q15")]
+    assert report.mismatch_count == 0  # C == Python, on verify's points and every rule's prototypes
+    for error in report.errors:
+        assert error.max_percent < 0.07, error
+    program = fuzzyc.loads(text, "thin.fuzzy")
+    [(rb, controller)] = build.controllers(program, None)
+    from fuzzyc.verify import load_python_module, render
+
+    python = load_python_module(render(controller, "python")[f"{controller.name}.py"], controller.name)
+    steps = np.array([float(i.step_num / i.step_den) for i in controller.inputs])
+    raw = np.round(np.array([[0.006, 0.004, 0.003]]) / steps).astype(np.int64)
+    got = python.eval_raw(raw)[0] * np.array([float(o.step_num) / o.step_den for o in controller.outputs])
+    exact = ReferenceEngine(rb).evaluate(raw * steps)[0]
+    firing = ReferenceEngine(rb).firing(raw * steps)[0]
+    assert firing.max() < 1 / ir.ONE  # every rule below a Q15 step
+    expected = [3.5, 2] if implication == "min" else [2, 2]
+    assert exact[:2] == pytest.approx(expected, abs=0.01)
+    assert got[:2] == pytest.approx(exact[:2], abs=0.011), (got, exact)
+    if implication == "product":  # the sum's maxima, lifted alike: small's apex too
+        assert got[2] == pytest.approx(exact[2], abs=0.011) and exact[2] == pytest.approx(2, abs=0.01)

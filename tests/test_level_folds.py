@@ -125,9 +125,9 @@ def test_a_centroid_under_max_beside_points_under_sum(case):
 # bases whose C declares the arrays of each path (tests/test_misra.py RANDOM_SEEDS): the
 # centroid with overlaps, lifted (lift), maxima (read_maxima's ends), sampled sets folded rule
 # by rule, summed maxima (fired rules, kinks), centres of sums (rule_area, rule_moment) and
-# lifted ones (rule_lift); linear terms and an input without terms (offset, a spare degree
-# slot); and the two folds of a hybrid base
-STACK_BASES = {f"random{seed}": random_base(seed) for seed in (0, 1, 10, 52, 78, 47)}
+# lifted ones (rule_lift), a probabilistic sum's summed maxima on wide strengths (13); linear
+# terms and an input without terms (offset, a spare degree slot); and the two folds of a hybrid base
+STACK_BASES = {f"random{seed}": random_base(seed) for seed in (0, 1, 10, 52, 78, 47, 13)}
 STACK_BASES.update(no_terms=NO_TERMS, hybrid=HYBRID.replace("AND", "product"),
                    conditions=compound("min", "bounded_sum"),  # the condition programs' stack
                    # 'is not' tables (nl, ir: fuzzify, wide, not): scaled (with lg) and unscaled

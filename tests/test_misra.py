@@ -36,9 +36,9 @@ from test_wide_degrees import (FINE_NOTTED, FUZZIFIERS, GAUSSIAN, GAUSSIAN_TERMS
 from test_takagi_sugeno import NO_TERMS, VARIANTS
 
 DEVIATIONS = ROOT / "docs" / "misra.md"
-RANDOM_SEEDS = (0, 1, 2, 10, 52, 78, 47, 131)  # trapezoid corners with: centroid (overlaps, lifted), maxima,
+RANDOM_SEEDS = (0, 1, 2, 10, 52, 78, 47, 131, 13)  # trapezoid corners with: centroid (overlaps, lifted), maxima,
 # sampled (max), sampled per rule, the same lifted, summed maxima, summed centroid, summed centroid lifted
-# (product AND), summed maxima lifted (product implication)
+# (product AND), summed maxima lifted (product implication), a probabilistic sum's maxima on wide strengths
 # paths no file in rules/ takes: linear terms, sum aggregation's level shift, rule weights,
 # the weighted sum, an input without terms, the other t-norms
 EXTRA_BASES = {

@@ -4,8 +4,8 @@
 overlap, nest and touch freely, every inference setting of the rules strategy.  Every one
 compiles table-driven (the rules strategy), and each is within 0.5% of the exact reference,
 measured as `compile` measures it (verify.measure, its own points: what --max-error checks),
-but for THIN_FIRING, which compile refuses, saying why.  A sample is built in C (C == Python
-on every point) and on the CPU32 under qemu.
+but for THIN_FIRING, which compile refuses, saying why (none now).  A sample is built in C
+(C == Python on every point) and on the CPU32 under qemu.
 """
 
 from __future__ import annotations
@@ -16,14 +16,17 @@ import numpy as np
 import pytest
 
 import fuzzyc
-from fuzzyc import build, m68k, verify
+from fuzzyc import build, cli, m68k, verify
+from fuzzyc.diagnostics import CompileError
 
 from random_bases import random_base
 
 SEEDS = range(100)
-# refused: at their worst points every rule fires below two Q15 steps (4.8e-5, 2.7e-5) at the
-# edge of the rules' cover, where the output is a ratio of strengths that Q15 degrees round away
-THIN_FIRING = {4, 13}
+# refused: none.  Seeds 4 and 13 (a probabilistic sum's mean of maxima, product AND), at whose
+# worst points every rule fires below two Q15 steps (4.8e-5; 2.7e-5 and 1.8e-5) at the edge of
+# the rules' cover, were 2.17% and 7.2% off while the summed maxima read Q15 strengths; reading
+# the wide ones (ir: maxima, probabilistic) they are 0.05%
+THIN_FIRING: set[int] = set()
 
 
 @functools.lru_cache(maxsize=None)
@@ -67,18 +70,23 @@ def test_every_random_base_but_thin_firing_is_within_half_a_percent(part):
     assert set(beyond) == THIN_FIRING & set(SEEDS[part::4]), beyond
 
 
-def test_thin_firing_is_refused_with_its_cause(run_cli, tmp_path):
-    # min implication, probabilistic sum, mean of maxima: at its worst point two rules fire at
-    # 2.7e-5 and 1.8e-5, both one Q15 step
+def test_thin_firing_compiles_and_a_tighter_check_says_its_cause(run_cli, tmp_path):
+    # min implication, probabilistic sum, mean of maxima: at its former worst point two rules
+    # fire at 2.7e-5 and 1.8e-5, both one Q15 step (7.2% off on Q15 strengths: a tie)
     text = random_base(13)
     path = tmp_path / "r.fuzzy"
     path.write_text(text)
     out = tmp_path / "out"
-    result = run_cli("compile", path, "-o", out)
-    assert result.returncode == 1 and not out.exists()
-    assert "more than --max-error 0.5%" in result.stderr and "exact maxima of the summed sets" in result.stderr
-    assert "every rule fires below 2.7e-05 there, at the edge of the rules' cover" in result.stderr
-    assert run_cli("compile", path, "-o", out, "--max-error", "100").returncode == 0
+    assert run_cli("compile", path, "-o", out).returncode == 0
+    _, rb, controller = _compiled(13)
+    python = verify.load_python_module(verify.render(controller, "python")["random13.py"], "random13")
+    steps = np.array([float(verify._step(v)) for v in rb.inputs])
+    raw = np.round(np.array([[-5.61, -0.01, -9.99, -4.67, -3.41]]) / steps).astype(np.int64)
+    errors = verify.accuracy(rb, raw, python.eval_raw(raw))
+    assert errors[0].strongest < cli.THIN_FIRING and errors[0].max_percent < 0.06  # half an output step
+    with pytest.raises(CompileError) as refused:  # beyond a check tighter than that error: said why
+        cli._check_errors([(rb, controller)], {"random13": (1, errors)}, errors[0].max_percent / 2)
+    assert "every rule fires below 2.7e-05 there, at the edge of the rules' cover" in str(refused.value)
 
 
 @pytest.mark.parametrize("seed", [0, 1, 2, 5, 6, 8, 9, 11, 13, 17])
