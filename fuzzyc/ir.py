@@ -659,7 +659,8 @@ class Output:
     corners: tuple[tuple[int, int, int, int], ...] = ()  # maxima: each term's a, b, c, d in Q14 coordinates
     peaks: tuple[int, ...] = ()  # maxima of a t-norm other than min and product: each term's grid peak, Q15
     levels: str = "q15"  # its levels in Q15, "normalised" to a top near ONE, or kept "wide" (see levels;
-    # on an output folded rule by rule: its rules' wide strengths lifted, see sampled and maxima)
+    # on an output folded rule by rule: its rules' wide strengths lifted, see sampled and maxima, or as
+    # they are under a probabilistic sum's maxima, see maxima, probabilistic)
     rule_shift: int = 0  # centroid of summed sets: each rule's area and moment >> rule_shift (see centroid)
     below_one: bool = False  # sampled: its polys' centre of sums where the strengths sum to <= 1 (see sampled)
     level_fold: str = "max"  # or "sum": how its terms' levels fold the rules' wide strengths (see levels)
