@@ -316,3 +316,22 @@ def test_a_thinly_fired_probabilistic_sum_keeps_its_wide_strengths(implication):
     assert got[:2] == pytest.approx(exact[:2], abs=0.011), (got, exact)
     if implication == "product":  # the sum's maxima, lifted alike: small's apex too
         assert got[2] == pytest.approx(exact[2], abs=0.011) and exact[2] == pytest.approx(2, abs=0.01)
+
+
+def test_a_probabilistic_sums_maxima_take_the_rules_in_rule_order(tmp_path):
+    # its product rounds factor by factor, so the order of the firing rules is part of the result:
+    # the Python batch path took random seed 57's in the rows' order, the C and the one-row path in
+    # the rules', and 7 of these 1,681 points around [564, 96] differed (y1 556 in C, 547 in Python)
+    from fuzzyc.verify import build_c, load_python_module
+    from random_bases import random_base
+
+    program = fuzzyc.loads(random_base(57), "random57.fuzzy")
+    [(_, controller)] = build.controllers(program, None)
+    assert any(o.method == "maxima" and o.sample_aggregation == "probabilistic_sum" for o in controller.outputs)
+    files = build.render(controller, "all")
+    c = build_c(files, controller.name, len(controller.outputs), tmp_path)
+    python = load_python_module(files[f"{controller.name}.py"], controller.name)
+    raw = np.array([[x, y] for x in range(544, 585) for y in range(76, 117)])
+    batch = python.eval_raw(raw)
+    assert (c(raw) == batch).all()
+    assert (np.array([python.eval_raw(row) for row in raw[::41]]) == batch[::41]).all()  # the one-row path too
