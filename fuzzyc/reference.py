@@ -693,14 +693,17 @@ def _kinks(pieces, lo: float, hi: float, inference) -> np.ndarray:
     a, b = points[:, :-1], points[:, 1:]
     fa = [_implied(t, lv, a, "right", inference.implication) for t, lv in pieces]
     fb = [_implied(t, lv, b, "left", inference.implication) for t, lv in pieces]
-    crossings = []
-    for k, l in _overlapping(pieces):
-        da, db = fa[k] - fa[l], fb[k] - fb[l]
-        ok = da * db < 0
-        with np.errstate(invalid="ignore", divide="ignore"):
-            at = a + (b - a) * da / np.where(ok, da - db, 1.0)
-        crossings.append(np.where(ok, at, lo))
+    crossings = [_sign_changes(a, b, fa[k] - fa[l], fb[k] - fb[l], lo) for k, l in _overlapping(pieces)]
     return np.sort(np.concatenate([points] + crossings, axis=1), axis=1)
+
+
+def _sign_changes(a, b, da, db, elsewhere) -> np.ndarray:
+    """Per interval [a, b], the point where a difference linear across it (da at a, db at b)
+    changes sign, or `elsewhere` where it does not: where two implied sets cross, or a sum 1."""
+    ok = da * db < 0
+    with np.errstate(invalid="ignore", divide="ignore"):
+        at = a + (b - a) * da / np.where(ok, da - db, 1.0)
+    return np.where(ok, at, elsewhere)
 
 
 def _where_sum_reaches_one(pieces, points: np.ndarray, inference) -> np.ndarray:
@@ -709,10 +712,7 @@ def _where_sum_reaches_one(pieces, points: np.ndarray, inference) -> np.ndarray:
     a, b = points[:, :-1], points[:, 1:]
     ua = np.add.reduce([_implied(t, lv, a, "right", inference.implication) for t, lv in pieces]) - 1.0
     ub = np.add.reduce([_implied(t, lv, b, "left", inference.implication) for t, lv in pieces]) - 1.0
-    ok = ua * ub < 0
-    with np.errstate(invalid="ignore", divide="ignore"):
-        at = a + (b - a) * ua / np.where(ok, ua - ub, 1.0)
-    return np.sort(np.concatenate([points, np.where(ok, at, points[:, :1])], axis=1), axis=1)
+    return np.sort(np.concatenate([points, _sign_changes(a, b, ua, ub, points[:, :1])], axis=1), axis=1)
 
 
 def _overlapping(pieces):
