@@ -31,7 +31,7 @@ from .lower_grid import _raw_bounds, _step
 from .lower_maxima import MAXIMA, TRAPEZOID_SHAPES, maxima_output
 from .lower_maxima import applies as maxima_applies
 from .lower_maxima import why_not as maxima_why_not
-from .lower_sampled import SamplingUnsupported, sampled_output
+from .lower_sampled import SamplingUnsupported, on_matlab_grid, sampled_output
 
 
 class OutputUnsupported(Exception):
@@ -78,7 +78,7 @@ def _output(rb: model.RuleBase, var: model.Variable, index: int) -> ir.Output:
         return ir.Output(**common, method="singletons", positions=positions, weight_shift=k,
                          ratio_shift=2 + k, linear=_linear(rb, var, "coordinate"),
                          why="weighted average of the terms' points")
-    if inf.sampling == "matlab" and inf.defuzzify == "centroid":  # its N points define the set: sampled there
+    if on_matlab_grid(inf):  # its N points define the set: sampled there
         try:
             return replace(sampled_output(rb, var, common), why=f"MATLAB's centroid on its {inf.resolution} points "
                            "from lo to hi (sampling = matlab), as evalfis computes it")

@@ -54,6 +54,12 @@ class SamplingUnsupported(Exception):
     """This output cannot be sampled by the rules strategy; says why."""
 
 
+def on_matlab_grid(inf: model.Inference) -> bool:
+    """Whether a centroid is MATLAB's on its grid (`sampling = matlab`): evalfis's N points from
+    lo to hi define the set, so the sampled method takes exactly them (ir: sampled, "ends")."""
+    return inf.sampling == "matlab" and inf.defuzzify == "centroid"
+
+
 def sampled_output(rb: model.RuleBase, var: model.Variable, common: dict) -> ir.Output:
     inf = rb.inference_for(var)
     for setting, value, choices in (("implication", inf.implication, ir.SAMPLED_IMPLICATIONS),
@@ -65,7 +71,7 @@ def sampled_output(rb: model.RuleBase, var: model.Variable, common: dict) -> ir.
     if inf.sampling != "fuzzylite" and inf.defuzzify not in ("centroid", "mean_of_maxima"):
         raise SamplingUnsupported(f"output '{var.name}': the sampled method tabulates midpoints; MATLAB's "
                                   f"{inf.defuzzify} on its grid (sampling = {inf.sampling}) is left to the surface")
-    ends = inf.sampling == "matlab" and inf.defuzzify == "centroid"  # evalfis's N points, lo .. hi
+    ends = on_matlab_grid(inf)
     if inf.resolution is not None and (inf.sampling == "fuzzylite" or ends):
         count = inf.resolution
         if count > 4096:
